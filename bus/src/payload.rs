@@ -1,0 +1,325 @@
+//! The payloads. Field order is part of the protocol (see the crate docs).
+
+use crate::{MAX_MAIN_TETHERS, MAX_NODES};
+use iceoryx2::prelude::ZeroCopySend;
+
+/// Three components of a vector, in the frame and unit the field name says.
+pub type Vec3 = [f64; 3];
+
+/// Header carried by every payload; it is what makes per-hop latency measurable.
+///
+/// `#[repr(C)]`: shared memory layout, read by processes built separately.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct Header {
+    /// Identifier of the run (chosen by whoever starts it; the bench uses a random u64).
+    pub run_id: u64,
+    /// Sequence number of this sample on its stream, from 0.
+    pub seq: u64,
+    /// Simulated time of the plant state this sample belongs to, s.
+    pub sim_time_s: f64,
+    /// Plant step index of that state (sim_time_s = step · dt).
+    pub step: u64,
+    /// CLOCK_MONOTONIC time at which the sample was published, ns.
+    pub publish_time_ns: u64,
+}
+
+impl Header {
+    /// A header with every field zero.
+    pub const ZERO: Header =
+        Header { run_id: 0, seq: 0, sim_time_s: 0.0, step: 0, publish_time_ns: 0 };
+}
+
+/// Which plant state a derived sample (estimate, command) was computed from.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct SourceRef {
+    /// `header.seq` of the plant state.
+    pub state_seq: u64,
+    /// `header.publish_time_ns` of the plant state, ns.
+    pub state_publish_time_ns: u64,
+    /// CLOCK_MONOTONIC time the upstream sample (state for an estimate, estimate for a
+    /// command) was received by the publisher of this sample, ns.
+    pub received_time_ns: u64,
+    /// Time spent computing this sample after it was received, ns.
+    pub compute_ns: u64,
+}
+
+impl SourceRef {
+    /// Every field zero.
+    pub const ZERO: SourceRef =
+        SourceRef { state_seq: 0, state_publish_time_ns: 0, received_time_ns: 0, compute_ns: 0 };
+}
+
+/// The plant's state at a control tick: what the estimator reads (remote units), what the
+/// recorder keeps (all nodes) and the plant's own diagnostics and counters.
+///
+/// `#[repr(C)]` with fixed arrays: ~100 KiB written in place in shared memory; only the first
+/// `n_main` / `n_nodes` entries are meaningful.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("esail.PlantState.v1")]
+#[repr(C)]
+pub struct PlantState {
+    /// Header; `seq` counts published states.
+    pub header: Header,
+    /// Number of main tethers (= remote units) in use.
+    pub n_main: u32,
+    /// Number of nodes in use in `node_pos_rel_hub_m` / `node_vel_rel_hub_m_s`.
+    pub n_nodes: u32,
+    /// Plant integration step, s.
+    pub dt_s: f64,
+    /// Hub centre position, heliocentric, m.
+    pub hub_pos_helio_m: Vec3,
+    /// Hub centre velocity, heliocentric, m/s.
+    pub hub_vel_helio_m_s: Vec3,
+    /// Remote unit i position relative to the hub, m (S axes).
+    pub ru_pos_rel_hub_m: [Vec3; MAX_MAIN_TETHERS],
+    /// Remote unit i velocity relative to the hub, m/s (S axes).
+    pub ru_vel_rel_hub_m_s: [Vec3; MAX_MAIN_TETHERS],
+    /// Every node's position relative to the hub, m (node 0 is the hub itself).
+    pub node_pos_rel_hub_m: [Vec3; MAX_NODES],
+    /// Every node's velocity relative to the hub, m/s.
+    pub node_vel_rel_hub_m_s: [Vec3; MAX_NODES],
+    /// Tension in the root element of each main tether, N.
+    pub tension_main_root_n: [f64; MAX_MAIN_TETHERS],
+    /// Tension in each auxiliary tether (its most loaded element), N; 0 without auxiliary tethers.
+    pub tension_aux_n: [f64; MAX_MAIN_TETHERS],
+    /// Voltage applied to each main tether in the step that produced this state, V.
+    pub voltage_applied_v: [f64; MAX_MAIN_TETHERS],
+    /// Force applied at each remote unit in that step, N (S axes).
+    pub ru_force_applied_n: [Vec3; MAX_MAIN_TETHERS],
+    /// Hub torque applied in that step, N·m (S axes; ignored by the lumped-mass hub).
+    pub hub_torque_applied_nm: Vec3,
+    /// Total propulsive (solar-wind) force on the sail, N.
+    pub thrust_n: Vec3,
+    /// Solar-wind speed at this time, m/s.
+    pub solar_wind_speed_m_s: f64,
+    /// True spin axis (unit vector along the sail's internal angular momentum), S axes.
+    pub spin_axis_true: Vec3,
+    /// Internal energy (kinetic about the centre of mass + strain), J.
+    pub energy_internal_j: f64,
+    /// Internal angular momentum about the centre of mass, N·m·s (S axes).
+    pub angular_momentum_internal_nms: Vec3,
+    /// Number of slack (zero-tension) elements.
+    pub slack_elements: u32,
+    /// 1 while the watchdog has replaced the controller's command by the safe command.
+    pub watchdog_active: u32,
+    /// Plant counters since the start of the run.
+    pub counters: PlantCounters,
+}
+
+/// Counters the plant keeps since the start of the run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct PlantCounters {
+    /// Integration steps taken.
+    pub steps: u64,
+    /// Commands received.
+    pub commands_received: u64,
+    /// Commands rejected as a whole (non-finite values, wrong run id, wrong tether count).
+    pub commands_rejected: u64,
+    /// Command values clamped to an actuator limit.
+    pub values_clamped: u64,
+    /// Control ticks at which the command due had not arrived (realtime mode).
+    pub deadline_misses: u64,
+    /// Commands that arrived after the tick at which they were due.
+    pub late_commands: u64,
+    /// Times the watchdog switched to the safe command.
+    pub watchdog_trips: u64,
+    /// Realtime ticks that started later than their deadline by more than one period.
+    pub overruns: u64,
+}
+
+/// The geometric spin-vector estimate computed from one plant state.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("esail.Estimate.v1")]
+#[repr(C)]
+pub struct Estimate {
+    /// Header; `sim_time_s` and `step` are those of the source state.
+    pub header: Header,
+    /// The state this estimate was computed from.
+    pub source: SourceRef,
+    /// Number of main tethers.
+    pub n_main: u32,
+    /// 1 when the estimate is valid (enough non-degenerate remote units).
+    pub valid: u32,
+    /// Estimated spin axis n, unit vector, S axes.
+    pub spin_axis: Vec3,
+    /// Estimated spin axis in the orbital frame O.
+    pub spin_axis_orbital: Vec3,
+    /// Spin rate about n, rad/s.
+    pub spin_rate_rad_s: f64,
+    /// Sail angle α, rad, in [0, π].
+    pub sail_angle_rad: f64,
+    /// Clock angle δ, rad, in (−π, π].
+    pub clock_angle_rad: f64,
+    /// Euler angles (φ, θ, ψ) of the spin-plane frame in the orbital frame, 1-2-3, rad.
+    pub euler_rad: Vec3,
+    /// Their rates, rad/s (finite differences between successive estimates; 0 on the first).
+    pub euler_rate_rad_s: Vec3,
+    /// Coning angle of each main tether, rad (positive towards +n).
+    pub coning_rad: [f64; MAX_MAIN_TETHERS],
+    /// Angle between main tether i and i+1 in the spin plane, rad.
+    pub adjacent_angle_rad: [f64; MAX_MAIN_TETHERS],
+    /// Distance of each remote unit to the fitted plane, m.
+    pub coplanarity_m: [f64; MAX_MAIN_TETHERS],
+    /// Remote unit positions relative to the hub as the estimator saw them (with noise if
+    /// configured), m, S axes. Controllers use them for the lever arms.
+    pub ru_pos_rel_hub_m: [Vec3; MAX_MAIN_TETHERS],
+    /// Hub position, heliocentric, m (for the orbital frame).
+    pub hub_pos_helio_m: Vec3,
+    /// Hub velocity, heliocentric, m/s.
+    pub hub_vel_helio_m_s: Vec3,
+}
+
+/// Bits of [`Command::actuators`]: which actuators the command drives. An actuator whose bit
+/// is clear keeps its safe value (no thrust, baseline voltage, no hub torque).
+pub mod actuators {
+    /// `ru_force_n` is meaningful.
+    pub const THRUST: u32 = 1;
+    /// `voltage_v` is meaningful.
+    pub const VOLTAGE: u32 = 2;
+    /// `hub_torque_nm` is meaningful.
+    pub const HUB_TORQUE: u32 = 4;
+}
+
+/// The controller's command, computed from one estimate.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("esail.Command.v1")]
+#[repr(C)]
+pub struct Command {
+    /// Header; `sim_time_s` and `step` are those of the source state.
+    pub header: Header,
+    /// The plant state the command answers (through the estimate).
+    pub source: SourceRef,
+    /// `header.seq` of the estimate it was computed from.
+    pub estimate_seq: u64,
+    /// Number of main tethers the command was computed for.
+    pub n_main: u32,
+    /// Bit set of [`actuators`].
+    pub actuators: u32,
+    /// Force at each remote unit (thruster), N, S axes.
+    pub ru_force_n: [Vec3; MAX_MAIN_TETHERS],
+    /// Voltage of each main tether, V.
+    pub voltage_v: [f64; MAX_MAIN_TETHERS],
+    /// Torque on the hub, N·m, S axes.
+    pub hub_torque_nm: Vec3,
+    /// Time the law spent at an actuator limit in this tick: 1 if any output was saturated.
+    pub saturated: u32,
+    /// Padding, always 0.
+    pub reserved: u32,
+}
+
+/// What a [`BenchControl`] message asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
+#[repr(u32)]
+pub enum ControlKind {
+    /// Nothing (a keep-alive).
+    Nop = 0,
+    /// Start stepping (processes wait for it after connecting).
+    Start = 1,
+    /// Stop and exit cleanly.
+    Stop = 2,
+    /// New setpoint: `values` = [sail angle rad, clock angle rad, spin rate rad/s].
+    Setpoint = 3,
+    /// New solar-wind speed, `values[0]` m/s.
+    SolarWind = 4,
+    /// Tether `index` voltage stuck at `values[0]` V.
+    VoltageStuck = 5,
+    /// Thruster of remote unit `index` failed (gives no force).
+    ThrusterFailed = 6,
+    /// Add `values[0]` s of delay before publishing on the stream `index`
+    /// (0 state, 1 estimate, 2 command).
+    InjectDelay = 7,
+    /// Clear every fault.
+    ClearFaults = 8,
+}
+
+/// A message from the bench to the processes: start, stop, scenario events, setpoints.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("esail.BenchControl.v1")]
+#[repr(C)]
+pub struct BenchControl {
+    /// Header; `sim_time_s` is when the event takes effect.
+    pub header: Header,
+    /// What is asked.
+    pub kind: ControlKind,
+    /// Tether, remote unit or stream index the event applies to.
+    pub index: u32,
+    /// Arguments, see [`ControlKind`].
+    pub values: [f64; 4],
+}
+
+/// Which process a [`Status`] comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
+#[repr(u32)]
+pub enum ProcessKind {
+    /// esail-plant.
+    Plant = 1,
+    /// esail-estimator.
+    Estimator = 2,
+    /// esail-controller.
+    Controller = 3,
+    /// esail-bench.
+    Bench = 4,
+}
+
+/// Life-cycle phase of a process.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
+#[repr(u32)]
+pub enum Phase {
+    /// Connected, waiting for Start.
+    Ready = 1,
+    /// Stepping.
+    Running = 2,
+    /// Finished normally.
+    Finished = 3,
+    /// Stopped on an error; see `error_code`.
+    Failed = 4,
+}
+
+/// Heartbeat and status of one process.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("esail.Status.v1")]
+#[repr(C)]
+pub struct Status {
+    /// Header; `sim_time_s` is the last simulated time the process handled.
+    pub header: Header,
+    /// Who sends it.
+    pub process: ProcessKind,
+    /// Life-cycle phase.
+    pub phase: Phase,
+    /// Operating-system process id.
+    pub pid: u32,
+    /// Non-zero when `phase` is Failed.
+    pub error_code: u32,
+    /// Samples handled since start.
+    pub handled: u64,
+    /// Samples lost or dropped since start.
+    pub dropped: u64,
+    /// Plant counters (zero for other processes).
+    pub plant: PlantCounters,
+}
+
+/// Payloads are plain old data: all-zero bytes are a valid value of each.
+macro_rules! impl_zeroed {
+    ($($t:ty),*) => {$(
+        impl $t {
+            /// A value with every byte zero (valid: enums have a variant at zero or the
+            /// field is set before use, see the type's docs).
+            pub fn zeroed() -> Self {
+                // SAFETY: the type is repr(C) of f64, integers and arrays of them; enums
+                // are excluded from this macro.
+                unsafe { core::mem::zeroed() }
+            }
+        }
+    )*};
+}
+impl_zeroed!(PlantState, Estimate, Command);
+
+impl BenchControl {
+    /// A control message of `kind` with no arguments.
+    pub fn new(kind: ControlKind) -> Self {
+        BenchControl { header: Header::ZERO, kind, index: 0, values: [0.0; 4] }
+    }
+}
