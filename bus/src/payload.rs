@@ -26,8 +26,13 @@ pub struct Header {
 
 impl Header {
     /// A header with every field zero.
-    pub const ZERO: Header =
-        Header { run_id: 0, seq: 0, sim_time_s: 0.0, step: 0, publish_time_ns: 0 };
+    pub const ZERO: Header = Header {
+        run_id: 0,
+        seq: 0,
+        sim_time_s: 0.0,
+        step: 0,
+        publish_time_ns: 0,
+    };
 }
 
 /// Which plant state a derived sample (estimate, command) was computed from.
@@ -47,8 +52,12 @@ pub struct SourceRef {
 
 impl SourceRef {
     /// Every field zero.
-    pub const ZERO: SourceRef =
-        SourceRef { state_seq: 0, state_publish_time_ns: 0, received_time_ns: 0, compute_ns: 0 };
+    pub const ZERO: SourceRef = SourceRef {
+        state_seq: 0,
+        state_publish_time_ns: 0,
+        received_time_ns: 0,
+        compute_ns: 0,
+    };
 }
 
 /// The plant's state at a control tick: what the estimator reads (remote units), what the
@@ -211,7 +220,10 @@ pub struct Command {
 }
 
 /// What a [`BenchControl`] message asks for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
+///
+/// Carried on the wire as a `u32` (an enum read from shared memory written by another
+/// process could hold an invalid discriminant); convert with `TryFrom<u32>`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u32)]
 pub enum ControlKind {
     /// Nothing (a keep-alive).
@@ -242,8 +254,8 @@ pub enum ControlKind {
 pub struct BenchControl {
     /// Header; `sim_time_s` is when the event takes effect.
     pub header: Header,
-    /// What is asked.
-    pub kind: ControlKind,
+    /// What is asked: a [`ControlKind`] as u32.
+    pub kind: u32,
     /// Tether, remote unit or stream index the event applies to.
     pub index: u32,
     /// Arguments, see [`ControlKind`].
@@ -251,7 +263,10 @@ pub struct BenchControl {
 }
 
 /// Which process a [`Status`] comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
+///
+/// Carried on the wire as a `u32` (an enum read from shared memory written by another
+/// process could hold an invalid discriminant); convert with `TryFrom<u32>`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u32)]
 pub enum ProcessKind {
     /// esail-plant.
@@ -265,7 +280,10 @@ pub enum ProcessKind {
 }
 
 /// Life-cycle phase of a process.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ZeroCopySend)]
+///
+/// Carried on the wire as a `u32` (an enum read from shared memory written by another
+/// process could hold an invalid discriminant); convert with `TryFrom<u32>`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u32)]
 pub enum Phase {
     /// Connected, waiting for Start.
@@ -285,10 +303,10 @@ pub enum Phase {
 pub struct Status {
     /// Header; `sim_time_s` is the last simulated time the process handled.
     pub header: Header,
-    /// Who sends it.
-    pub process: ProcessKind,
-    /// Life-cycle phase.
-    pub phase: Phase,
+    /// Who sends it: a [`ProcessKind`] as u32.
+    pub process: u32,
+    /// Life-cycle phase: a [`Phase`] as u32.
+    pub phase: u32,
     /// Operating-system process id.
     pub pid: u32,
     /// Non-zero when `phase` is Failed.
@@ -305,21 +323,75 @@ pub struct Status {
 macro_rules! impl_zeroed {
     ($($t:ty),*) => {$(
         impl $t {
-            /// A value with every byte zero (valid: enums have a variant at zero or the
-            /// field is set before use, see the type's docs).
+            /// A value with every byte zero.
             pub fn zeroed() -> Self {
-                // SAFETY: the type is repr(C) of f64, integers and arrays of them; enums
-                // are excluded from this macro.
+                // SAFETY: the type is repr(C) of f64, u32, u64 and arrays of them (enums
+                // travel as u32), for which all-zero bytes are a valid value.
                 unsafe { core::mem::zeroed() }
             }
         }
     )*};
 }
-impl_zeroed!(PlantState, Estimate, Command);
+impl_zeroed!(PlantState, Estimate, Command, BenchControl, Status);
 
 impl BenchControl {
     /// A control message of `kind` with no arguments.
     pub fn new(kind: ControlKind) -> Self {
-        BenchControl { header: Header::ZERO, kind, index: 0, values: [0.0; 4] }
+        BenchControl {
+            header: Header::ZERO,
+            kind: kind as u32,
+            index: 0,
+            values: [0.0; 4],
+        }
+    }
+
+    /// The kind, or the raw value when it is not a known [`ControlKind`].
+    pub fn kind(&self) -> Result<ControlKind, UnknownDiscriminant> {
+        ControlKind::try_from(self.kind)
     }
 }
+
+/// A `u32` on the wire that names no variant of the enum it should hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("{value} is not a valid {enum_name}")]
+pub struct UnknownDiscriminant {
+    /// The enum expected.
+    pub enum_name: &'static str,
+    /// The value read.
+    pub value: u32,
+}
+
+macro_rules! wire_enum {
+    ($name:ident { $($variant:ident),* $(,)? }) => {
+        impl TryFrom<u32> for $name {
+            type Error = UnknownDiscriminant;
+            fn try_from(value: u32) -> Result<Self, Self::Error> {
+                $(if value == $name::$variant as u32 { return Ok($name::$variant); })*
+                Err(UnknownDiscriminant { enum_name: stringify!($name), value })
+            }
+        }
+    };
+}
+wire_enum!(ControlKind {
+    Nop,
+    Start,
+    Stop,
+    Setpoint,
+    SolarWind,
+    VoltageStuck,
+    ThrusterFailed,
+    InjectDelay,
+    ClearFaults
+});
+wire_enum!(ProcessKind {
+    Plant,
+    Estimator,
+    Controller,
+    Bench
+});
+wire_enum!(Phase {
+    Ready,
+    Running,
+    Finished,
+    Failed
+});

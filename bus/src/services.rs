@@ -18,7 +18,9 @@ pub const STATUS: &str = "status";
 #[derive(Debug, thiserror::Error)]
 pub enum NameError {
     /// The prefix holds characters other than `[A-Za-z0-9_-]` or is empty or too long.
-    #[error("run prefix {prefix:?} is invalid: use 1 to 64 characters of A-Z, a-z, 0-9, '_' or '-'")]
+    #[error(
+        "run prefix {prefix:?} is invalid: use 1 to 64 characters of A-Z, a-z, 0-9, '_' or '-'"
+    )]
     InvalidPrefix {
         /// The prefix given.
         prefix: String,
@@ -55,9 +57,13 @@ impl ServiceNames {
     pub fn new(prefix: &str) -> Result<Self, NameError> {
         let ok = !prefix.is_empty()
             && prefix.len() <= 64
-            && prefix.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+            && prefix
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
         if !ok {
-            return Err(NameError::InvalidPrefix { prefix: prefix.to_string() });
+            return Err(NameError::InvalidPrefix {
+                prefix: prefix.to_string(),
+            });
         }
         let make = |stream: &str| {
             let name = format!("esail/{prefix}/{stream}");
