@@ -1,0 +1,304 @@
+//! Scenario files: what a run does, documented key by key in docs/scenarios.md.
+//!
+//! ```
+//! use esail_bench::scenario::{Scenario, SailFacts};
+//! let text = r#"
+//!     sail = "../sails/default.toml"
+//!     duration-s = 60
+//!     [controller]
+//!     law = "spin-rate"
+//!     [[event]]
+//!     at-s = 30
+//!     kind = "setpoint"
+//!     spin-rate-rad-s = 0.0045
+//!     [[assert]]
+//!     metric = "stability.adjacent_dev_max_deg"
+//!     max = 0.1
+//! "#;
+//! let path = std::path::Path::new("configs/scenarios/example.toml");
+//! let scenario = Scenario::from_toml_str(text, path).unwrap();
+//! scenario.validate(&SailFacts { plant_rate_hz: 100.0, n_main: 12, voltage_limit_v: 40e3 }).unwrap();
+//! assert_eq!(scenario.name, "example");
+//! assert_eq!(scenario.setpoints().len(), 2);
+//! ```
+
+mod assertion;
+mod error;
+mod event;
+mod sail;
+mod settings;
+mod validate;
+
+pub use assertion::{Assertion, AssertionOutcome};
+pub use error::ScenarioError;
+pub use event::{
+    DelayedStream, EventAction, ProcessAction, SetpointDeg, TargetProcess, TimedEvent, wrap_deg,
+};
+pub use sail::{SailFacts, SailSource, sail_text};
+pub use settings::*;
+
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// The file as written (tables not yet checked entry by entry).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+struct ScenarioFile {
+    name: Option<String>,
+    #[serde(default)]
+    description: String,
+    #[serde(default)]
+    class: ScenarioClass,
+    sail: toml::Value,
+    duration_s: f64,
+    #[serde(default)]
+    mode: TimingMode,
+    #[serde(default = "default_rtf")]
+    rtf: f64,
+    #[serde(default = "default_control_hz")]
+    control_hz: f64,
+    #[serde(default)]
+    actuation_delay_ticks: u32,
+    #[serde(default)]
+    on_crash: CrashPolicy,
+    #[serde(default)]
+    plant: PlantSettings,
+    #[serde(default)]
+    estimator: EstimatorSettings,
+    controller: ControllerSettings,
+    #[serde(default)]
+    calibration: CalibrationSettings,
+    #[serde(default)]
+    record: RecordSettings,
+    #[serde(default)]
+    metrics: MetricsSettings,
+    #[serde(default)]
+    event: Vec<toml::Value>,
+    #[serde(default)]
+    assert: Vec<toml::Value>,
+}
+
+fn default_rtf() -> f64 {
+    1.0
+}
+
+fn default_control_hz() -> f64 {
+    10.0
+}
+
+/// A parsed scenario. Build with [`Scenario::load`] or [`Scenario::from_toml_str`], then check
+/// the values against the sail with [`Scenario::validate`].
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// The scenario file.
+    pub file: PathBuf,
+    /// `name` (default: the file's stem).
+    pub name: String,
+    /// `description` (default empty).
+    pub description: String,
+    /// `class` (default `fast`).
+    pub class: ScenarioClass,
+    /// `sail`: a path relative to the scenario, or an inline table.
+    pub sail: SailSource,
+    /// `duration-s`: simulated time, s (required).
+    pub duration_s: f64,
+    /// `mode` (default `lockstep`).
+    pub mode: TimingMode,
+    /// `rtf`: real-time factor of `realtime` mode (default 1).
+    pub rtf: f64,
+    /// `control-hz`: control rate, Hz of simulated time, a divisor of the plant rate (default 10).
+    pub control_hz: f64,
+    /// `actuation-delay-ticks` (default 0).
+    pub actuation_delay_ticks: u32,
+    /// `on-crash` (default `fail`).
+    pub on_crash: CrashPolicy,
+    /// `[plant]`.
+    pub plant: PlantSettings,
+    /// `[estimator]`.
+    pub estimator: EstimatorSettings,
+    /// `[controller]`.
+    pub controller: ControllerSettings,
+    /// `[calibration]`.
+    pub calibration: CalibrationSettings,
+    /// `[record]`.
+    pub record: RecordSettings,
+    /// `[metrics]`.
+    pub metrics: MetricsSettings,
+    /// `[[event]]`, sorted by time (stable: events at the same time keep their order).
+    pub events: Vec<TimedEvent>,
+    /// `[[assert]]`.
+    pub assertions: Vec<Assertion>,
+}
+
+impl Scenario {
+    /// Read and parse a scenario file.
+    pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        Scenario::from_toml_str(&text, path)
+    }
+
+    /// Parse scenario text; `path` names the file in errors and anchors relative paths.
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        let file = path.to_path_buf();
+        let raw: ScenarioFile = toml::from_str(text).map_err(|source| ScenarioError::Parse {
+            file: file.clone(),
+            source,
+        })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let sail = match raw.sail {
+            toml::Value::String(rel) => SailSource::File(dir.join(rel)),
+            toml::Value::Table(table) => SailSource::Inline(table),
+            other => {
+                return Err(ScenarioError::invalid(
+                    path,
+                    "sail",
+                    "a file path (string) or an inline table",
+                    other.type_str(),
+                ));
+            }
+        };
+        let mut events = Vec::with_capacity(raw.event.len());
+        for (i, value) in raw.event.into_iter().enumerate() {
+            events.push(parse_event(value, path, i)?);
+        }
+        events.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
+        let mut assertions = Vec::with_capacity(raw.assert.len());
+        for (i, value) in raw.assert.into_iter().enumerate() {
+            let assertion: Assertion = value.try_into().map_err(|source| ScenarioError::Entry {
+                file: file.clone(),
+                key: format!("assert[{i}]"),
+                source,
+            })?;
+            assertions.push(assertion);
+        }
+        let name = raw.name.unwrap_or_else(|| {
+            path.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scenario".into())
+        });
+        Ok(Scenario {
+            file,
+            name,
+            description: raw.description,
+            class: raw.class,
+            sail,
+            duration_s: raw.duration_s,
+            mode: raw.mode,
+            rtf: raw.rtf,
+            control_hz: raw.control_hz,
+            actuation_delay_ticks: raw.actuation_delay_ticks,
+            on_crash: raw.on_crash,
+            plant: raw.plant,
+            estimator: raw.estimator,
+            controller: raw.controller,
+            calibration: raw.calibration,
+            record: raw.record,
+            metrics: raw.metrics,
+            events,
+            assertions,
+        })
+    }
+
+    /// The initial setpoint (`[controller]`).
+    pub fn initial_setpoint(&self) -> SetpointDeg {
+        SetpointDeg {
+            sail_angle_deg: self.controller.sail_angle_deg,
+            clock_angle_deg: self.controller.clock_angle_deg,
+            spin_rate_rad_s: self.controller.spin_rate_rad_s,
+        }
+    }
+
+    /// The setpoint timeline: `(from time s, setpoint)`, starting at 0 with the initial one.
+    pub fn setpoints(&self) -> Vec<(f64, SetpointDeg)> {
+        let mut current = self.initial_setpoint();
+        let mut out = vec![(0.0, current)];
+        for ev in &self.events {
+            if let EventAction::Setpoint {
+                sail_angle_deg,
+                clock_angle_deg,
+                spin_rate_rad_s,
+            } = ev.action
+            {
+                current = current.updated(sail_angle_deg, clock_angle_deg, spin_rate_rad_s);
+                out.push((ev.at_s, current));
+            }
+        }
+        out
+    }
+
+    /// Plant steps per control tick for a plant rate, when the control rate divides it.
+    pub fn steps_per_control_tick(&self, plant_rate_hz: f64) -> Option<u32> {
+        let ratio = plant_rate_hz / self.control_hz;
+        let rounded = ratio.round();
+        ((ratio - rounded).abs() < 1e-9 && rounded >= 1.0).then_some(rounded as u32)
+    }
+
+    /// The law configuration as TOML text (`None`: the law's defaults) and the file its
+    /// errors refer to.
+    pub fn law_config_text(&self) -> Result<Option<(String, PathBuf)>, ScenarioError> {
+        let dir = self.file.parent().unwrap_or(Path::new("."));
+        match &self.controller.law_config {
+            None => Ok(None),
+            Some(toml::Value::String(rel)) => {
+                let path = dir.join(rel);
+                std::fs::read_to_string(&path)
+                    .map(|text| Some((text, path.clone())))
+                    .map_err(|source| ScenarioError::Read { file: path, source })
+            }
+            Some(toml::Value::Table(table)) => Ok(Some((
+                toml::to_string(table).expect("a TOML table serializes"),
+                self.file.clone(),
+            ))),
+            Some(other) => Err(ScenarioError::invalid(
+                &self.file,
+                "controller.law-config",
+                "a file path (string) or an inline table",
+                other.type_str(),
+            )),
+        }
+    }
+}
+
+fn parse_event(value: toml::Value, path: &Path, i: usize) -> Result<TimedEvent, ScenarioError> {
+    let key = format!("event[{i}]");
+    let toml::Value::Table(mut table) = value else {
+        return Err(ScenarioError::invalid(
+            path,
+            key,
+            "a table",
+            value.type_str(),
+        ));
+    };
+    let at_s = match table.remove("at-s") {
+        Some(toml::Value::Float(t)) => t,
+        Some(toml::Value::Integer(t)) => t as f64,
+        Some(other) => {
+            return Err(ScenarioError::invalid(
+                path,
+                format!("{key}.at-s"),
+                "a time in seconds",
+                other.type_str(),
+            ));
+        }
+        None => {
+            return Err(ScenarioError::invalid(
+                path,
+                format!("{key}.at-s"),
+                "the simulated time of the event, s",
+                "nothing",
+            ));
+        }
+    };
+    let action: EventAction =
+        toml::Value::Table(table)
+            .try_into()
+            .map_err(|source| ScenarioError::Entry {
+                file: path.to_path_buf(),
+                key,
+                source,
+            })?;
+    Ok(TimedEvent { at_s, action })
+}

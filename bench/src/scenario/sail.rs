@@ -1,0 +1,41 @@
+//! The sail of a scenario: a file beside the scenario or an inline table, checked by the
+//! plant's own config parser.
+
+use super::ScenarioError;
+use std::path::{Path, PathBuf};
+
+/// Where the sail definition comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SailSource {
+    /// A sail TOML file (the path is resolved relative to the scenario file).
+    File(PathBuf),
+    /// An inline `[sail]` table of the scenario.
+    Inline(toml::Table),
+}
+
+/// What the bench needs to know about the sail to validate and measure a scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SailFacts {
+    /// Plant rate 1/dt, Hz.
+    pub plant_rate_hz: f64,
+    /// Number of main tethers N.
+    pub n_main: u32,
+    /// Upper limit of a tether voltage, V.
+    pub voltage_limit_v: f64,
+}
+
+/// The sail's TOML text and the path its errors are reported against.
+pub fn sail_text(source: &SailSource, scenario: &Path) -> Result<(String, PathBuf), ScenarioError> {
+    match source {
+        SailSource::File(path) => std::fs::read_to_string(path)
+            .map(|text| (text, path.clone()))
+            .map_err(|source| ScenarioError::Read {
+                file: path.clone(),
+                source,
+            }),
+        SailSource::Inline(table) => Ok((
+            toml::to_string(table).expect("a TOML table serializes"),
+            scenario.to_path_buf(),
+        )),
+    }
+}

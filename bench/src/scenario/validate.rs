@@ -1,0 +1,310 @@
+//! Checks of the values of a parsed scenario against each other and against the sail.
+
+use super::{
+    CrashPolicy, EstimatorMethod, EventAction, SailFacts, Scenario, ScenarioError, TimingMode,
+};
+use crate::report::keys;
+
+/// Most timed events one scenario may send (the control service keeps 64; see
+/// docs/architecture.md, "Requests from the bench").
+pub const MAX_TIMED_EVENTS: usize = 48;
+
+impl Scenario {
+    /// Check every value; the first problem is returned, naming its key.
+    pub fn validate(&self, sail: &SailFacts) -> Result<(), ScenarioError> {
+        let f = self.file.as_path();
+        let bad = |key: &str, expected: &str, found: String| {
+            Err(ScenarioError::invalid(f, key, expected, found))
+        };
+        if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
+            return bad(
+                "duration-s",
+                "a positive time, s",
+                self.duration_s.to_string(),
+            );
+        }
+        if !(self.rtf.is_finite() && self.rtf > 0.0) {
+            return bad("rtf", "a positive real-time factor", self.rtf.to_string());
+        }
+        if self.steps_per_control_tick(sail.plant_rate_hz).is_none() {
+            return bad(
+                "control-hz",
+                &format!("a divisor of the plant rate {} Hz", sail.plant_rate_hz),
+                self.control_hz.to_string(),
+            );
+        }
+        if self.actuation_delay_ticks > 1000 {
+            return bad(
+                "actuation-delay-ticks",
+                "at most 1000 control ticks",
+                self.actuation_delay_ticks.to_string(),
+            );
+        }
+        if !(self.plant.watchdog_s.is_finite() && self.plant.watchdog_s > 0.0) {
+            return bad(
+                "plant.watchdog-s",
+                "a positive time, s",
+                self.plant.watchdog_s.to_string(),
+            );
+        }
+        if let Some(p) = self.plant.fifo_priority
+            && !(1..=99).contains(&p)
+        {
+            return bad("plant.fifo-priority", "a priority 1..=99", p.to_string());
+        }
+        self.validate_estimator(sail)?;
+        if self.controller.law.trim().is_empty() {
+            return bad("controller.law", "a law name", "an empty string".into());
+        }
+        let sp = self.initial_setpoint();
+        if ![sp.sail_angle_deg, sp.clock_angle_deg, sp.spin_rate_rad_s]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            return bad(
+                "controller",
+                "finite setpoint angles and spin rate",
+                format!("{sp:?}"),
+            );
+        }
+        let cal = &self.calibration;
+        if !(cal.duration_s.is_finite() && cal.duration_s > 0.0) {
+            return bad(
+                "calibration.duration-s",
+                "a positive wall time, s",
+                cal.duration_s.to_string(),
+            );
+        }
+        if !(cal.tick_hz.is_finite() && cal.tick_hz > 0.0 && cal.tick_hz <= 100_000.0) {
+            return bad(
+                "calibration.tick-hz",
+                "a rate in (0, 100000] Hz",
+                cal.tick_hz.to_string(),
+            );
+        }
+        if self.record.state_every == 0 {
+            return bad("record.state-every", "at least 1", "0".into());
+        }
+        if !(self.metrics.settle_band_deg.is_finite() && self.metrics.settle_band_deg > 0.0) {
+            return bad(
+                "metrics.settle-band-deg",
+                "a positive angle, degrees",
+                self.metrics.settle_band_deg.to_string(),
+            );
+        }
+        if self.on_crash == CrashPolicy::Restart && self.mode == TimingMode::Lockstep {
+            return bad(
+                "on-crash",
+                "`fail` in lockstep mode (the plant waits for every command, so a restarted \
+                 process cannot pick up the run)",
+                "restart".into(),
+            );
+        }
+        self.validate_events(sail)?;
+        self.validate_assertions()
+    }
+
+    fn validate_estimator(&self, sail: &SailFacts) -> Result<(), ScenarioError> {
+        let est = &self.estimator;
+        let f = self.file.as_path();
+        if let Some(&u) = est.units.iter().find(|&&u| u == 0 || u > sail.n_main) {
+            return Err(ScenarioError::invalid(
+                f,
+                "estimator.units",
+                format!("remote unit numbers in 1..={}", sail.n_main),
+                u,
+            ));
+        }
+        let mut distinct = est.units.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        if est.method == EstimatorMethod::ThreePoint
+            && (est.units.len() != 3 || distinct.len() != 3)
+        {
+            return Err(ScenarioError::invalid(
+                f,
+                "estimator.units",
+                "three distinct remote units for `three-point`",
+                format!("{:?}", est.units),
+            ));
+        }
+        if !(est.noise_std_m.is_finite() && est.noise_std_m >= 0.0) {
+            return Err(ScenarioError::invalid(
+                f,
+                "estimator.noise-std-m",
+                "a standard deviation >= 0, m",
+                est.noise_std_m,
+            ));
+        }
+        Ok(())
+    }
+
+    fn validate_events(&self, sail: &SailFacts) -> Result<(), ScenarioError> {
+        let f = self.file.as_path();
+        let mut timed = 0;
+        // Events were sorted by time; report them by their order in the sorted timeline.
+        for (i, ev) in self.events.iter().enumerate() {
+            let key = |k: &str| format!("event[{i}] ({}).{k}", ev.action.kind_name());
+            if !(ev.at_s.is_finite() && ev.at_s >= 0.0 && ev.at_s <= self.duration_s) {
+                return Err(ScenarioError::invalid(
+                    f,
+                    key("at-s"),
+                    format!("a time in [0, duration-s = {}] s", self.duration_s),
+                    ev.at_s,
+                ));
+            }
+            let n = sail.n_main;
+            match ev.action {
+                EventAction::Setpoint {
+                    sail_angle_deg,
+                    clock_angle_deg,
+                    spin_rate_rad_s,
+                } => {
+                    let given = [sail_angle_deg, clock_angle_deg, spin_rate_rad_s];
+                    if given.iter().all(Option::is_none) {
+                        return Err(ScenarioError::invalid(
+                            f,
+                            key("sail-angle-deg"),
+                            "at least one of sail-angle-deg, clock-angle-deg, spin-rate-rad-s",
+                            "none",
+                        ));
+                    }
+                    if let Some(v) = given.iter().flatten().find(|v| !v.is_finite()) {
+                        return Err(ScenarioError::invalid(f, key("*"), "finite values", v));
+                    }
+                }
+                EventAction::SolarWind { speed_km_s } => {
+                    if !(speed_km_s.is_finite() && speed_km_s >= 0.0) {
+                        return Err(ScenarioError::invalid(
+                            f,
+                            key("speed-km-s"),
+                            "a speed >= 0, km/s",
+                            speed_km_s,
+                        ));
+                    }
+                }
+                EventAction::VoltageStuck { tether, voltage_kv } => {
+                    if tether == 0 || tether > n {
+                        return Err(ScenarioError::invalid(
+                            f,
+                            key("tether"),
+                            format!("a tether number in 1..={n}"),
+                            tether,
+                        ));
+                    }
+                    let limit_kv = sail.voltage_limit_v / 1e3;
+                    if !(voltage_kv.is_finite() && (0.0..=limit_kv).contains(&voltage_kv)) {
+                        return Err(ScenarioError::invalid(
+                            f,
+                            key("voltage-kv"),
+                            format!("a voltage in [0, {limit_kv}] kV"),
+                            voltage_kv,
+                        ));
+                    }
+                }
+                EventAction::ThrusterFailed { unit } => {
+                    if unit == 0 || unit > n {
+                        return Err(ScenarioError::invalid(
+                            f,
+                            key("unit"),
+                            format!("a remote unit number in 1..={n}"),
+                            unit,
+                        ));
+                    }
+                }
+                EventAction::InjectDelay { delay_ms, .. } => {
+                    if !(delay_ms.is_finite() && (0.0..=60_000.0).contains(&delay_ms)) {
+                        return Err(ScenarioError::invalid(
+                            f,
+                            key("delay-ms"),
+                            "a delay in [0, 60000] ms",
+                            delay_ms,
+                        ));
+                    }
+                }
+                EventAction::ClearFaults => {}
+                EventAction::Kill { .. }
+                | EventAction::Pause { .. }
+                | EventAction::Resume { .. }
+                | EventAction::Restart { .. } => {
+                    if self.mode == TimingMode::Lockstep {
+                        return Err(ScenarioError::invalid(
+                            f,
+                            key("kind"),
+                            "an event the processes apply: in lockstep the plant waits for \
+                             every command, so killing, pausing or restarting a process needs \
+                             mode = \"realtime\"",
+                            ev.action.kind_name(),
+                        ));
+                    }
+                }
+            }
+            if ev.action.process_action().is_none() {
+                timed += 1;
+            }
+        }
+        if timed > MAX_TIMED_EVENTS {
+            return Err(ScenarioError::invalid(
+                f,
+                "event",
+                format!("at most {MAX_TIMED_EVENTS} events applied by the processes"),
+                timed,
+            ));
+        }
+        Ok(())
+    }
+
+    fn validate_assertions(&self) -> Result<(), ScenarioError> {
+        let f = self.file.as_path();
+        for (i, a) in self.assertions.iter().enumerate() {
+            let key = |k: &str| format!("assert[{i}].{k}");
+            if !keys::is_documented(&a.metric) {
+                return Err(ScenarioError::invalid(
+                    f,
+                    key("metric"),
+                    "a report key documented in docs/report.md",
+                    format!("{:?}", a.metric),
+                ));
+            }
+            if a.min.is_none() && a.max.is_none() {
+                return Err(ScenarioError::invalid(
+                    f,
+                    key("max"),
+                    "`max`, `min` or both",
+                    "neither",
+                ));
+            }
+            if let (Some(lo), Some(hi)) = (a.min, a.max)
+                && lo > hi
+            {
+                return Err(ScenarioError::invalid(
+                    f,
+                    key("min"),
+                    format!("min <= max = {hi}"),
+                    lo,
+                ));
+            }
+            if let Some([from, to]) = a.window_s
+                && !(from.is_finite() && to.is_finite() && 0.0 <= from && from < to)
+            {
+                return Err(ScenarioError::invalid(
+                    f,
+                    key("window-s"),
+                    "[from, to] with 0 <= from < to, s",
+                    format!("[{from}, {to}]"),
+                ));
+            }
+            if let Some([_, to]) = a.window_s
+                && to > self.duration_s
+            {
+                return Err(ScenarioError::invalid(
+                    f,
+                    key("window-s"),
+                    format!("a window ending by duration-s = {}", self.duration_s),
+                    to,
+                ));
+            }
+        }
+        Ok(())
+    }
+}
