@@ -66,7 +66,7 @@ impl SourceRef {
 /// `#[repr(C)]` with fixed arrays: ~100 KiB written in place in shared memory; only the first
 /// `n_main` / `n_nodes` entries are meaningful.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.PlantState.v1")]
+#[type_name("esail.PlantState.v2")]
 #[repr(C)]
 pub struct PlantState {
     /// Header; `seq` counts published states.
@@ -115,6 +115,49 @@ pub struct PlantState {
     pub watchdog_active: u32,
     /// Plant counters since the start of the run.
     pub counters: PlantCounters,
+    /// CLOCK_MONOTONIC deadline of this control tick, ns (realtime; 0 in lockstep).
+    pub tick_scheduled_time_ns: u64,
+    /// When the plant woke for this tick (lockstep: when it started it), ns.
+    /// Tick lateness = wake − scheduled.
+    pub tick_wake_time_ns: u64,
+    /// `source.state_seq` of the command applied in the steps that follow this state;
+    /// `u64::MAX` while the safe input is applied. Command age = `header.seq` − this.
+    pub active_command_state_seq: u64,
+    /// Timeline of the most recent command the plant received before publishing this state
+    /// ([`CommandTiming::NONE`] before the first one): what the latency measurement reads.
+    pub last_command: CommandTiming,
+}
+
+/// The full timeline of one control loop, from the state a command answers to the command's
+/// arrival at the plant. Times are CLOCK_MONOTONIC, ns; the plant fills it from the
+/// [`Command`] it received ([`CommandTiming::from_command`]).
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[repr(C)]
+pub struct CommandTiming {
+    /// `header.seq` of the state the command answers.
+    pub state_seq: u64,
+    /// `header.seq` of the command.
+    pub command_seq: u64,
+    /// When the plant published that state, ns.
+    pub state_publish_time_ns: u64,
+    /// When the estimator received it, ns.
+    pub estimator_received_ns: u64,
+    /// Time the estimator spent computing, ns.
+    pub estimator_compute_ns: u64,
+    /// When the estimator published its estimate, ns.
+    pub estimate_publish_time_ns: u64,
+    /// When the controller received the estimate, ns.
+    pub controller_received_ns: u64,
+    /// Time the controller spent computing, ns.
+    pub controller_compute_ns: u64,
+    /// When the controller published the command, ns.
+    pub command_publish_time_ns: u64,
+    /// When the plant received the command, ns.
+    pub plant_received_ns: u64,
+    /// 1 once a command has been received (the other fields are meaningful).
+    pub valid: u32,
+    /// 1 when the command arrived after the control tick at which it was due (realtime).
+    pub late: u32,
 }
 
 /// Counters the plant keeps since the start of the run.
@@ -141,7 +184,7 @@ pub struct PlantCounters {
 
 /// The geometric spin-vector estimate computed from one plant state.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.Estimate.v1")]
+#[type_name("esail.Estimate.v2")]
 #[repr(C)]
 pub struct Estimate {
     /// Header; `sim_time_s` and `step` are those of the source state.
@@ -194,7 +237,7 @@ pub mod actuators {
 
 /// The controller's command, computed from one estimate.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.Command.v1")]
+#[type_name("esail.Command.v2")]
 #[repr(C)]
 pub struct Command {
     /// Header; `sim_time_s` and `step` are those of the source state.
@@ -203,6 +246,11 @@ pub struct Command {
     pub source: SourceRef,
     /// `header.seq` of the estimate it was computed from.
     pub estimate_seq: u64,
+    /// `header.publish_time_ns` of that estimate, ns.
+    pub estimate_publish_time_ns: u64,
+    /// The estimate's own `source` (when the estimator received the state, how long it
+    /// computed), copied so the plant sees every hop of the loop in one sample.
+    pub estimator_source: SourceRef,
     /// Number of main tethers the command was computed for.
     pub n_main: u32,
     /// Bit set of [`actuators`].
@@ -249,7 +297,7 @@ pub enum ControlKind {
 
 /// A message from the bench to the processes: start, stop, scenario events, setpoints.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.BenchControl.v1")]
+#[type_name("esail.BenchControl.v2")]
 #[repr(C)]
 pub struct BenchControl {
     /// Header; `sim_time_s` is when the event takes effect.
@@ -298,7 +346,7 @@ pub enum Phase {
 
 /// Heartbeat and status of one process.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.Status.v1")]
+#[type_name("esail.Status.v2")]
 #[repr(C)]
 pub struct Status {
     /// Header; `sim_time_s` is the last simulated time the process handled.
@@ -333,6 +381,77 @@ macro_rules! impl_zeroed {
     )*};
 }
 impl_zeroed!(PlantState, Estimate, Command, BenchControl, Status);
+
+impl CommandTiming {
+    /// The timeline of `command`, received by the plant at `plant_received_ns`.
+    pub fn from_command(command: &Command, plant_received_ns: u64, late: bool) -> Self {
+        CommandTiming {
+            state_seq: command.source.state_seq,
+            command_seq: command.header.seq,
+            state_publish_time_ns: command.source.state_publish_time_ns,
+            estimator_received_ns: command.estimator_source.received_time_ns,
+            estimator_compute_ns: command.estimator_source.compute_ns,
+            estimate_publish_time_ns: command.estimate_publish_time_ns,
+            controller_received_ns: command.source.received_time_ns,
+            controller_compute_ns: command.source.compute_ns,
+            command_publish_time_ns: command.header.publish_time_ns,
+            plant_received_ns,
+            valid: 1,
+            late: late as u32,
+        }
+    }
+
+    /// Control-loop latency: command received at the plant − state published, ns.
+    pub fn loop_latency_ns(&self) -> u64 {
+        self.plant_received_ns
+            .saturating_sub(self.state_publish_time_ns)
+    }
+
+    /// The five hops in loop order, ns: plant → estimator, estimator compute (receipt to
+    /// publish), estimator → controller, controller compute (receipt to publish),
+    /// controller → plant. They add up to [`loop_latency_ns`](Self::loop_latency_ns).
+    pub fn hops_ns(&self) -> [u64; 5] {
+        [
+            self.estimator_received_ns
+                .saturating_sub(self.state_publish_time_ns),
+            self.estimate_publish_time_ns
+                .saturating_sub(self.estimator_received_ns),
+            self.controller_received_ns
+                .saturating_sub(self.estimate_publish_time_ns),
+            self.command_publish_time_ns
+                .saturating_sub(self.controller_received_ns),
+            self.plant_received_ns
+                .saturating_sub(self.command_publish_time_ns),
+        ]
+    }
+}
+
+impl CommandTiming {
+    /// Before the first command: every time and sequence number `u64::MAX`, `valid` 0.
+    pub const NONE: CommandTiming = CommandTiming {
+        state_seq: u64::MAX,
+        command_seq: u64::MAX,
+        state_publish_time_ns: u64::MAX,
+        estimator_received_ns: u64::MAX,
+        estimator_compute_ns: u64::MAX,
+        estimate_publish_time_ns: u64::MAX,
+        controller_received_ns: u64::MAX,
+        controller_compute_ns: u64::MAX,
+        command_publish_time_ns: u64::MAX,
+        plant_received_ns: u64::MAX,
+        valid: 0,
+        late: 0,
+    };
+}
+
+/// Names of [`CommandTiming::hops_ns`], in order.
+pub const HOP_NAMES: [&str; 5] = [
+    "plant->estimator",
+    "estimator",
+    "estimator->controller",
+    "controller",
+    "controller->plant",
+];
 
 impl BenchControl {
     /// A control message of `kind` with no arguments.
