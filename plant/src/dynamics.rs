@@ -1,0 +1,375 @@
+//! The equations of motion in coordinates relative to a reference orbit (physics.md section 3
+//! and "Numerical precision"): M_s a = F_elastic + F_gravity,tidal + F_propulsive + F_input.
+//!
+//! Node positions `x_i` are relative to a reference point on a Keplerian orbit (position R).
+//! Because the element mass matrix integrates a uniform field exactly, subtracting the
+//! reference's own acceleration g(R) from every mass leaves only the tidal field
+//! g(R + x) − g(R), which is computed in closed form without cancellation.
+
+use crate::actuation::ActuatorInput;
+use crate::config::{ForceModelKind, MassMatrixKind, SailConfig};
+use crate::math::{DVec3, MU_SUN_M3_S2};
+use crate::mesh::Mesh;
+use crate::propulsion::{ForceCoefficients, ForceModel, PIC_EXPONENT_PER_LN_R, scale_exponent};
+use crate::sparse::{Ldlt, NotPositiveDefinite, SymmetricCsr};
+
+/// Everything constant during a run: mesh, mass matrix and its factor, quadrature, force
+/// model.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// The mesh.
+    pub mesh: Mesh,
+    /// Scalar mass matrix M_s (M = M_s ⊗ I₃), kg.
+    pub mass: SymmetricCsr,
+    /// Its LDLᵀ factor.
+    pub mass_factor: Ldlt,
+    /// Total mass, kg.
+    pub total_mass_kg: f64,
+    /// Lumped mass of each node (row sums of M_s), kg.
+    pub node_mass_kg: Vec<f64>,
+    /// Gauss points: (shape function of node a, of node b, weight / 2).
+    pub quadrature: Vec<(f64, f64, f64)>,
+    /// Propulsive force model of the main tethers.
+    pub force_model: ForceModel,
+    /// Nodes with a lumped point mass (hub, remote units), with that mass, kg.
+    pub point_masses: Vec<(usize, f64)>,
+}
+
+/// Gauss–Legendre points and weights on [−1, 1].
+fn gauss_legendre(points: usize) -> Vec<(f64, f64)> {
+    let a = (3.0f64 / 7.0 - 2.0 / 7.0 * (6.0f64 / 5.0).sqrt()).sqrt();
+    let b = (3.0f64 / 7.0 + 2.0 / 7.0 * (6.0f64 / 5.0).sqrt()).sqrt();
+    let wa = (18.0 + 30f64.sqrt()) / 36.0;
+    let wb = (18.0 - 30f64.sqrt()) / 36.0;
+    let c = 1.0 / 3.0 * (5.0 - 2.0 * (10.0f64 / 7.0).sqrt()).sqrt();
+    let d = 1.0 / 3.0 * (5.0 + 2.0 * (10.0f64 / 7.0).sqrt()).sqrt();
+    let wc = (322.0 + 13.0 * 70f64.sqrt()) / 900.0;
+    let wd = (322.0 - 13.0 * 70f64.sqrt()) / 900.0;
+    match points {
+        1 => vec![(0.0, 2.0)],
+        2 => vec![(-1.0 / 3f64.sqrt(), 1.0), (1.0 / 3f64.sqrt(), 1.0)],
+        3 => vec![
+            (-(0.6f64.sqrt()), 5.0 / 9.0),
+            (0.0, 8.0 / 9.0),
+            (0.6f64.sqrt(), 5.0 / 9.0),
+        ],
+        4 => vec![(-b, wb), (-a, wa), (a, wa), (b, wb)],
+        _ => vec![(-d, wd), (-c, wc), (0.0, 128.0 / 225.0), (c, wc), (d, wd)],
+    }
+}
+
+impl Model {
+    /// Build the mesh, assemble M_s and factor it once.
+    pub fn new(cfg: &SailConfig) -> Result<Model, NotPositiveDefinite> {
+        let mesh = Mesh::new(cfg);
+        let mut triplets = Vec::new();
+        for k in 0..mesh.n_elements() {
+            let (a, b) = (mesh.node_a[k] as usize, mesh.node_b[k] as usize);
+            let m = mesh.linear_density_kg_m[k] * mesh.rest_length_m[k];
+            match cfg.mesh.mass_matrix {
+                MassMatrixKind::Consistent => {
+                    triplets.push((a, a, m / 3.0));
+                    triplets.push((b, b, m / 3.0));
+                    triplets.push((a, b, m / 6.0));
+                }
+                MassMatrixKind::Lumped => {
+                    triplets.push((a, a, m / 2.0));
+                    triplets.push((b, b, m / 2.0));
+                }
+            }
+        }
+        let point_masses: Vec<(usize, f64)> = (0..mesh.n_nodes)
+            .filter(|&i| mesh.point_mass_kg[i] > 0.0)
+            .map(|i| (i, mesh.point_mass_kg[i]))
+            .collect();
+        for &(i, m) in &point_masses {
+            triplets.push((i, i, m));
+        }
+        let mass = SymmetricCsr::from_triplets(mesh.n_nodes, &triplets);
+        let mass_factor = Ldlt::factor(&mass)?;
+        let node_mass_kg = mass.row_sums();
+        let total_mass_kg = node_mass_kg.iter().sum();
+        let quadrature = gauss_legendre(cfg.mesh.quadrature_points)
+            .into_iter()
+            .map(|(xi, w)| ((1.0 - xi) / 2.0, (1.0 + xi) / 2.0, w / 2.0))
+            .collect();
+        let force_model = ForceModel::new(&cfg.propulsion, cfg.main_tether.radius_m);
+        Ok(Model {
+            mesh,
+            mass,
+            mass_factor,
+            total_mass_kg,
+            node_mass_kg,
+            quadrature,
+            force_model,
+            point_masses,
+        })
+    }
+}
+
+/// The reference point's heliocentric position and what every force evaluation derives from
+/// it once.
+#[derive(Debug, Clone, Copy)]
+pub struct TidalFrame {
+    /// |R|, m.
+    distance_m: f64,
+    /// R / |R|.
+    unit: DVec3,
+    /// μ / |R|³, 1/s².
+    mu_over_r3: f64,
+}
+
+impl TidalFrame {
+    /// The frame of a reference at heliocentric position `r_m`.
+    pub fn new(r_m: DVec3) -> TidalFrame {
+        let distance_m = r_m.length();
+        TidalFrame {
+            distance_m,
+            unit: r_m / distance_m,
+            mu_over_r3: MU_SUN_M3_S2 / (distance_m * distance_m * distance_m),
+        }
+    }
+
+    /// q = (|R + x|² − |R|²) / |R|², computed without cancellation.
+    #[inline]
+    pub fn q(&self, x: DVec3) -> f64 {
+        let inv = 1.0 / self.distance_m;
+        (2.0 * self.unit.dot(x) + x.length_squared() * inv) * inv
+    }
+
+    /// Tidal acceleration g(R + x) − g(R), m/s², and q.
+    #[inline]
+    pub fn tidal(&self, x: DVec3) -> (DVec3, f64) {
+        let q = self.q(x);
+        // c = (1 + q)^(-3/2) − 1; the series is exact to round-off for |q| < 1e-5.
+        let c = if q.abs() < 1e-5 {
+            q * (-1.5 + q * (1.875 - q * 2.1875))
+        } else {
+            (1.0 + q).powf(-1.5) - 1.0
+        };
+        let acc = -self.mu_over_r3 * (x * (1.0 + c) + self.unit * (self.distance_m * c));
+        (acc, q)
+    }
+
+    /// Unit vector from the Sun to R + x, given q of x.
+    #[inline]
+    pub fn direction(&self, x: DVec3, q: f64) -> DVec3 {
+        let w = self.unit + x / self.distance_m;
+        let inv_len = if q.abs() < 1e-5 {
+            1.0 + q * (-0.5 + q * 0.375)
+        } else {
+            1.0 / (1.0 + q).sqrt()
+        };
+        w * inv_len
+    }
+
+    /// Distance of the reference from the Sun, m.
+    pub fn distance_m(&self) -> f64 {
+        self.distance_m
+    }
+}
+
+/// (1 + q)^p, exact to round-off for |q| < 1e-5 by its series.
+#[inline]
+fn pow1p(q: f64, p: f64) -> f64 {
+    if q.abs() < 1e-5 {
+        1.0 + q * p * (1.0 + q * (p - 1.0) * 0.5)
+    } else {
+        (1.0 + q).powf(p)
+    }
+}
+
+/// ln(1 + q), exact to round-off for |q| < 1e-5 by its series.
+#[inline]
+fn ln1p(q: f64) -> f64 {
+    if q.abs() < 1e-5 {
+        q * (1.0 - q * (0.5 - q / 3.0))
+    } else {
+        q.ln_1p()
+    }
+}
+
+/// What one force evaluation also reports.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ForceTotals {
+    /// Total propulsive force, N.
+    pub thrust_n: DVec3,
+    /// Number of slack elements.
+    pub slack_elements: u32,
+}
+
+impl Model {
+    /// Nodal forces, N, into `force`; element tensions, N, into `tension_n`.
+    /// Allocation-free: this is the hot loop.
+    #[allow(clippy::too_many_arguments)]
+    pub fn forces(
+        &self,
+        frame: &TidalFrame,
+        pos: &[DVec3],
+        vel: &[DVec3],
+        wind_speed_m_s: f64,
+        input: &ActuatorInput,
+        force: &mut [DVec3],
+        tension_n: &mut [f64],
+    ) -> ForceTotals {
+        let mesh = &self.mesh;
+        let mut totals = ForceTotals::default();
+        force.fill(DVec3::ZERO);
+        let model = &self.force_model;
+        let charged = model.kind != ForceModelKind::None && wind_speed_m_s > 0.0;
+        let coeff_ref = model.coefficients(frame.distance_m());
+        let scale_power = scale_exponent(model.kind) / 2.0;
+        let n_main_el = mesh.n_main_elements();
+        for k in 0..mesh.n_elements() {
+            let (a, b) = (mesh.node_a[k] as usize, mesh.node_b[k] as usize);
+            let (xa, xb) = (pos[a], pos[b]);
+            let (e, len, t) = self.element_tension(k, pos, vel);
+            if t == 0.0 {
+                totals.slack_elements += 1;
+            }
+            let l0 = mesh.rest_length_m[k];
+            tension_n[k] = t;
+            let mut fa = t * e;
+            let mut fb = -fa;
+            let mass_half = mesh.linear_density_kg_m[k] * l0;
+            let on_charged = charged && k < n_main_el;
+            let voltage = if on_charged {
+                input.voltage_v[k / mesh.per_main]
+            } else {
+                0.0
+            };
+            for &(na, nb, w) in &self.quadrature {
+                let x = na * xa + nb * xb;
+                let (g, q) = frame.tidal(x);
+                let mut f = g * (mass_half * w);
+                if on_charged {
+                    let p = self.propulsion_per_length(
+                        frame,
+                        &coeff_ref,
+                        scale_power,
+                        x,
+                        q,
+                        e,
+                        wind_speed_m_s,
+                        voltage,
+                    ) * (len * w);
+                    totals.thrust_n += p;
+                    f += p;
+                }
+                fa += na * f;
+                fb += nb * f;
+            }
+            force[a] += fa;
+            force[b] += fb;
+        }
+        for &(i, m) in &self.point_masses {
+            force[i] += m * frame.tidal(pos[i]).0;
+        }
+        for t in 0..mesh.n_main {
+            force[mesh.remote_unit(t)] += input.ru_force_n[t];
+        }
+        totals
+    }
+}
+
+impl Model {
+    /// Propulsive force per unit length, N/m, at the point x (relative, with its q) of a main
+    /// tether element of direction `e` and voltage `voltage_v`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn propulsion_per_length(
+        &self,
+        frame: &TidalFrame,
+        coeff_ref: &ForceCoefficients,
+        scale_power: f64,
+        x: DVec3,
+        q: f64,
+        e: DVec3,
+        wind_speed_m_s: f64,
+        voltage_v: f64,
+    ) -> DVec3 {
+        let wind_dir = frame.direction(x, q);
+        let c = wind_dir.dot(e);
+        let sin2 = 1.0 - c * c;
+        if sin2 <= 1e-30 {
+            return DVec3::ZERO;
+        }
+        let sin = sin2.sqrt();
+        // Plasma at |R + x| = |R| √(1 + q): scale ∝ r^p, pic exponent + (5/6)(m_p/e) ln r.
+        let coeff = ForceCoefficients {
+            scale: coeff_ref.scale * pow1p(q, scale_power),
+            exponent_per_u2_over_v: coeff_ref.exponent_per_u2_over_v
+                + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p(q),
+        };
+        let f = self
+            .force_model
+            .force_per_length(&coeff, wind_speed_m_s * sin, voltage_v);
+        (wind_dir - c * e) * (f / sin)
+    }
+
+    /// Accelerations, m/s², into `acc`: forces, then M_s a = F per axis. `work` has the node
+    /// count. Allocation-free.
+    #[allow(clippy::too_many_arguments)]
+    pub fn accelerations(
+        &self,
+        frame: &TidalFrame,
+        pos: &[DVec3],
+        vel: &[DVec3],
+        wind_speed_m_s: f64,
+        input: &ActuatorInput,
+        acc: &mut [DVec3],
+        tension_n: &mut [f64],
+        work: &mut [DVec3],
+    ) -> ForceTotals {
+        let totals = self.forces(frame, pos, vel, wind_speed_m_s, input, acc, tension_n);
+        self.mass_factor.solve_in_place(acc, work);
+        totals
+    }
+}
+
+impl Model {
+    /// Unit vector a → b, current length (m) and tension (N, ≥ 0) of element k.
+    #[inline]
+    pub fn element_tension(&self, k: usize, pos: &[DVec3], vel: &[DVec3]) -> (DVec3, f64, f64) {
+        let mesh = &self.mesh;
+        let (a, b) = (mesh.node_a[k] as usize, mesh.node_b[k] as usize);
+        let d = pos[b] - pos[a];
+        let len = d.length();
+        let e = d / len;
+        let l0 = mesh.rest_length_m[k];
+        let strain = (len - l0) / l0;
+        let mut t = 0.0;
+        if strain > 0.0 {
+            let rate = e.dot(vel[b] - vel[a]) / l0;
+            t = (mesh.axial_stiffness_n[k] * (strain + mesh.kelvin_voigt_s[k] * rate)).max(0.0);
+        }
+        (e, len, t)
+    }
+
+    /// Elastic nodal forces only (+T ê on node a, −T ê on node b), N.
+    pub fn elastic_forces(&self, pos: &[DVec3], vel: &[DVec3], force: &mut [DVec3]) {
+        force.fill(DVec3::ZERO);
+        for k in 0..self.mesh.n_elements() {
+            let (e, _, t) = self.element_tension(k, pos, vel);
+            force[self.mesh.node_a[k] as usize] += t * e;
+            force[self.mesh.node_b[k] as usize] -= t * e;
+        }
+    }
+
+    /// Strain energy Σ ½ E A L0 ε² over taut elements, J.
+    pub fn strain_energy_j(&self, pos: &[DVec3]) -> f64 {
+        let mesh = &self.mesh;
+        (0..mesh.n_elements())
+            .map(|k| {
+                let (a, b) = (mesh.node_a[k] as usize, mesh.node_b[k] as usize);
+                let l0 = mesh.rest_length_m[k];
+                let strain = ((pos[b] - pos[a]).length() - l0) / l0;
+                if strain > 0.0 {
+                    0.5 * mesh.axial_stiffness_n[k] * l0 * strain * strain
+                } else {
+                    0.0
+                }
+            })
+            .sum()
+    }
+}

@@ -1,0 +1,372 @@
+//! The plant: state, initial conditions and the fixed-step RK4 stepper.
+
+use crate::actuation::{ActuatorInput, Faults};
+use crate::config::{ConfigError, InitialShape, SailConfig};
+use crate::dynamics::{ForceTotals, Model, TidalFrame};
+use crate::equilibrium::{EquilibriumError, EquilibriumReport, SectorShape};
+use crate::math::{DVec3, MU_SUN_M3_S2};
+use crate::orbit::{DoubleVec3, ReferenceOrbit};
+use crate::sparse::NotPositiveDefinite;
+use crate::wind::SolarWind;
+
+/// Why a plant could not be built or stepped.
+#[derive(Debug, thiserror::Error)]
+pub enum PlantError {
+    /// The configuration is not valid.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The mass matrix could not be factored.
+    #[error("mass matrix: {0}")]
+    MassMatrix(#[from] NotPositiveDefinite),
+    /// The equilibrium initial shape was not found.
+    #[error(transparent)]
+    Equilibrium(#[from] EquilibriumError),
+    /// The input does not fit the sail.
+    #[error("input drives {got} tethers, the sail has {expected}")]
+    InputSize {
+        /// Tethers of the sail.
+        expected: usize,
+        /// Tethers of the input.
+        got: usize,
+    },
+    /// The state became NaN or infinite during a step; the plant keeps the state before it.
+    #[error("non-finite state at step {step} (t = {time_s} s): node {node}, element {element}")]
+    NonFinite {
+        /// Index of the step that failed (the state is that of step `step`).
+        step: u64,
+        /// Simulated time at the start of that step, s.
+        time_s: f64,
+        /// First node with a non-finite position or velocity.
+        node: usize,
+        /// An element attached to that node.
+        element: usize,
+    },
+}
+
+/// RK4 work space, allocated once.
+#[derive(Debug, Clone)]
+pub(crate) struct Scratch {
+    pub stage_pos: Vec<DVec3>,
+    pub stage_vel: Vec<DVec3>,
+    pub acc: Vec<DVec3>,
+    pub sum_vel: Vec<DVec3>,
+    pub sum_acc: Vec<DVec3>,
+    pub work: Vec<DVec3>,
+    pub tension_n: Vec<f64>,
+}
+
+impl Scratch {
+    fn new(n_nodes: usize, n_elements: usize) -> Scratch {
+        let v = vec![DVec3::ZERO; n_nodes];
+        Scratch {
+            stage_pos: v.clone(),
+            stage_vel: v.clone(),
+            acc: v.clone(),
+            sum_vel: v.clone(),
+            sum_acc: v.clone(),
+            work: v,
+            tension_n: vec![0.0; n_elements],
+        }
+    }
+}
+
+/// The NPFEM model of the E-sail with its state. See the crate docs for a first use.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    pub(crate) cfg: SailConfig,
+    pub(crate) model: Model,
+    /// Node positions relative to the reference point, m (S axes).
+    pub(crate) pos: Vec<DVec3>,
+    /// Node velocities relative to the reference point, m/s.
+    pub(crate) vel: Vec<DVec3>,
+    pub(crate) reference: ReferenceOrbit,
+    pub(crate) step_index: u64,
+    pub(crate) dt_s: f64,
+    pub(crate) wind: SolarWind,
+    pub(crate) wind_override_m_s: Option<f64>,
+    pub(crate) faults: Faults,
+    /// The input really applied in the last step (faults included).
+    pub(crate) applied: ActuatorInput,
+    pub(crate) scratch: Scratch,
+    pub(crate) equilibrium: Option<EquilibriumReport>,
+    pub(crate) recenterings: u64,
+}
+
+impl Plant {
+    /// Build the mesh, factor the mass matrix and place the sail in its initial state.
+    pub fn new(cfg: &SailConfig) -> Result<Plant, PlantError> {
+        cfg.check("<sail config>")?;
+        let model = Model::new(cfg)?;
+        let n_nodes = model.mesh.n_nodes;
+        let spin = cfg.initial.spin_rate_rad_s;
+        let main_len = cfg.main_tether.length_m;
+        let (sector, equilibrium) = match cfg.initial.shape {
+            InitialShape::Equilibrium if spin > 0.0 => {
+                let (s, r) = crate::equilibrium::equilibrium_sector(&model, main_len, spin)?;
+                (s, Some(r))
+            }
+            _ => (crate::equilibrium::nominal_sector(&model, main_len), None),
+        };
+        let r = cfg.initial.orbit_radius_au * crate::math::AU_M;
+        let hub_pos = DVec3::new(r, 0.0, 0.0);
+        let hub_vel = DVec3::new(0.0, (MU_SUN_M3_S2 / r).sqrt(), 0.0);
+        let axes = crate::initial::spin_plane_axes(cfg, hub_pos, hub_vel);
+        let mut pos = vec![DVec3::ZERO; n_nodes];
+        let mut vel = vec![DVec3::ZERO; n_nodes];
+        place(
+            &model,
+            &sector,
+            &axes,
+            cfg.initial.coning_deg.to_radians(),
+            &mut pos,
+        );
+        for i in 0..n_nodes {
+            vel[i] = spin * axes.n.cross(pos[i]);
+        }
+        let n_el = model.mesh.n_elements();
+        Ok(Plant {
+            cfg: cfg.clone(),
+            pos,
+            vel,
+            reference: ReferenceOrbit {
+                pos_m: DoubleVec3::new(hub_pos),
+                vel_m_s: DoubleVec3::new(hub_vel),
+            },
+            step_index: 0,
+            dt_s: cfg.integrator.dt_s,
+            wind: SolarWind::from_config(&cfg.solar_wind),
+            wind_override_m_s: None,
+            faults: Faults::none(cfg.mesh.main_tethers),
+            applied: ActuatorInput::safe(cfg),
+            scratch: Scratch::new(n_nodes, n_el),
+            equilibrium,
+            recenterings: 0,
+            model,
+        })
+    }
+
+    /// One RK4 step of dt with `input` (faults applied on top). On a non-finite result the
+    /// state stays that before the step and the error names the step and an element.
+    pub fn step(&mut self, input: &ActuatorInput) -> Result<(), PlantError> {
+        let n_main = self.model.mesh.n_main;
+        if input.n_main() != n_main || input.ru_force_n.len() != n_main {
+            return Err(PlantError::InputSize {
+                expected: n_main,
+                got: input.n_main(),
+            });
+        }
+        self.faults.apply(input, &mut self.applied);
+        let h = self.dt_s;
+        let t0 = self.time_s();
+        let (stage_ref, next_ref) = self.reference.rk4_stage_positions(h);
+        let stage_time = [t0, t0 + 0.5 * h, t0 + 0.5 * h, t0 + h];
+        let stage_factor = [0.5 * h, 0.5 * h, h];
+        let weight = [1.0, 2.0, 2.0, 1.0];
+        let s = &mut self.scratch;
+        let model = &self.model;
+        s.stage_pos.copy_from_slice(&self.pos);
+        s.stage_vel.copy_from_slice(&self.vel);
+        for stage in 0..4 {
+            let frame = TidalFrame::new(stage_ref[stage]);
+            let wind = self
+                .wind_override_m_s
+                .unwrap_or_else(|| self.wind.speed_m_s(stage_time[stage]));
+            model.accelerations(
+                &frame,
+                &s.stage_pos,
+                &s.stage_vel,
+                wind,
+                &self.applied,
+                &mut s.acc,
+                &mut s.tension_n,
+                &mut s.work,
+            );
+            let w = weight[stage];
+            if stage == 0 {
+                for i in 0..s.acc.len() {
+                    s.sum_vel[i] = s.stage_vel[i];
+                    s.sum_acc[i] = s.acc[i];
+                }
+            } else {
+                for i in 0..s.acc.len() {
+                    s.sum_vel[i] += w * s.stage_vel[i];
+                    s.sum_acc[i] += w * s.acc[i];
+                }
+            }
+            if stage < 3 {
+                let f = stage_factor[stage];
+                for i in 0..s.acc.len() {
+                    // The next stage's velocity is vel + f·acc; its position pos + f·vel of
+                    // this stage.
+                    s.stage_pos[i] = self.pos[i] + f * s.stage_vel[i];
+                    s.stage_vel[i] = self.vel[i] + f * s.acc[i];
+                }
+            }
+        }
+        let mut check = 0.0;
+        for i in 0..s.acc.len() {
+            s.stage_pos[i] = self.pos[i] + (h / 6.0) * s.sum_vel[i];
+            s.stage_vel[i] = self.vel[i] + (h / 6.0) * s.sum_acc[i];
+            check += s.stage_pos[i].element_sum() + s.stage_vel[i].element_sum();
+        }
+        if !check.is_finite() {
+            let node = (0..s.acc.len())
+                .find(|&i| !(s.stage_pos[i].is_finite() && s.stage_vel[i].is_finite()))
+                .unwrap_or(0);
+            return Err(PlantError::NonFinite {
+                step: self.step_index,
+                time_s: t0,
+                node,
+                element: model.mesh.element_at_node(node),
+            });
+        }
+        std::mem::swap(&mut self.pos, &mut s.stage_pos);
+        std::mem::swap(&mut self.vel, &mut s.stage_vel);
+        self.reference = next_ref;
+        self.step_index += 1;
+        if self.pos[0].length() > self.cfg.integrator.recenter_distance_m {
+            self.recenter();
+        }
+        Ok(())
+    }
+
+    /// Move the reference point onto the hub (exact in the relative coordinates' precision).
+    fn recenter(&mut self) {
+        let (dx, dv) = (self.pos[0], self.vel[0]);
+        self.reference.shift(dx, dv);
+        for i in 0..self.pos.len() {
+            self.pos[i] -= dx;
+            self.vel[i] -= dv;
+        }
+        self.recenterings += 1;
+    }
+
+    /// Simulated time, s (step index × dt).
+    pub fn time_s(&self) -> f64 {
+        self.step_index as f64 * self.dt_s
+    }
+
+    /// Steps taken.
+    pub fn step_index(&self) -> u64 {
+        self.step_index
+    }
+
+    /// Integration step, s.
+    pub fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+
+    /// Number of main tethers N.
+    pub fn n_main(&self) -> usize {
+        self.model.mesh.n_main
+    }
+
+    /// Number of nodes (hub included).
+    pub fn n_nodes(&self) -> usize {
+        self.model.mesh.n_nodes
+    }
+
+    /// The configuration the plant was built from.
+    pub fn config(&self) -> &SailConfig {
+        &self.cfg
+    }
+
+    /// Mesh, mass matrix and force model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// How the equilibrium initial shape was found (`None` for `nominal` or Ω₀ = 0).
+    pub fn equilibrium_report(&self) -> Option<EquilibriumReport> {
+        self.equilibrium
+    }
+
+    /// Times the reference orbit was re-centred on the hub.
+    pub fn recenterings(&self) -> u64 {
+        self.recenterings
+    }
+
+    /// Force the solar-wind speed (m/s) from now on, or return to the profile with `None`.
+    pub fn set_solar_wind_override(&mut self, speed_m_s: Option<f64>) {
+        self.wind_override_m_s = speed_m_s;
+    }
+
+    /// Solar-wind speed at the current time, m/s.
+    pub fn solar_wind_speed_m_s(&self) -> f64 {
+        self.wind_override_m_s
+            .unwrap_or_else(|| self.wind.speed_m_s(self.time_s()))
+    }
+
+    /// The active actuator faults.
+    pub fn faults(&self) -> &Faults {
+        &self.faults
+    }
+
+    /// Change the actuator faults (applied from the next step).
+    pub fn faults_mut(&mut self) -> &mut Faults {
+        &mut self.faults
+    }
+
+    /// The input applied in the last step (faults included).
+    pub fn applied_input(&self) -> &ActuatorInput {
+        &self.applied
+    }
+
+    /// Node positions relative to the hub, m (S axes), into `out` (length: node count).
+    pub fn positions_rel_hub_m(&self, out: &mut [DVec3]) {
+        for (o, p) in out.iter_mut().zip(&self.pos) {
+            *o = *p - self.pos[0];
+        }
+    }
+
+    /// Node velocities relative to the hub, m/s, into `out`.
+    pub fn velocities_rel_hub_m_s(&self, out: &mut [DVec3]) {
+        for (o, v) in out.iter_mut().zip(&self.vel) {
+            *o = *v - self.vel[0];
+        }
+    }
+
+    /// Hub heliocentric position, m.
+    pub fn hub_position_helio_m(&self) -> DVec3 {
+        self.reference.pos_m.plus(self.pos[0])
+    }
+
+    /// Hub heliocentric velocity, m/s.
+    pub fn hub_velocity_helio_m_s(&self) -> DVec3 {
+        self.reference.vel_m_s.plus(self.vel[0])
+    }
+
+    /// Re-evaluate forces at the current state (tensions into the scratch space).
+    pub(crate) fn evaluate_now(&mut self) -> ForceTotals {
+        let frame = TidalFrame::new(self.reference.pos_m.value());
+        let wind = self.solar_wind_speed_m_s();
+        let s = &mut self.scratch;
+        self.model.forces(
+            &frame,
+            &self.pos,
+            &self.vel,
+            wind,
+            &self.applied,
+            &mut s.acc,
+            &mut s.tension_n,
+        )
+    }
+}
+
+/// Place a sector shape in 3-D: sectors rotated about n, the in-plane shape in the (e1, e2)
+/// plane, then the cone map p → |p| (cos β p̂ + sin β n).
+fn place(
+    model: &Model,
+    sector: &SectorShape,
+    axes: &crate::initial::SpinPlaneAxes,
+    coning_rad: f64,
+    pos: &mut [DVec3],
+) {
+    crate::equilibrium::planar_positions(model, sector, pos);
+    let (sb, cb) = coning_rad.sin_cos();
+    for p in pos.iter_mut() {
+        let radius = p.truncate().length();
+        let inplane = axes.e1 * p.x + axes.e2 * p.y;
+        *p = inplane * cb + axes.n * (radius * sb);
+    }
+}

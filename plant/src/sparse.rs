@@ -1,0 +1,247 @@
+//! Sparse symmetric matrices and their LDLᵀ factorisation under a minimum-degree ordering.
+//!
+//! The sail's mass matrix couples each node only with its element neighbours: a tree (hub and
+//! main tethers) closed by a ring (auxiliary tethers). Eliminating in minimum-degree order
+//! removes chain nodes first, so the factor keeps O(n) non-zeros and one solve is O(n).
+//! The factorisation runs once; [`Ldlt::solve_in_place`] is allocation-free.
+
+use crate::math::DVec3;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// A symmetric sparse matrix in compressed rows (both triangles stored).
+#[derive(Debug, Clone)]
+pub struct SymmetricCsr {
+    /// Matrix order.
+    pub n: usize,
+    /// Row start offsets into `col` and `val` (length n + 1).
+    pub row_start: Vec<usize>,
+    /// Column of each stored entry.
+    pub col: Vec<usize>,
+    /// Value of each stored entry.
+    pub val: Vec<f64>,
+}
+
+impl SymmetricCsr {
+    /// Build from (row, col, value) triplets of the lower or upper triangle or both; entries
+    /// off the diagonal are mirrored, duplicates are summed.
+    pub fn from_triplets(n: usize, triplets: &[(usize, usize, f64)]) -> SymmetricCsr {
+        let mut rows: Vec<BTreeMap<usize, f64>> = vec![BTreeMap::new(); n];
+        for &(i, j, v) in triplets {
+            *rows[i].entry(j).or_insert(0.0) += v;
+            if i != j {
+                *rows[j].entry(i).or_insert(0.0) += v;
+            }
+        }
+        let mut m = SymmetricCsr {
+            n,
+            row_start: vec![0],
+            col: Vec::new(),
+            val: Vec::new(),
+        };
+        for row in rows {
+            for (j, v) in row {
+                m.col.push(j);
+                m.val.push(v);
+            }
+            m.row_start.push(m.col.len());
+        }
+        m
+    }
+
+    /// y = A x, for vectors of `DVec3` (the same scalar matrix on each axis).
+    pub fn mul_vec3(&self, x: &[DVec3], y: &mut [DVec3]) {
+        for (i, yi) in y.iter_mut().enumerate().take(self.n) {
+            let mut acc = DVec3::ZERO;
+            for k in self.row_start[i]..self.row_start[i + 1] {
+                acc += self.val[k] * x[self.col[k]];
+            }
+            *yi = acc;
+        }
+    }
+
+    /// The quadratic form Σ A_ij (x_i · y_j).
+    pub fn bilinear(&self, x: &[DVec3], y: &[DVec3]) -> f64 {
+        let mut sum = 0.0;
+        for i in 0..self.n {
+            for k in self.row_start[i]..self.row_start[i + 1] {
+                sum += self.val[k] * x[i].dot(y[self.col[k]]);
+            }
+        }
+        sum
+    }
+
+    /// Row sums (the lumped mass of each node for a mass matrix).
+    pub fn row_sums(&self) -> Vec<f64> {
+        (0..self.n)
+            .map(|i| {
+                self.val[self.row_start[i]..self.row_start[i + 1]]
+                    .iter()
+                    .sum()
+            })
+            .collect()
+    }
+
+    /// Entry (i, j), 0 when not stored.
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        let cols = &self.col[self.row_start[i]..self.row_start[i + 1]];
+        match cols.binary_search(&j) {
+            Ok(k) => self.val[self.row_start[i] + k],
+            Err(_) => 0.0,
+        }
+    }
+}
+
+/// Why a matrix could not be factored.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("the matrix is not positive definite: pivot {pivot} of row {row} is ≤ 0")]
+pub struct NotPositiveDefinite {
+    /// Original row index at which elimination met the bad pivot.
+    pub row: usize,
+    /// The pivot value.
+    pub pivot: f64,
+}
+
+/// LDLᵀ factor of P A Pᵀ, with P a minimum-degree permutation.
+#[derive(Debug, Clone)]
+pub struct Ldlt {
+    /// `perm[k]` = original index eliminated k-th.
+    perm: Vec<usize>,
+    /// Column starts of the strictly lower factor L (permuted indices, length n + 1).
+    col_start: Vec<usize>,
+    /// Row (permuted index, > column) of each stored entry of L.
+    row: Vec<usize>,
+    /// Value of each stored entry of L.
+    val: Vec<f64>,
+    /// 1 / D_kk.
+    inv_diag: Vec<f64>,
+}
+
+impl Ldlt {
+    /// Factor a symmetric positive definite matrix.
+    pub fn factor(a: &SymmetricCsr) -> Result<Ldlt, NotPositiveDefinite> {
+        let n = a.n;
+        let perm = minimum_degree_order(a);
+        let mut position = vec![0; n];
+        for (k, &p) in perm.iter().enumerate() {
+            position[p] = k;
+        }
+        // Lower triangle of P A Pᵀ by columns, then right-looking elimination.
+        let mut cols: Vec<BTreeMap<usize, f64>> = vec![BTreeMap::new(); n];
+        let mut diag = vec![0.0; n];
+        for i in 0..n {
+            for k in a.row_start[i]..a.row_start[i + 1] {
+                let (pi, pj) = (position[i], position[a.col[k]]);
+                if pi == pj {
+                    diag[pi] += a.val[k];
+                } else if pi > pj {
+                    *cols[pj].entry(pi).or_insert(0.0) += a.val[k];
+                }
+            }
+        }
+        let mut ldlt = Ldlt {
+            perm,
+            col_start: vec![0],
+            row: Vec::new(),
+            val: Vec::new(),
+            inv_diag: vec![0.0; n],
+        };
+        for k in 0..n {
+            let d = diag[k];
+            if d.is_nan() || d <= 0.0 {
+                return Err(NotPositiveDefinite {
+                    row: ldlt.perm[k],
+                    pivot: d,
+                });
+            }
+            let entries: Vec<(usize, f64)> = cols[k].iter().map(|(&i, &v)| (i, v / d)).collect();
+            for (x, &(i, li)) in entries.iter().enumerate() {
+                diag[i] -= li * d * li;
+                for &(j, lj) in &entries[..x] {
+                    // i > j: update entry (i, j) in column j.
+                    *cols[j].entry(i).or_insert(0.0) -= li * d * lj;
+                }
+            }
+            for (i, l) in entries {
+                ldlt.row.push(i);
+                ldlt.val.push(l);
+            }
+            ldlt.col_start.push(ldlt.row.len());
+            ldlt.inv_diag[k] = 1.0 / d;
+        }
+        Ok(ldlt)
+    }
+
+    /// Matrix order.
+    pub fn order(&self) -> usize {
+        self.perm.len()
+    }
+
+    /// Stored non-zeros of the strictly lower factor.
+    pub fn factor_nonzeros(&self) -> usize {
+        self.row.len()
+    }
+
+    /// Solve A x = b for the three axes at once: `b` is overwritten by x. `work` must have
+    /// the matrix order; no allocation.
+    pub fn solve_in_place(&self, b: &mut [DVec3], work: &mut [DVec3]) {
+        let n = self.order();
+        for k in 0..n {
+            work[k] = b[self.perm[k]];
+        }
+        for k in 0..n {
+            let yk = work[k];
+            for e in self.col_start[k]..self.col_start[k + 1] {
+                work[self.row[e]] -= self.val[e] * yk;
+            }
+        }
+        for k in 0..n {
+            work[k] *= self.inv_diag[k];
+        }
+        for k in (0..n).rev() {
+            let mut yk = work[k];
+            for e in self.col_start[k]..self.col_start[k + 1] {
+                yk -= self.val[e] * work[self.row[e]];
+            }
+            work[k] = yk;
+        }
+        for k in 0..n {
+            b[self.perm[k]] = work[k];
+        }
+    }
+}
+
+/// Greedy minimum-degree elimination order of the matrix graph (ties: lowest index), on the
+/// explicit elimination graph. Run once at set-up; O(n · fill) for the sail's graphs.
+fn minimum_degree_order(a: &SymmetricCsr) -> Vec<usize> {
+    let n = a.n;
+    let mut adj: Vec<BTreeSet<usize>> = (0..n)
+        .map(|i| {
+            a.col[a.row_start[i]..a.row_start[i + 1]]
+                .iter()
+                .copied()
+                .filter(|&j| j != i)
+                .collect()
+        })
+        .collect();
+    let mut by_degree: BTreeSet<(usize, usize)> = (0..n).map(|i| (adj[i].len(), i)).collect();
+    let mut order = Vec::with_capacity(n);
+    while let Some((_, v)) = by_degree.pop_first() {
+        order.push(v);
+        let neighbours: Vec<usize> = adj[v].iter().copied().collect();
+        for &u in &neighbours {
+            by_degree.remove(&(adj[u].len(), u));
+            adj[u].remove(&v);
+        }
+        for (x, &u) in neighbours.iter().enumerate() {
+            for &w in &neighbours[x + 1..] {
+                adj[u].insert(w);
+                adj[w].insert(u);
+            }
+        }
+        for &u in &neighbours {
+            by_degree.insert((adj[u].len(), u));
+        }
+        adj[v].clear();
+    }
+    order
+}
