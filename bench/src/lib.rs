@@ -10,5 +10,6 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod metrics;
 pub mod report;
 pub mod scenario;
