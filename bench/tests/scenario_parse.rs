@@ -10,6 +10,7 @@ const FACTS: SailFacts = SailFacts {
     plant_rate_hz: 100.0,
     n_main: 12,
     voltage_limit_v: 40e3,
+    has_aux: true,
 };
 
 const GOOD: &str = r#"

@@ -9,10 +9,10 @@
 //! use esail_bench::metrics::{Metrics, MetricsParams, truth::synthetic_state};
 //! use glam::DVec3;
 //! let mut m = Metrics::new(MetricsParams::example(), None);
-//! let mut s = synthetic_state(12, 1e4, DVec3::X, 0.004, 0.0, DVec3::new(1.5e11, 0.0, 0.0));
-//! m.on_state(&s, None);
+//! let s = synthetic_state(12, 1e4, DVec3::X, 0.004, 0.0, DVec3::new(1.5e11, 0.0, 0.0));
+//! m.on_state(&s);
 //! let v = m.values();
-//! assert_eq!(v["stability.adjacent_dev_max_deg"], Some(0.0));
+//! assert!(v["stability.adjacent_dev_max_deg"].unwrap() < 1e-9);
 //! ```
 
 pub mod control;
@@ -27,7 +27,7 @@ use esail_bus::{Command, Estimate, PlantCounters, PlantState};
 use glam::DVec3;
 use stability::StabilityMetrics;
 use std::collections::BTreeMap;
-use timing::{StateTiming, TimingMetrics};
+use timing::TimingMetrics;
 use truth::{Truth, angle_between_deg};
 
 /// Metric values by report key; `None` where the run gives no value.
@@ -136,9 +136,8 @@ impl Metrics {
         }
     }
 
-    /// A plant state, with its timing facts when the plant reports them (the header's `seq`,
-    /// time and publish time are used when `timing` is `None`).
-    pub fn on_state(&mut self, s: &PlantState, timing: Option<&StateTiming>) {
+    /// A plant state.
+    pub fn on_state(&mut self, s: &PlantState) {
         match self.place(s.header.sim_time_s) {
             -1 => {
                 self.counters_before = s.counters;
@@ -147,16 +146,7 @@ impl Metrics {
             1 => return,
             _ => {}
         }
-        let fallback = StateTiming {
-            seq: s.header.seq,
-            sim_time_s: s.header.sim_time_s,
-            publish_ns: s.header.publish_time_ns,
-            tick_scheduled_ns: None,
-            tick_wake_ns: None,
-            last_command: None,
-            active_command_state_seq: None,
-        };
-        self.timing.on_state(timing.unwrap_or(&fallback));
+        self.timing.on_state(s);
         let truth = Truth::of(s);
         self.stability.on_state(s, &truth, self.params.has_aux);
         self.control.on_state(&self.params.control, s, &truth);

@@ -47,7 +47,7 @@ fn run(window: Option<[f64; 2]>) -> MetricValues {
     let mut m = Metrics::new(params(), window);
     for k in 0..=200 {
         let t = k as f64;
-        m.on_state(&state_at(t, alpha(t)), None);
+        m.on_state(&state_at(t, alpha(t)));
     }
     m.values()
 }
@@ -109,7 +109,7 @@ fn a_setpoint_change_restarts_settling() {
         } else {
             (55.0 - (t - 150.0) / 10.0).max(50.0)
         };
-        m.on_state(&state_at(t, a), None);
+        m.on_state(&state_at(t, a));
     }
     let v = m.values();
     // 55 → 50 at 0.1°/s: within 0.95° of 50 from t = 190.5 s (first sample 191 s), 41 s
@@ -122,7 +122,7 @@ fn a_setpoint_change_restarts_settling() {
 fn a_sail_that_never_settles_has_no_settling_time() {
     let mut m = Metrics::new(params(), None);
     for k in 0..=50 {
-        m.on_state(&state_at(k as f64, 30.0), None);
+        m.on_state(&state_at(k as f64, 30.0));
     }
     assert_eq!(m.values()["control.settling_time_s"], None);
 }
@@ -131,7 +131,7 @@ fn a_sail_that_never_settles_has_no_settling_time() {
 fn estimate_errors_are_measured_against_the_state_they_answer() {
     let mut m = Metrics::new(params(), None);
     let s = state_at(0.0, 30.0);
-    m.on_state(&s, None);
+    m.on_state(&s);
     let mut e = Estimate::zeroed();
     e.valid = 1;
     e.source.state_seq = 0;
@@ -157,7 +157,7 @@ fn energy_and_momentum_drift_are_relative_to_the_first_state() {
         let mut s = state_at(k as f64, 30.0);
         s.energy_internal_j = *e;
         s.angular_momentum_internal_nms = [0.0, 0.0, *l];
-        m.on_state(&s, None);
+        m.on_state(&s);
     }
     let v = m.values();
     assert!((get(&v, "stability.energy_drift_rel") - 2e-3).abs() < 1e-12);

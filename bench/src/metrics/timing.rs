@@ -1,68 +1,8 @@
-//! Timing metrics from the headers of the payloads: tick lateness, period jitter, loop latency
-//! and each hop, command age, lost samples.
+//! Timing metrics from the payloads: tick lateness, period jitter, loop latency and each hop
+//! (from the plant's `last_command` timeline), command age, lost samples.
 
 use super::histogram::LatencyHistogram;
-use esail_bus::{Command, Estimate};
-
-/// The plant's report of the last command it received (see docs/architecture.md, "Requests from
-/// the bench").
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct CommandReceipt {
-    /// `source.state_seq` of that command.
-    pub state_seq: u64,
-    /// Its `header.publish_time_ns`.
-    pub command_publish_ns: u64,
-    /// CLOCK_MONOTONIC time the plant received it, ns.
-    pub received_ns: u64,
-}
-
-/// The timing facts of one plant state (what the state's header and the plant's timing fields
-/// say; `None` where the plant does not report them).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StateTiming {
-    /// `header.seq` (the control tick index).
-    pub seq: u64,
-    /// `header.sim_time_s`.
-    pub sim_time_s: f64,
-    /// `header.publish_time_ns`.
-    pub publish_ns: u64,
-    /// The tick's scheduled wake time, ns (realtime only).
-    pub tick_scheduled_ns: Option<u64>,
-    /// When the plant woke for the tick, ns.
-    pub tick_wake_ns: Option<u64>,
-    /// The last command received before this state was published.
-    pub last_command: Option<CommandReceipt>,
-    /// The state the command applied from this state on answers (`None`: safe input).
-    pub active_command_state_seq: Option<u64>,
-}
-
-/// Size of the rings that match a sample to the publish time of its source.
-const RING: usize = 1024;
-
-/// Publish times of recent samples by sequence number.
-#[derive(Debug, Clone)]
-struct PublishRing {
-    seq: Box<[u64; RING]>,
-    time_ns: Box<[u64; RING]>,
-}
-
-impl PublishRing {
-    fn new() -> Self {
-        PublishRing {
-            seq: Box::new([u64::MAX; RING]),
-            time_ns: Box::new([0; RING]),
-        }
-    }
-    fn insert(&mut self, seq: u64, time_ns: u64) {
-        let i = (seq % RING as u64) as usize;
-        self.seq[i] = seq;
-        self.time_ns[i] = time_ns;
-    }
-    fn get(&self, seq: u64) -> Option<u64> {
-        let i = (seq % RING as u64) as usize;
-        (self.seq[i] == seq).then_some(self.time_ns[i])
-    }
-}
+use esail_bus::{Command, Estimate, PlantState};
 
 /// Counts gaps in a stream's sequence numbers (a restarted publisher starts again from 0: that
 /// is a restart, not a loss).
@@ -117,10 +57,8 @@ pub struct TimingMetrics {
     /// See `lost_state`.
     pub lost_command: GapCounter,
     nominal_period_ns: Option<u64>,
-    state_publish: PublishRing,
-    estimate_publish: PublishRing,
     last_wake: Option<(u64, u64)>,
-    last_receipt: Option<CommandReceipt>,
+    last_command: Option<(u64, u64)>,
 }
 
 impl TimingMetrics {
@@ -143,64 +81,64 @@ impl TimingMetrics {
             lost_estimate: GapCounter::default(),
             lost_command: GapCounter::default(),
             nominal_period_ns,
-            state_publish: PublishRing::new(),
-            estimate_publish: PublishRing::new(),
             last_wake: None,
-            last_receipt: None,
+            last_command: None,
         }
     }
 
     /// A plant state.
-    pub fn on_state(&mut self, t: &StateTiming) {
-        self.lost_state.note(t.seq);
-        self.state_publish.insert(t.seq, t.publish_ns);
-        if let (Some(sched), Some(wake)) = (t.tick_scheduled_ns, t.tick_wake_ns)
-            && sched > 0
-        {
+    pub fn on_state(&mut self, s: &PlantState) {
+        let seq = s.header.seq;
+        self.lost_state.note(seq);
+        let (sched, wake) = (s.tick_scheduled_time_ns, s.tick_wake_time_ns);
+        if sched > 0 && wake > 0 {
             self.tick_lateness.record_ns(wake.saturating_sub(sched));
         }
-        if let (Some(period), Some(wake)) = (self.nominal_period_ns, t.tick_wake_ns) {
-            if let Some((seq, last)) = self.last_wake
-                && seq + 1 == t.seq
-            {
-                let actual = wake.saturating_sub(last);
-                self.period_jitter.record_ns(actual.abs_diff(period));
-            }
-            self.last_wake = Some((t.seq, wake));
-        }
-        if let Some(r) = t.last_command
-            && self.last_receipt != Some(r)
+        if let Some(period) = self.nominal_period_ns
+            && wake > 0
         {
-            self.last_receipt = Some(r);
-            if let Some(state_pub) = self.state_publish.get(r.state_seq) {
-                self.loop_latency
-                    .record_ns(r.received_ns.saturating_sub(state_pub));
+            if let Some((last_seq, last)) = self.last_wake
+                && last_seq + 1 == seq
+            {
+                self.period_jitter
+                    .record_ns(wake.saturating_sub(last).abs_diff(period));
             }
-            self.controller_to_plant
-                .record_ns(r.received_ns.saturating_sub(r.command_publish_ns));
+            self.last_wake = Some((seq, wake));
         }
-        if let Some(active) = t.active_command_state_seq {
-            let age = t.seq.saturating_sub(active);
+        let c = &s.last_command;
+        // The same command is reported by every state until the next one arrives.
+        let id = (c.command_seq, c.plant_received_ns);
+        if c.valid != 0 && self.last_command != Some(id) {
+            self.last_command = Some(id);
+            self.loop_latency.record_ns(c.loop_latency_ns());
+            let hops = c.hops_ns();
+            for (hist, ns) in [
+                &mut self.plant_to_estimator,
+                &mut self.estimator_compute,
+                &mut self.estimator_to_controller,
+                &mut self.controller_compute,
+                &mut self.controller_to_plant,
+            ]
+            .into_iter()
+            .zip(hops)
+            {
+                hist.record_ns(ns);
+            }
+        }
+        if s.active_command_state_seq != u64::MAX {
+            let age = seq.saturating_sub(s.active_command_state_seq);
             self.command_age_sum += age;
             self.command_age_count += 1;
             self.command_age_max = Some(self.command_age_max.map_or(age, |m| m.max(age)));
         }
     }
 
-    /// An estimate.
+    /// An estimate (only its sequence number: the hops come from the plant's timeline).
     pub fn on_estimate(&mut self, e: &Estimate) {
         self.lost_estimate.note(e.header.seq);
-        self.estimate_publish
-            .insert(e.header.seq, e.header.publish_time_ns);
-        self.plant_to_estimator.record_ns(
-            e.source
-                .received_time_ns
-                .saturating_sub(e.source.state_publish_time_ns),
-        );
-        self.estimator_compute.record_ns(e.source.compute_ns);
     }
 
-    /// A command.
+    /// A command (only its sequence number).
     pub fn on_command(&mut self, c: &Command) {
         if c.header.seq == 0 {
             // A (re)started controller: its numbering starts again.
@@ -210,11 +148,6 @@ impl TimingMetrics {
             };
         }
         self.lost_command.note(c.header.seq);
-        if let Some(est_pub) = self.estimate_publish.get(c.estimate_seq) {
-            self.estimator_to_controller
-                .record_ns(c.source.received_time_ns.saturating_sub(est_pub));
-        }
-        self.controller_compute.record_ns(c.source.compute_ns);
     }
 
     /// The histograms by report group name (without the `timing.` or `timing.floor.` prefix).
@@ -238,54 +171,48 @@ impl TimingMetrics {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use esail_bus::CommandTiming;
 
-    fn state(seq: u64, publish_ns: u64) -> StateTiming {
-        StateTiming {
-            seq,
-            sim_time_s: seq as f64 * 0.1,
-            publish_ns,
-            tick_scheduled_ns: Some(seq * 1_000_000 + 1),
-            tick_wake_ns: Some(seq * 1_000_000 + 1 + 20_000 * (seq % 2)),
-            last_command: None,
-            active_command_state_seq: None,
-        }
+    fn state(seq: u64) -> PlantState {
+        let mut s = PlantState::zeroed();
+        s.header.seq = seq;
+        s.tick_scheduled_time_ns = seq * 1_000_000 + 1;
+        s.tick_wake_time_ns = seq * 1_000_000 + 1 + 20_000 * (seq % 2);
+        s.active_command_state_seq = u64::MAX;
+        s.last_command = CommandTiming::NONE;
+        s
     }
 
     #[test]
-    fn hops_add_up_to_the_loop_latency_of_a_synthetic_chain() {
+    fn hops_add_up_to_the_loop_latency_and_repeats_count_once() {
         let mut m = TimingMetrics::new(Some(1_000_000));
+        m.on_state(&state(0));
         let t0 = 5_000_000;
-        m.on_state(&state(0, t0));
-        let mut e = Estimate::zeroed();
-        e.header.seq = 0;
-        e.source.state_seq = 0;
-        e.source.state_publish_time_ns = t0;
-        e.source.received_time_ns = t0 + 10_000;
-        e.source.compute_ns = 3_000;
-        e.header.publish_time_ns = t0 + 13_000;
-        m.on_estimate(&e);
-        let mut c = Command::zeroed();
-        c.estimate_seq = 0;
-        c.source.received_time_ns = t0 + 25_000;
-        c.source.compute_ns = 2_000;
-        c.header.publish_time_ns = t0 + 27_000;
-        m.on_command(&c);
-        let mut s1 = state(1, t0 + 1_000_000);
-        s1.last_command = Some(CommandReceipt {
+        let timing = CommandTiming {
             state_seq: 0,
-            command_publish_ns: t0 + 27_000,
-            received_ns: t0 + 40_000,
-        });
-        s1.active_command_state_seq = Some(0);
-        m.on_state(&s1);
-        // The same receipt repeated in the next state is not counted twice.
-        let mut s2 = state(2, t0 + 2_000_000);
-        s2.last_command = s1.last_command;
-        s2.active_command_state_seq = Some(0);
-        m.on_state(&s2);
+            command_seq: 0,
+            state_publish_time_ns: t0,
+            estimator_received_ns: t0 + 10_000,
+            estimator_compute_ns: 3_000,
+            estimate_publish_time_ns: t0 + 13_000,
+            controller_received_ns: t0 + 25_000,
+            controller_compute_ns: 2_000,
+            command_publish_time_ns: t0 + 27_000,
+            plant_received_ns: t0 + 40_000,
+            valid: 1,
+            late: 0,
+        };
+        for seq in [1, 2] {
+            let mut s = state(seq);
+            s.last_command = timing;
+            s.active_command_state_seq = 0;
+            m.on_state(&s);
+        }
         let us = |h: &LatencyHistogram| h.stat("p50").unwrap();
         assert_eq!(m.loop_latency.len(), 1);
         assert!((us(&m.loop_latency) - 40.0).abs() < 0.05);
+        assert!((us(&m.plant_to_estimator) - 10.0).abs() < 0.01);
+        assert!((us(&m.controller_to_plant) - 13.0).abs() < 0.01);
         let parts = us(&m.plant_to_estimator)
             + us(&m.estimator_compute)
             + us(&m.estimator_to_controller)
@@ -298,6 +225,15 @@ mod tests {
         assert!((m.tick_lateness.stat("max").unwrap() - 20.0).abs() < 0.05);
         assert_eq!(m.period_jitter.len(), 2);
         assert!((m.period_jitter.stat("max").unwrap() - 20.0).abs() < 0.05);
+    }
+
+    #[test]
+    fn lockstep_states_have_no_lateness() {
+        let mut m = TimingMetrics::new(None);
+        let mut s = state(3);
+        s.tick_scheduled_time_ns = 0;
+        m.on_state(&s);
+        assert!(m.tick_lateness.is_empty() && m.period_jitter.is_empty());
     }
 
     #[test]

@@ -37,6 +37,15 @@ pub enum ScenarioError {
         #[source]
         source: toml::de::Error,
     },
+    /// The sail definition is refused by the plant's parser (its message names the key).
+    #[error("sail of {file}: {source}")]
+    Sail {
+        /// The scenario (for an inline sail) or the sail file.
+        file: PathBuf,
+        /// The plant's error.
+        #[source]
+        source: Box<esail_plant::ConfigError>,
+    },
     /// A key holds a value of the right type but outside what is allowed.
     #[error("{file}: key `{key}`: expected {expected}, found {found}")]
     Invalid {

@@ -17,7 +17,7 @@
 //! "#;
 //! let path = std::path::Path::new("configs/scenarios/example.toml");
 //! let scenario = Scenario::from_toml_str(text, path).unwrap();
-//! scenario.validate(&SailFacts { plant_rate_hz: 100.0, n_main: 12, voltage_limit_v: 40e3 }).unwrap();
+//! scenario.validate(&SailFacts { plant_rate_hz: 100.0, n_main: 12, voltage_limit_v: 40e3, has_aux: true }).unwrap();
 //! assert_eq!(scenario.name, "example");
 //! assert_eq!(scenario.setpoints().len(), 2);
 //! ```
@@ -34,7 +34,7 @@ pub use error::ScenarioError;
 pub use event::{
     DelayedStream, EventAction, ProcessAction, SetpointDeg, TargetProcess, TimedEvent, wrap_deg,
 };
-pub use sail::{SailFacts, SailSource, sail_text};
+pub use sail::{SailFacts, SailSource, load_sail_facts, sail_facts, sail_text};
 pub use settings::*;
 
 use serde::Deserialize;

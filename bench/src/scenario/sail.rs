@@ -22,6 +22,8 @@ pub struct SailFacts {
     pub n_main: u32,
     /// Upper limit of a tether voltage, V.
     pub voltage_limit_v: f64,
+    /// Whether the sail has auxiliary tethers.
+    pub has_aux: bool,
 }
 
 /// The sail's TOML text and the path its errors are reported against.
@@ -38,4 +40,26 @@ pub fn sail_text(source: &SailSource, scenario: &Path) -> Result<(String, PathBu
             scenario.to_path_buf(),
         )),
     }
+}
+
+/// Validate the sail with the plant's own parser and read the facts the bench needs.
+pub fn sail_facts(text: &str, origin: &Path) -> Result<SailFacts, ScenarioError> {
+    let cfg = esail_plant::SailConfig::from_toml_str(text, origin).map_err(|source| {
+        ScenarioError::Sail {
+            file: origin.to_path_buf(),
+            source: Box::new(source),
+        }
+    })?;
+    Ok(SailFacts {
+        plant_rate_hz: 1.0 / cfg.integrator.dt_s,
+        n_main: cfg.mesh.main_tethers as u32,
+        voltage_limit_v: cfg.actuators.max_voltage_v,
+        has_aux: cfg.mesh.aux_tethers,
+    })
+}
+
+/// Read the scenario's sail, validate it and return its facts.
+pub fn load_sail_facts(source: &SailSource, scenario: &Path) -> Result<SailFacts, ScenarioError> {
+    let (text, origin) = sail_text(source, scenario)?;
+    sail_facts(&text, &origin)
 }
