@@ -1,0 +1,379 @@
+//! Law configuration: serde + TOML, every default documented (the study's values).
+
+use serde::{Deserialize, Serialize};
+
+/// How a torque demand is realised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Actuation {
+    /// Thrusters at the remote units (physics.md 7.17–7.19).
+    #[default]
+    Thrust,
+    /// Tether voltage modulation about the baseline (7.20–7.22).
+    Voltage,
+}
+
+/// Actuator limits (physics.md 3.2, the study's values).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
+pub struct Limits {
+    /// Largest force magnitude per remote unit, N. Default 0.01.
+    pub ru_force_n: f64,
+    /// Largest hub torque magnitude, N·m. Default 0.01.
+    pub hub_torque_nm: f64,
+    /// Lowest tether voltage, V. Default 0.
+    pub voltage_min_v: f64,
+    /// Highest tether voltage, V. Default 40 000.
+    pub voltage_max_v: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            ru_force_n: 0.01,
+            hub_torque_nm: 0.01,
+            voltage_min_v: 0.0,
+            voltage_max_v: 40e3,
+        }
+    }
+}
+
+/// The sail as the laws model it: the reduced-order rigid disc (physics.md §5) and the
+/// `simplified` tether force model (3.16–3.17) inverted by the voltage mapping.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
+pub struct SailModel {
+    /// Number of main tethers N. Default 12.
+    pub n_main: usize,
+    /// Main tether length L, m. Default 10 000.
+    pub tether_length_m: f64,
+    /// Remote-unit mass, kg. Default 1.5.
+    pub remote_unit_mass_kg: f64,
+    /// Mass of one auxiliary tether (counted once per remote unit), kg.
+    /// Default 1.4001 (5176 m × 2.705e-4 kg/m, Table 4-1 taken literally).
+    pub aux_tether_mass_kg: f64,
+    /// Main tether linear density, kg/m. Default 1.155e-5.
+    pub tether_density_kg_m: f64,
+    /// Nominal spin rate Ω₀ of the reduced-order model and of ψ = phase − Ω₀·t, rad/s.
+    /// Must equal the estimator's `nominal-spin-rate-rad-s`. Default 0.004.
+    pub spin_rate_rad_s: f64,
+    /// Gravitational parameter of the Sun, m³/s² (orbital rate √(μ/r³)). Default 1.32712440018e20.
+    pub mu_sun_m3_s2: f64,
+    /// Solar wind speed assumed by the voltage mapping, m/s. Default 400 000.
+    pub solar_wind_speed_m_s: f64,
+    /// Electron density at 1 au, m⁻³ (scaled as (au/r)²). Default 7.3e6.
+    pub electron_density_1au_m3: f64,
+    /// Solar wind potential V_w, V. Default 1000.
+    pub wind_potential_v: f64,
+    /// Baseline tether voltage V_base, V. Default 20 000.
+    pub baseline_voltage_v: f64,
+}
+
+impl Default for SailModel {
+    fn default() -> Self {
+        SailModel {
+            n_main: 12,
+            tether_length_m: 10e3,
+            remote_unit_mass_kg: 1.5,
+            aux_tether_mass_kg: 5176.0 * 2.705e-4,
+            tether_density_kg_m: 1.155e-5,
+            spin_rate_rad_s: 0.004,
+            mu_sun_m3_s2: 1.32712440018e20,
+            solar_wind_speed_m_s: 400e3,
+            electron_density_1au_m3: 7.3e6,
+            wind_potential_v: 1e3,
+            baseline_voltage_v: 20e3,
+        }
+    }
+}
+
+impl SailModel {
+    /// Transverse moment of inertia J = I_x = I_y = (L²/2)(m_re + m_au + ρL/3)·N, kg·m² (3.94).
+    pub fn transverse_inertia_kg_m2(&self) -> f64 {
+        let l = self.tether_length_m;
+        0.5 * l
+            * l
+            * (self.remote_unit_mass_kg
+                + self.aux_tether_mass_kg
+                + self.tether_density_kg_m * l / 3.0)
+            * self.n_main as f64
+    }
+
+    /// Axial moment of inertia I_z = 2J, kg·m².
+    pub fn axial_inertia_kg_m2(&self) -> f64 {
+        2.0 * self.transverse_inertia_kg_m2()
+    }
+}
+
+/// Spin-rate law gains (physics.md §7, 6.2–6.3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
+pub struct SpinRateGains {
+    /// Tangential force gain k_t, N per rad/s of spin-rate error. Default 10.
+    pub k_t: f64,
+    /// Hub torque gain k_c, N·m per rad/s of hub-rate error. Default 10.
+    pub k_c: f64,
+}
+
+impl Default for SpinRateGains {
+    fn default() -> Self {
+        SpinRateGains {
+            k_t: 10.0,
+            k_c: 10.0,
+        }
+    }
+}
+
+/// Sail-angle PD gains (physics.md 7.1–7.4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
+pub struct PdGains {
+    /// Proportional gain k_p, N per rad of pointing error. Default 0.01.
+    pub k_p: f64,
+    /// Derivative gain k_d, N per rad/s of pointing-error rate. Default 0.015.
+    pub k_d: f64,
+}
+
+impl Default for PdGains {
+    fn default() -> Self {
+        PdGains {
+            k_p: 0.01,
+            k_d: 0.015,
+        }
+    }
+}
+
+/// Sliding-mode gains (physics.md 7.5–7.16, Table 7-1), per Euler angle (φ, θ, ψ).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
+pub struct SmcGains {
+    /// Sliding-surface slope Λ, 1/s. Default 3e-4 each.
+    pub lambda: [f64; 3],
+    /// Switching gain k₁, rad/s². Default 1e-11 each.
+    pub k1: [f64; 3],
+    /// Proportional reaching gain k₂, 1/s. Default 3e-4 each.
+    pub k2: [f64; 3],
+    /// Boundary-layer width ε of sat(S/ε) in place of sgn(S), rad/s; 0 = sgn (the study).
+    /// Default 0.
+    pub boundary_layer: f64,
+    /// Also control ψ (the spin phase); when false τ_z = 0 and only φ, θ are driven.
+    /// Default true (the study controls all three angles).
+    pub control_psi: bool,
+}
+
+impl Default for SmcGains {
+    fn default() -> Self {
+        SmcGains {
+            lambda: [3e-4; 3],
+            k1: [1e-11; 3],
+            k2: [3e-4; 3],
+            boundary_layer: 0.0,
+            control_psi: true,
+        }
+    }
+}
+
+/// One segment of an open-loop schedule, active from `start-s` until the next segment.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
+pub struct OpenLoopSegment {
+    /// Simulated time the segment starts, s. Default 0.
+    pub start_s: f64,
+    /// Force on every remote unit along the spin axis n, N. Default 0.
+    pub normal_force_n: f64,
+    /// Force on every remote unit along n × b_i (counter-clockwise), N. Default 0.
+    pub tangential_force_n: f64,
+    /// Voltage of every main tether, V; absent = voltages not commanded. Default absent.
+    pub voltage_v: Option<f64>,
+    /// Torque demand in spin-plane axes (sp), N·m, realised by the configured actuation;
+    /// absent = none. Default absent.
+    pub torque_sp_nm: Option<[f64; 3]>,
+    /// Hub torque, N·m, S axes; absent = not commanded. Default absent.
+    pub hub_torque_nm: Option<[f64; 3]>,
+}
+
+/// Everything a law may need: name, actuation, limits, model and the gains of every law.
+/// A TOML file gives only what it changes:
+///
+/// ```
+/// let cfg = esail_controllers::LawConfig::from_toml_str("law = \"smc\"\nactuation = \"voltage\"\n[smc]\nboundary-layer = 1e-6\n", "inline").unwrap();
+/// assert_eq!(cfg.smc.lambda, [3e-4; 3]);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
+pub struct LawConfig {
+    /// Law name (see [`crate::LAW_NAMES`]). Default `spin-rate`.
+    pub law: String,
+    /// Torque realisation for the attitude laws. Default `thrust`.
+    pub actuation: Actuation,
+    /// Actuator limits.
+    pub limits: Limits,
+    /// The sail model the laws use.
+    pub model: SailModel,
+    /// Spin-rate law gains.
+    pub spin_rate: SpinRateGains,
+    /// Sail-angle PD gains.
+    pub pd: PdGains,
+    /// Sliding-mode gains.
+    pub smc: SmcGains,
+    /// Open-loop schedule; empty = command nothing. Default empty.
+    pub open_loop: Vec<OpenLoopSegment>,
+}
+
+impl Default for LawConfig {
+    fn default() -> Self {
+        LawConfig {
+            law: "spin-rate".to_string(),
+            actuation: Actuation::Thrust,
+            limits: Limits::default(),
+            model: SailModel::default(),
+            spin_rate: SpinRateGains::default(),
+            pd: PdGains::default(),
+            smc: SmcGains::default(),
+            open_loop: Vec::new(),
+        }
+    }
+}
+
+/// A law configuration that could not be read or is not usable.
+#[derive(Debug, thiserror::Error)]
+pub enum LawError {
+    /// The TOML text did not parse into a [`LawConfig`]; the message names the key.
+    #[error("{origin}: {source}")]
+    Parse {
+        /// Where the text came from (a file path or "inline").
+        origin: String,
+        /// The parser's error (names the key and what was expected).
+        #[source]
+        source: Box<toml::de::Error>,
+    },
+    /// No law of this name.
+    #[error("unknown control law {name:?}; known laws: {known}")]
+    UnknownLaw {
+        /// The name asked for.
+        name: String,
+        /// The known names, comma-separated.
+        known: &'static str,
+    },
+    /// A value outside its allowed range.
+    #[error("law config key {key}: expected {expected}, got {value}")]
+    BadValue {
+        /// The kebab-case key.
+        key: &'static str,
+        /// What is allowed.
+        expected: &'static str,
+        /// The value given.
+        value: f64,
+    },
+}
+
+impl LawConfig {
+    /// Parses a TOML text; `origin` names it in errors (for example the file path).
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, LawError> {
+        let cfg: LawConfig = toml::from_str(text).map_err(|e| LawError::Parse {
+            origin: origin.to_string(),
+            source: Box::new(e),
+        })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Checks the ranges of the values.
+    pub fn validate(&self) -> Result<(), LawError> {
+        let bad = |key, expected, value| {
+            Err(LawError::BadValue {
+                key,
+                expected,
+                value,
+            })
+        };
+        let l = &self.limits;
+        let positive: [(&'static str, f64); 8] = [
+            ("limits.ru-force-n", l.ru_force_n),
+            ("limits.hub-torque-nm", l.hub_torque_nm),
+            ("model.tether-length-m", self.model.tether_length_m),
+            ("model.remote-unit-mass-kg", self.model.remote_unit_mass_kg),
+            ("model.spin-rate-rad-s", self.model.spin_rate_rad_s),
+            (
+                "model.solar-wind-speed-m-s",
+                self.model.solar_wind_speed_m_s,
+            ),
+            (
+                "model.electron-density-1au-m3",
+                self.model.electron_density_1au_m3,
+            ),
+            ("model.mu-sun-m3-s2", self.model.mu_sun_m3_s2),
+        ];
+        for (key, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return bad(key, "a finite value > 0", value);
+            }
+        }
+        if !(l.voltage_min_v.is_finite() && l.voltage_min_v >= 0.0 && l.voltage_max_v.is_finite())
+            || l.voltage_max_v <= l.voltage_min_v
+        {
+            return bad(
+                "limits.voltage-max-v",
+                "finite, above voltage-min-v >= 0",
+                l.voltage_max_v,
+            );
+        }
+        let vb = self.model.baseline_voltage_v;
+        if !(vb >= l.voltage_min_v && vb <= l.voltage_max_v && vb > self.model.wind_potential_v) {
+            return bad(
+                "model.baseline-voltage-v",
+                "within the voltage limits and above wind-potential-v",
+                vb,
+            );
+        }
+        if self.model.n_main < 3 || self.model.n_main > esail_bus::MAX_MAIN_TETHERS {
+            return bad(
+                "model.n-main",
+                "3 to 48 main tethers",
+                self.model.n_main as f64,
+            );
+        }
+        let gains = [
+            ("spin-rate.k-t", self.spin_rate.k_t),
+            ("spin-rate.k-c", self.spin_rate.k_c),
+            ("pd.k-p", self.pd.k_p),
+            ("pd.k-d", self.pd.k_d),
+            ("smc.boundary-layer", self.smc.boundary_layer),
+        ];
+        for (key, value) in gains {
+            if !(value.is_finite() && value >= 0.0) {
+                return bad(key, "a finite value >= 0", value);
+            }
+        }
+        for (key, values) in [
+            ("smc.lambda", self.smc.lambda),
+            ("smc.k1", self.smc.k1),
+            ("smc.k2", self.smc.k2),
+        ] {
+            if let Some(&v) = values.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+                return bad(key, "finite values >= 0", v);
+            }
+        }
+        for seg in &self.open_loop {
+            let mut values = [seg.start_s, seg.normal_force_n, seg.tangential_force_n].to_vec();
+            values.extend(seg.voltage_v);
+            values.extend(seg.torque_sp_nm.into_iter().flatten());
+            values.extend(seg.hub_torque_nm.into_iter().flatten());
+            if let Some(&v) = values.iter().find(|v| !v.is_finite()) {
+                return bad("open-loop", "finite values", v);
+            }
+        }
+        if self
+            .open_loop
+            .windows(2)
+            .any(|w| w[1].start_s < w[0].start_s)
+        {
+            return bad(
+                "open-loop.start-s",
+                "segments in increasing start time",
+                f64::NAN,
+            );
+        }
+        Ok(())
+    }
+}

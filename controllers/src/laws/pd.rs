@@ -1,0 +1,85 @@
+//! Sail-angle PD control with normal remote-unit forces (physics.md 7.1–7.4).
+
+use super::{begin, finish};
+use crate::config::LawConfig;
+use crate::geometry::SailGeometry;
+use crate::{ControlLaw, Setpoint};
+use esail_bus::{Command, Estimate, actuators};
+use esail_estimator::frames;
+
+/// F_i = σ_i (k_p e + k_d ė) n on every remote unit, where e ≥ 0 is the angle between the
+/// spin axis n and the desired axis n_d (of the setpoint's sail and clock angles; e = |α − α_d|
+/// when only α differs, as in the study) and σ_i = ±1 is the side of the rotation axis
+/// â = n × n_d/‖n × n_d‖ that remote unit i is on (sign of b_i·â), so that every force tilts
+/// the spin plane towards n_d. ė is the finite difference of e between ticks. The common
+/// magnitude saturates at the force limit.
+pub struct SailAnglePdLaw {
+    cfg: LawConfig,
+    geom: SailGeometry,
+    previous: Option<(f64, f64)>,
+    saturated_ticks: u64,
+}
+
+impl SailAnglePdLaw {
+    /// The law with the gains and limits of `cfg`.
+    pub fn new(cfg: &LawConfig) -> Self {
+        SailAnglePdLaw {
+            cfg: cfg.clone(),
+            geom: SailGeometry::default(),
+            previous: None,
+            saturated_ticks: 0,
+        }
+    }
+}
+
+impl ControlLaw for SailAnglePdLaw {
+    fn name(&self) -> &'static str {
+        "pd"
+    }
+
+    fn compute(&mut self, estimate: &Estimate, setpoint: &Setpoint, out: &mut Command) {
+        begin(estimate, self.cfg.model.baseline_voltage_v, out);
+        if !self.geom.update(estimate) {
+            return;
+        }
+        let n = self.geom.n;
+        let n_d = self.geom.c_s_o
+            * frames::axis_from_sail_clock(setpoint.sail_angle_rad, setpoint.clock_angle_rad);
+        let axis = n.cross(n_d);
+        let error = axis.length().atan2(n.dot(n_d));
+        let t = estimate.header.sim_time_s;
+        let error_rate = match self.previous {
+            Some((t_prev, e_prev)) if t > t_prev => (error - e_prev) / (t - t_prev),
+            _ => 0.0,
+        };
+        self.previous = Some((t, error));
+        let limit = self.cfg.limits.ru_force_n;
+        let mut magnitude = self.cfg.pd.k_p * error + self.cfg.pd.k_d * error_rate;
+        let mut saturated = false;
+        if magnitude.abs() > limit {
+            magnitude = limit.copysign(magnitude);
+            saturated = true;
+        }
+        let a_hat = axis.normalize_or_zero();
+        for (i, b) in self.geom.levers().iter().enumerate() {
+            let side = b.normalize_or_zero().dot(a_hat);
+            let sigma = if side.abs() < 1e-9 {
+                0.0
+            } else {
+                side.signum()
+            };
+            out.ru_force_n[i] = (n * (sigma * magnitude)).to_array();
+        }
+        out.actuators |= actuators::THRUST;
+        finish(saturated, &mut self.saturated_ticks, out);
+    }
+
+    fn saturated_ticks(&self) -> u64 {
+        self.saturated_ticks
+    }
+
+    fn reset(&mut self) {
+        self.saturated_ticks = 0;
+        self.previous = None;
+    }
+}

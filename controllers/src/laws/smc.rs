@@ -1,0 +1,137 @@
+//! Sliding-mode attitude control on the Euler angles (physics.md 7.5–7.16).
+
+use super::{begin, finish, realise_torque};
+use crate::config::LawConfig;
+use crate::geometry::SailGeometry;
+use crate::math::{DMat2, DVec2, DVec3};
+use crate::reduced::ReducedModel;
+use crate::{ControlLaw, Setpoint};
+use esail_bus::{Command, Estimate};
+use esail_estimator::frames;
+
+/// With the reduced-order model Φ̈ = F(Φ, Φ̇) + G(Φ) τ, sliding surface S = ė + Λ e
+/// (e = Φ − Φ_d, angles wrapped) and reaching law Ṡ = −k₁ sgn(S) − k₂ S:
+/// τ = G⁻¹ (Φ̈_d − F − Λ ė − k₁ sgn(S) − k₂ S), with Φ_d of the setpoint's (α, δ)
+/// ([`frames::euler_from_sail_clock`]) and Φ̇_d = Φ̈_d = 0. With a boundary layer ε > 0,
+/// sat(S/ε) replaces sgn(S). With `control-psi = false`, τ_z = 0 and the φ, θ rows are
+/// solved alone. The torque (sp axes) is realised by the configured actuation; when that
+/// saturates, the torque is scaled down as a whole (see [`crate::mapping`]).
+pub struct SlidingModeLaw {
+    cfg: LawConfig,
+    geom: SailGeometry,
+    last_torque_sp_nm: DVec3,
+    last_surface: DVec3,
+    saturated_ticks: u64,
+}
+
+impl SlidingModeLaw {
+    /// The law with the gains, model and limits of `cfg`.
+    pub fn new(cfg: &LawConfig) -> Self {
+        SlidingModeLaw {
+            cfg: cfg.clone(),
+            geom: SailGeometry::default(),
+            last_torque_sp_nm: DVec3::ZERO,
+            last_surface: DVec3::ZERO,
+            saturated_ticks: 0,
+        }
+    }
+
+    /// The torque demand of the last tick, before the mapping, sp axes, N·m.
+    pub fn last_torque_sp_nm(&self) -> DVec3 {
+        self.last_torque_sp_nm
+    }
+
+    /// The sliding variable S of the last tick, rad/s.
+    pub fn last_surface(&self) -> DVec3 {
+        self.last_surface
+    }
+
+    /// The torque demand (sp axes, N·m) for an attitude, its rates and a target.
+    pub fn torque_demand(
+        &mut self,
+        euler: DVec3,
+        rate: DVec3,
+        target: DVec3,
+        sun_distance_m: f64,
+    ) -> DVec3 {
+        let g = &self.cfg.smc;
+        let lambda = DVec3::from_array(g.lambda);
+        let d = euler - target;
+        let error = DVec3::new(
+            frames::wrap_angle(d.x),
+            frames::wrap_angle(d.y),
+            frames::wrap_angle(d.z),
+        );
+        let surface = rate + lambda * error;
+        self.last_surface = surface;
+        let switch = |s: f64| {
+            if g.boundary_layer > 0.0 {
+                (s / g.boundary_layer).clamp(-1.0, 1.0)
+            } else {
+                sgn(s)
+            }
+        };
+        let switching = DVec3::new(switch(surface.x), switch(surface.y), switch(surface.z));
+        let accel = -lambda * rate
+            - DVec3::from_array(g.k1) * switching
+            - DVec3::from_array(g.k2) * surface;
+        let model = ReducedModel::new(&self.cfg.model, sun_distance_m);
+        let want = accel - model.drift(euler, rate);
+        if g.control_psi {
+            model.input_matrix_inverse(euler) * want
+        } else {
+            let gm = model.input_matrix(euler);
+            let g2 = DMat2::from_cols(gm.col(0).truncate(), gm.col(1).truncate());
+            let det = g2.determinant();
+            if det.abs() < 1e-300 {
+                return DVec3::ZERO;
+            }
+            let t = g2.inverse() * DVec2::new(want.x, want.y);
+            DVec3::new(t.x, t.y, 0.0)
+        }
+    }
+}
+
+/// sgn with sgn(0) = 0.
+fn sgn(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+impl ControlLaw for SlidingModeLaw {
+    fn name(&self) -> &'static str {
+        "smc"
+    }
+
+    fn compute(&mut self, estimate: &Estimate, setpoint: &Setpoint, out: &mut Command) {
+        begin(estimate, self.cfg.model.baseline_voltage_v, out);
+        let euler = DVec3::from_array(estimate.euler_rad);
+        let rate = DVec3::from_array(estimate.euler_rate_rad_s);
+        if !self.geom.update(estimate) || !rate.is_finite() {
+            return;
+        }
+        let target =
+            frames::euler_from_sail_clock(setpoint.sail_angle_rad, setpoint.clock_angle_rad);
+        let torque_sp = self.torque_demand(euler, rate, target, self.geom.sun_distance_m);
+        self.last_torque_sp_nm = torque_sp;
+        if !torque_sp.is_finite() {
+            return;
+        }
+        let torque_s = self.geom.c_s_sp * torque_sp;
+        let mapped = realise_torque(&self.cfg, &self.geom, torque_s, out);
+        finish(mapped.saturated, &mut self.saturated_ticks, out);
+    }
+
+    fn saturated_ticks(&self) -> u64 {
+        self.saturated_ticks
+    }
+
+    fn reset(&mut self) {
+        self.saturated_ticks = 0;
+    }
+}
