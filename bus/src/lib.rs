@@ -31,7 +31,9 @@
 #![warn(missing_docs)]
 
 pub mod connect;
+pub mod events;
 pub mod payload;
+pub mod process;
 pub mod runtime;
 pub mod schedule;
 pub mod services;
