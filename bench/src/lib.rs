@@ -11,5 +11,6 @@
 #![warn(missing_docs)]
 
 pub mod metrics;
+pub mod record;
 pub mod report;
 pub mod scenario;

@@ -1,0 +1,207 @@
+//! The MCAP recorder: a thread fed by a bounded channel, so the loop that receives samples never
+//! waits on compression or disk.
+//!
+//! In lockstep the recorder is *lossless*: a full channel makes the sender wait (which in turn
+//! holds the plant, exactly as a slow bench subscriber would). In realtime it is *lossy*: a full
+//! channel drops the message and counts it. Messages are JSON with a JSON schema per channel,
+//! in zstd-compressed chunks; `log_time` is the simulated time (so a viewer's timeline is the
+//! simulation's) and `publish_time` the sample's CLOCK_MONOTONIC publish time.
+//!
+//! ```
+//! use esail_bench::record::{EventRecord, RecordMessage, Recorder, RecorderOptions};
+//! let file = std::io::Cursor::new(Vec::new());
+//! let mut rec = Recorder::spawn(file, RecorderOptions::lossless()).unwrap();
+//! rec.record(RecordMessage::Event(EventRecord {
+//!     t_s: 0.0, wall_ns: 1, kind: "start".into(), detail: String::new(),
+//! }));
+//! let summary = rec.finish().unwrap();
+//! assert_eq!(summary.messages, 1);
+//! ```
+
+mod messages;
+
+pub use messages::{EventRecord, RecordMessage, StateRecord, TOPICS, TimingRecord, schemas};
+
+use crossbeam_channel::{Receiver, Sender, TrySendError, bounded};
+use std::collections::BTreeMap;
+use std::io::{Seek, Write};
+use std::thread::JoinHandle;
+
+/// Errors of the recorder.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// The MCAP writer failed (disk full, IO error).
+    #[error("MCAP writer: {0}")]
+    Mcap(#[from] mcap::McapError),
+    /// A message could not be encoded.
+    #[error("encoding a {topic} message: {source}")]
+    Encode {
+        /// The topic.
+        topic: &'static str,
+        /// The JSON error.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// The recorder thread panicked.
+    #[error("the recorder thread panicked")]
+    Panicked,
+}
+
+/// How the recorder behaves.
+#[derive(Debug, Clone)]
+pub struct RecorderOptions {
+    /// Channel capacity, messages (default 4096).
+    pub capacity: usize,
+    /// Wait when the channel is full (lockstep) instead of dropping (realtime).
+    pub lossless: bool,
+    /// Metadata record `esail` (scenario name, prefix, mode...).
+    pub metadata: BTreeMap<String, String>,
+}
+
+impl RecorderOptions {
+    /// Lossless, 4096 messages, no metadata.
+    pub fn lossless() -> Self {
+        RecorderOptions {
+            capacity: 4096,
+            lossless: true,
+            metadata: BTreeMap::new(),
+        }
+    }
+}
+
+/// What the recorder wrote.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RecordSummary {
+    /// Messages written.
+    pub messages: u64,
+    /// Messages dropped because the channel was full (realtime only).
+    pub dropped: u64,
+}
+
+/// Handle of a running recorder.
+pub struct Recorder {
+    tx: Option<Sender<RecordMessage>>,
+    handle: Option<JoinHandle<Result<u64, RecordError>>>,
+    lossless: bool,
+    dropped: u64,
+}
+
+impl Recorder {
+    /// Start the recorder thread writing to `writer` (the header, schemas and channels are
+    /// written before this returns).
+    pub fn spawn<W: Write + Seek + Send + 'static>(
+        writer: W,
+        options: RecorderOptions,
+    ) -> Result<Recorder, RecordError> {
+        let mut mcap = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .chunk_size(Some(1 << 20))
+            .profile("")
+            .library("esail-bench")
+            .create(writer)?;
+        let mut channels = [0u16; TOPICS.len()];
+        for (i, (name, schema)) in schemas().into_iter().enumerate() {
+            let data = serde_json::to_vec(&schema).map_err(|source| RecordError::Encode {
+                topic: TOPICS[i],
+                source,
+            })?;
+            let schema_id = mcap.add_schema(name, "jsonschema", &data)?;
+            channels[i] = mcap.add_channel(schema_id, TOPICS[i], "json", &BTreeMap::new())?;
+        }
+        mcap.write_metadata(&mcap::records::Metadata {
+            name: "esail".into(),
+            metadata: options.metadata.clone(),
+        })?;
+        let (tx, rx) = bounded(options.capacity);
+        let handle = std::thread::Builder::new()
+            .name("esail-recorder".into())
+            .spawn(move || write_loop(mcap, channels, rx))
+            .expect("spawning a thread");
+        Ok(Recorder {
+            tx: Some(tx),
+            handle: Some(handle),
+            lossless: options.lossless,
+            dropped: 0,
+        })
+    }
+
+    /// Queue one message (waits when lossless and full; drops and counts when lossy and full).
+    pub fn record(&mut self, msg: RecordMessage) {
+        let Some(tx) = &self.tx else { return };
+        if self.lossless {
+            // A send fails only if the thread ended (an IO error): finish() reports it.
+            let _ = tx.send(msg);
+        } else if let Err(TrySendError::Full(_)) = tx.try_send(msg) {
+            self.dropped += 1;
+        }
+    }
+
+    /// Messages dropped so far.
+    pub fn dropped(&self) -> u64 {
+        self.dropped
+    }
+
+    /// Write the remaining messages, the summary and the footer.
+    pub fn finish(mut self) -> Result<RecordSummary, RecordError> {
+        self.tx = None;
+        let handle = self.handle.take().expect("finish is called once");
+        let messages = handle.join().map_err(|_| RecordError::Panicked)??;
+        Ok(RecordSummary {
+            messages,
+            dropped: self.dropped,
+        })
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        // Finalize the file even on an early return of the caller.
+        self.tx = None;
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+fn write_loop<W: Write + Seek>(
+    mut mcap: mcap::Writer<W>,
+    channels: [u16; TOPICS.len()],
+    rx: Receiver<RecordMessage>,
+) -> Result<u64, RecordError> {
+    let mut sequence = [0u32; TOPICS.len()];
+    let mut buf = Vec::with_capacity(16 << 10);
+    let mut written = 0;
+    let mut result = Ok(());
+    for msg in rx.iter() {
+        let topic = msg.topic_index();
+        buf.clear();
+        if let Err(source) = serde_json::to_writer(&mut buf, &msg.to_json()) {
+            result = Err(RecordError::Encode {
+                topic: TOPICS[topic],
+                source,
+            });
+            break;
+        }
+        let (log_time, publish_time) = msg.times_ns();
+        let header = mcap::records::MessageHeader {
+            channel_id: channels[topic],
+            sequence: sequence[topic],
+            log_time,
+            publish_time,
+        };
+        sequence[topic] = sequence[topic].wrapping_add(1);
+        if let Err(e) = mcap.write_to_known_channel(&header, &buf) {
+            result = Err(e.into());
+            break;
+        }
+        written += 1;
+    }
+    // Finish even after an error, so what was written stays readable.
+    let finished = mcap.finish();
+    result?;
+    finished?;
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,129 @@
+//! The recorder writes a valid, complete MCAP file (read back with the `mcap` crate's reader;
+//! bench/tests/mcap_python.rs decodes one with an independent reader).
+
+use super::*;
+use crate::metrics::truth::{Truth, synthetic_state};
+use esail_bus::{Command, Estimate};
+use glam::DVec3;
+
+fn sample_messages(n: u64) -> Vec<RecordMessage> {
+    let mut out = Vec::new();
+    for k in 0..n {
+        let mut s = synthetic_state(12, 1e4, DVec3::X, 0.004, 0.1, DVec3::new(1.5e11, 0.0, 0.0));
+        s.header.seq = k;
+        s.header.sim_time_s = k as f64 * 0.1;
+        s.active_command_state_seq = u64::MAX;
+        s.last_command = esail_bus::CommandTiming::NONE;
+        let t = Truth::of(&s);
+        out.push(RecordMessage::State(Box::new(StateRecord::of(&s, &t))));
+        out.push(RecordMessage::Timing(TimingRecord::of(&s)));
+        let mut e = Estimate::zeroed();
+        e.header.seq = k;
+        e.n_main = 12;
+        out.push(RecordMessage::Estimate(Box::new(e)));
+        let mut c = Command::zeroed();
+        c.header.seq = k;
+        c.n_main = 12;
+        out.push(RecordMessage::Command(Box::new(c)));
+    }
+    out.push(RecordMessage::Event(EventRecord {
+        t_s: 0.5,
+        wall_ns: 7,
+        kind: "setpoint".into(),
+        detail: "α = 10°".into(),
+    }));
+    out.push(RecordMessage::Metrics(
+        serde_json::json!({"run.sim_time_s": 1.0}),
+    ));
+    out
+}
+
+fn read_back(path: &std::path::Path) -> BTreeMap<String, Vec<serde_json::Value>> {
+    let bytes = std::fs::read(path).unwrap();
+    let mut by_topic: BTreeMap<String, Vec<serde_json::Value>> = BTreeMap::new();
+    for msg in mcap::MessageStream::new(&bytes).unwrap() {
+        let msg = msg.unwrap();
+        assert_eq!(msg.channel.message_encoding, "json");
+        let schema = msg.channel.schema.as_ref().unwrap();
+        assert_eq!(schema.encoding, "jsonschema");
+        let value: serde_json::Value = serde_json::from_slice(&msg.data).unwrap();
+        by_topic
+            .entry(msg.channel.topic.clone())
+            .or_default()
+            .push(value);
+    }
+    by_topic
+}
+
+#[test]
+fn lossless_recorder_writes_every_message_in_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let file = std::fs::File::create(&path).unwrap();
+    let mut options = RecorderOptions::lossless();
+    options.capacity = 8;
+    let mut rec = Recorder::spawn(std::io::BufWriter::new(file), options).unwrap();
+    let msgs = sample_messages(300);
+    let n = msgs.len() as u64;
+    for m in msgs {
+        rec.record(m);
+    }
+    let summary = rec.finish().unwrap();
+    assert_eq!(
+        summary,
+        RecordSummary {
+            messages: n,
+            dropped: 0
+        }
+    );
+    let topics = read_back(&path);
+    for topic in ["/state", "/timing", "/estimate", "/command"] {
+        let seqs: Vec<u64> = topics[topic]
+            .iter()
+            .map(|v| v["seq"].as_u64().unwrap())
+            .collect();
+        assert_eq!(seqs, (0..300).collect::<Vec<_>>(), "{topic}");
+    }
+    let state = &topics["/state"][3];
+    assert_eq!(state["ru_pos_rel_hub_m"].as_array().unwrap().len(), 12);
+    assert!((state["coning_deg"][0].as_f64().unwrap() - 0.1).abs() < 1e-9);
+    assert_eq!(topics["/events"][0]["kind"], "setpoint");
+    assert_eq!(topics["/metrics"][0]["run.sim_time_s"], 1.0);
+}
+
+#[test]
+fn lossy_recorder_counts_what_it_drops() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let file = std::fs::File::create(&path).unwrap();
+    let options = RecorderOptions {
+        capacity: 1,
+        lossless: false,
+        metadata: BTreeMap::new(),
+    };
+    let mut rec = Recorder::spawn(file, options).unwrap();
+    let msgs = sample_messages(2000);
+    let n = msgs.len() as u64;
+    for m in msgs {
+        rec.record(m);
+    }
+    let summary = rec.finish().unwrap();
+    assert_eq!(summary.messages + summary.dropped, n);
+    let written: usize = read_back(&path).values().map(Vec::len).sum();
+    assert_eq!(written as u64, summary.messages);
+}
+
+#[test]
+fn a_recorder_dropped_without_finish_still_leaves_a_readable_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    {
+        let file = std::fs::File::create(&path).unwrap();
+        let mut rec = Recorder::spawn(file, RecorderOptions::lossless()).unwrap();
+        for m in sample_messages(10) {
+            rec.record(m);
+        }
+    }
+    let topics = read_back(&path);
+    assert_eq!(topics["/state"].len(), 10);
+}
