@@ -11,6 +11,7 @@
 #![warn(missing_docs)]
 
 pub mod metrics;
+pub mod plots;
 pub mod record;
 pub mod report;
 pub mod scenario;
