@@ -48,9 +48,26 @@ pub struct MeshConfig {
     pub aux_tethers: bool,
     /// Mass matrix: `consistent` (default, (3.31)) or `lumped` (diagonal, an explicit option).
     pub mass_matrix: MassMatrixKind,
-    /// Gauss–Legendre points per element for gravity and the propulsive force; default 2,
-    /// range 1..=5.
+    /// Gauss–Legendre points per element for the propulsive force (and for gravity with
+    /// `gravity = "quadrature"`); default 2, range 1..=5.
     pub quadrature_points: usize,
+    /// Sun gravity: `nodal` (default) or `quadrature`. `quadrature` integrates
+    /// ρ N g(x) over every element by Gauss–Legendre (3.42). `nodal` evaluates the tidal
+    /// field exactly at the nodes and interpolates it linearly over each element: its
+    /// quadrature is then exactly M_s·g, so the nodal accelerations are g itself and no
+    /// element loop is needed. The two differ by the field's curvature over one element,
+    /// μ L_e²/r⁴ ≈ 1e-18 m/s² (a test checks they agree); `nodal` is about twice as fast.
+    pub gravity: GravityModel,
+}
+
+/// How Sun gravity is distributed over the mesh (see [`MeshConfig::gravity`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GravityModel {
+    /// Tidal field evaluated at the nodes, interpolated linearly over elements.
+    Nodal,
+    /// Gauss–Legendre quadrature of the tidal field over every element.
+    Quadrature,
 }
 
 impl Default for MeshConfig {
@@ -62,6 +79,7 @@ impl Default for MeshConfig {
             aux_tethers: true,
             mass_matrix: MassMatrixKind::Consistent,
             quadrature_points: 2,
+            gravity: GravityModel::Nodal,
         }
     }
 }
@@ -183,8 +201,8 @@ pub struct InitialConfig {
     pub sail_angle_deg: f64,
     /// Clock angle δ, deg; default 0.
     pub clock_angle_deg: f64,
-    /// Spin phase ψ of remote unit 1 in the spin plane (Euler angle ψ of physics.md §1), deg;
-    /// default 0.
+    /// Spin phase of remote unit 1, deg, added to the Euler angle ψ of the study's
+    /// attitude R_z(δ) R_y(α) (physics.md §1); default 0.
     pub spin_phase_deg: f64,
     /// Initial coning angle β₀, deg, every tether tilted towards +n; default 0, range
     /// [-10, 10].

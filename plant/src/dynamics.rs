@@ -7,10 +7,10 @@
 //! g(R + x) − g(R), which is computed in closed form without cancellation.
 
 use crate::actuation::ActuatorInput;
-use crate::config::{ForceModelKind, MassMatrixKind, SailConfig};
+use crate::config::{ForceModelKind, GravityModel, MassMatrixKind, SailConfig};
 use crate::math::{DVec3, MU_SUN_M3_S2};
 use crate::mesh::Mesh;
-use crate::propulsion::{ForceCoefficients, ForceModel, PIC_EXPONENT_PER_LN_R, scale_exponent};
+use crate::propulsion::{ForceModel, scale_exponent};
 use crate::sparse::{Ldlt, NotPositiveDefinite, SymmetricCsr};
 
 /// Everything constant during a run: mesh, mass matrix and its factor, quadrature, force
@@ -33,6 +33,12 @@ pub struct Model {
     pub force_model: ForceModel,
     /// Nodes with a lumped point mass (hub, remote units), with that mass, kg.
     pub point_masses: Vec<(usize, f64)>,
+    /// 1 / L0 of each element, 1/m.
+    pub inv_rest_length: Vec<f64>,
+    /// Whether any element has Kelvin–Voigt damping.
+    pub damped: bool,
+    /// How gravity is distributed.
+    pub gravity: GravityModel,
 }
 
 /// Gauss–Legendre points and weights on [−1, 1].
@@ -94,7 +100,12 @@ impl Model {
             .map(|(xi, w)| ((1.0 - xi) / 2.0, (1.0 + xi) / 2.0, w / 2.0))
             .collect();
         let force_model = ForceModel::new(&cfg.propulsion, cfg.main_tether.radius_m);
+        let inv_rest_length = mesh.rest_length_m.iter().map(|l| 1.0 / l).collect();
+        let damped = mesh.kelvin_voigt_s.iter().any(|&t| t > 0.0);
         Ok(Model {
+            inv_rest_length,
+            damped,
+            gravity: cfg.mesh.gravity,
             mesh,
             mass,
             mass_factor,
@@ -113,6 +124,8 @@ impl Model {
 pub struct TidalFrame {
     /// |R|, m.
     distance_m: f64,
+    /// 1 / |R|, 1/m.
+    inv_distance: f64,
     /// R / |R|.
     unit: DVec3,
     /// μ / |R|³, 1/s².
@@ -125,6 +138,7 @@ impl TidalFrame {
         let distance_m = r_m.length();
         TidalFrame {
             distance_m,
+            inv_distance: 1.0 / distance_m,
             unit: r_m / distance_m,
             mu_over_r3: MU_SUN_M3_S2 / (distance_m * distance_m * distance_m),
         }
@@ -133,7 +147,7 @@ impl TidalFrame {
     /// q = (|R + x|² − |R|²) / |R|², computed without cancellation.
     #[inline]
     pub fn q(&self, x: DVec3) -> f64 {
-        let inv = 1.0 / self.distance_m;
+        let inv = self.inv_distance;
         (2.0 * self.unit.dot(x) + x.length_squared() * inv) * inv
     }
 
@@ -145,7 +159,7 @@ impl TidalFrame {
         let c = if q.abs() < 1e-5 {
             q * (-1.5 + q * (1.875 - q * 2.1875))
         } else {
-            (1.0 + q).powf(-1.5) - 1.0
+            far_power(q, -1.5) - 1.0
         };
         let acc = -self.mu_over_r3 * (x * (1.0 + c) + self.unit * (self.distance_m * c));
         (acc, q)
@@ -154,11 +168,11 @@ impl TidalFrame {
     /// Unit vector from the Sun to R + x, given q of x.
     #[inline]
     pub fn direction(&self, x: DVec3, q: f64) -> DVec3 {
-        let w = self.unit + x / self.distance_m;
+        let w = self.unit + x * self.inv_distance;
         let inv_len = if q.abs() < 1e-5 {
             1.0 + q * (-0.5 + q * 0.375)
         } else {
-            1.0 / (1.0 + q).sqrt()
+            far_power(q, -0.5)
         };
         w * inv_len
     }
@@ -169,24 +183,12 @@ impl TidalFrame {
     }
 }
 
-/// (1 + q)^p, exact to round-off for |q| < 1e-5 by its series.
-#[inline]
-fn pow1p(q: f64, p: f64) -> f64 {
-    if q.abs() < 1e-5 {
-        1.0 + q * p * (1.0 + q * (p - 1.0) * 0.5)
-    } else {
-        (1.0 + q).powf(p)
-    }
-}
-
-/// ln(1 + q), exact to round-off for |q| < 1e-5 by its series.
-#[inline]
-fn ln1p(q: f64) -> f64 {
-    if q.abs() < 1e-5 {
-        q * (1.0 - q * (0.5 - q / 3.0))
-    } else {
-        q.ln_1p()
-    }
+/// (1 + q)^p for the rare points far from the reference (|q| ≥ 1e-5). Kept out of line so
+/// that the compiler does not evaluate it speculatively on the common path.
+#[cold]
+#[inline(never)]
+pub(crate) fn far_power(q: f64, p: f64) -> f64 {
+    (1.0 + q).powf(p)
 }
 
 /// What one force evaluation also reports.
@@ -220,50 +222,75 @@ impl Model {
         let coeff_ref = model.coefficients(frame.distance_m());
         let scale_power = scale_exponent(model.kind) / 2.0;
         let n_main_el = mesh.n_main_elements();
+        let u2_wind = wind_speed_m_s * wind_speed_m_s;
+        let quadrature_gravity = self.gravity == GravityModel::Quadrature;
+        let mut inv_voltage = [0.0; esail_bus::MAX_MAIN_TETHERS];
+        for (inv, &v) in inv_voltage.iter_mut().zip(&input.voltage_v) {
+            *inv = if v > 0.0 { 1.0 / v } else { 0.0 };
+        }
         for k in 0..mesh.n_elements() {
             let (a, b) = (mesh.node_a[k] as usize, mesh.node_b[k] as usize);
-            let (xa, xb) = (pos[a], pos[b]);
             let (e, len, t) = self.element_tension(k, pos, vel);
-            if t == 0.0 {
-                totals.slack_elements += 1;
-            }
-            let l0 = mesh.rest_length_m[k];
+            totals.slack_elements += u32::from(t == 0.0);
             tension_n[k] = t;
             let mut fa = t * e;
             let mut fb = -fa;
-            let mass_half = mesh.linear_density_kg_m[k] * l0;
-            let on_charged = charged && k < n_main_el;
-            let voltage = if on_charged {
-                input.voltage_v[k / mesh.per_main]
-            } else {
-                0.0
-            };
-            for &(na, nb, w) in &self.quadrature {
-                let x = na * xa + nb * xb;
-                let (g, q) = frame.tidal(x);
-                let mut f = g * (mass_half * w);
-                if on_charged {
-                    let p = self.propulsion_per_length(
-                        frame,
+            let (xa, xb) = (pos[a], pos[b]);
+            if charged && k < n_main_el {
+                // The force law at the midpoint, corrected to first order at each point:
+                // the wind direction and distance change by ~1e-8 across an element, so the
+                // neglected second order is below round-off.
+                let tether = k / mesh.per_main;
+                let xm = 0.5 * (xa + xb);
+                let qm = frame.q(xm);
+                let cm = frame.direction(xm, qm).dot(e);
+                let sin2m = 1.0 - cm * cm;
+                if sin2m > 1e-24 {
+                    let inv_sin2m = 1.0 / sin2m;
+                    let (fm, d_sin2, d_q) = model.force_with_derivatives(
                         &coeff_ref,
                         scale_power,
-                        x,
-                        q,
-                        e,
-                        wind_speed_m_s,
-                        voltage,
-                    ) * (len * w);
-                    totals.thrust_n += p;
-                    f += p;
+                        u2_wind,
+                        sin2m,
+                        inv_sin2m,
+                        qm,
+                        input.voltage_v[tether],
+                        inv_voltage[tether],
+                    );
+                    // f_dl = f(u⊥) (d − c e)/sin; 1/sin to first order in sin² − sin²_m.
+                    let inv_sin_m = inv_sin2m.sqrt();
+                    let half_inv_sin2m = 0.5 * inv_sin2m;
+                    for &(na, nb, w) in &self.quadrature {
+                        let x = na * xa + nb * xb;
+                        let q = frame.q(x);
+                        let d = frame.direction(x, q);
+                        let c = d.dot(e);
+                        let ds2 = (1.0 - c * c) - sin2m;
+                        let fq = fm * (1.0 + d_sin2 * ds2 + d_q * (q - qm));
+                        let scale = fq * len * w * inv_sin_m * (1.0 - half_inv_sin2m * ds2);
+                        let p = (d - c * e) * scale;
+                        totals.thrust_n += p;
+                        fa += na * p;
+                        fb += nb * p;
+                    }
                 }
-                fa += na * f;
-                fb += nb * f;
+            }
+            if quadrature_gravity {
+                let mass_half = mesh.linear_density_kg_m[k] * mesh.rest_length_m[k];
+                for &(na, nb, w) in &self.quadrature {
+                    let (g, _) = frame.tidal(na * xa + nb * xb);
+                    let f = g * (mass_half * w);
+                    fa += na * f;
+                    fb += nb * f;
+                }
             }
             force[a] += fa;
             force[b] += fb;
         }
-        for &(i, m) in &self.point_masses {
-            force[i] += m * frame.tidal(pos[i]).0;
+        if quadrature_gravity {
+            for &(i, m) in &self.point_masses {
+                force[i] += m * frame.tidal(pos[i]).0;
+            }
         }
         for t in 0..mesh.n_main {
             force[mesh.remote_unit(t)] += input.ru_force_n[t];
@@ -273,40 +300,6 @@ impl Model {
 }
 
 impl Model {
-    /// Propulsive force per unit length, N/m, at the point x (relative, with its q) of a main
-    /// tether element of direction `e` and voltage `voltage_v`.
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn propulsion_per_length(
-        &self,
-        frame: &TidalFrame,
-        coeff_ref: &ForceCoefficients,
-        scale_power: f64,
-        x: DVec3,
-        q: f64,
-        e: DVec3,
-        wind_speed_m_s: f64,
-        voltage_v: f64,
-    ) -> DVec3 {
-        let wind_dir = frame.direction(x, q);
-        let c = wind_dir.dot(e);
-        let sin2 = 1.0 - c * c;
-        if sin2 <= 1e-30 {
-            return DVec3::ZERO;
-        }
-        let sin = sin2.sqrt();
-        // Plasma at |R + x| = |R| √(1 + q): scale ∝ r^p, pic exponent + (5/6)(m_p/e) ln r.
-        let coeff = ForceCoefficients {
-            scale: coeff_ref.scale * pow1p(q, scale_power),
-            exponent_per_u2_over_v: coeff_ref.exponent_per_u2_over_v
-                + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p(q),
-        };
-        let f = self
-            .force_model
-            .force_per_length(&coeff, wind_speed_m_s * sin, voltage_v);
-        (wind_dir - c * e) * (f / sin)
-    }
-
     /// Accelerations, m/s², into `acc`: forces, then M_s a = F per axis. `work` has the node
     /// count. Allocation-free.
     #[allow(clippy::too_many_arguments)]
@@ -323,6 +316,11 @@ impl Model {
     ) -> ForceTotals {
         let totals = self.forces(frame, pos, vel, wind_speed_m_s, input, acc, tension_n);
         self.mass_factor.solve_in_place(acc, work);
+        if self.gravity == GravityModel::Nodal {
+            for (a, &x) in acc.iter_mut().zip(pos) {
+                *a += frame.tidal(x).0;
+            }
+        }
         totals
     }
 }
@@ -335,13 +333,16 @@ impl Model {
         let (a, b) = (mesh.node_a[k] as usize, mesh.node_b[k] as usize);
         let d = pos[b] - pos[a];
         let len = d.length();
-        let e = d / len;
-        let l0 = mesh.rest_length_m[k];
-        let strain = (len - l0) / l0;
+        let inv_len = 1.0 / len;
+        let e = d * inv_len;
+        let strain = (len - mesh.rest_length_m[k]) * self.inv_rest_length[k];
         let mut t = 0.0;
         if strain > 0.0 {
-            let rate = e.dot(vel[b] - vel[a]) / l0;
-            t = (mesh.axial_stiffness_n[k] * (strain + mesh.kelvin_voigt_s[k] * rate)).max(0.0);
+            t = mesh.axial_stiffness_n[k] * strain;
+            if self.damped {
+                let rate = e.dot(vel[b] - vel[a]) * self.inv_rest_length[k];
+                t = (t + mesh.axial_stiffness_n[k] * mesh.kelvin_voigt_s[k] * rate).max(0.0);
+            }
         }
         (e, len, t)
     }

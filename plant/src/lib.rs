@@ -27,6 +27,7 @@
 
 pub mod actuation;
 pub mod config;
+pub mod diagnostics;
 pub mod dynamics;
 pub mod equilibrium;
 pub mod initial;
@@ -42,4 +43,5 @@ pub mod wind;
 
 pub use actuation::{ActuationLimits, ActuatorInput, CommandVerdict, Faults, validate_command};
 pub use config::{ConfigError, SailConfig};
+pub use diagnostics::Diagnostics;
 pub use plant::{Plant, PlantError};

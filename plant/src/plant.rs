@@ -110,7 +110,7 @@ impl Plant {
         let r = cfg.initial.orbit_radius_au * crate::math::AU_M;
         let hub_pos = DVec3::new(r, 0.0, 0.0);
         let hub_vel = DVec3::new(0.0, (MU_SUN_M3_S2 / r).sqrt(), 0.0);
-        let axes = crate::initial::spin_plane_axes(cfg, hub_pos, hub_vel);
+        let axes = crate::initial::spin_plane_axes(cfg, hub_pos);
         let mut pos = vec![DVec3::ZERO; n_nodes];
         let mut vel = vec![DVec3::ZERO; n_nodes];
         place(
