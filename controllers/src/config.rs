@@ -156,6 +156,13 @@ pub struct SmcGains {
     /// Boundary-layer width ε of sat(S/ε) in place of sgn(S), rad/s; 0 = sgn (the study).
     /// Default 0.
     pub boundary_layer: f64,
+    /// Fraction of the actuators' transverse torque the sliding surface may ask for in
+    /// steady precession. The φ, θ errors seen by the surface are limited so that
+    /// ‖Λ e‖ ≤ fraction · τ_available / (I_z Ω): without it a far target asks for a
+    /// precession rate no actuator can sustain, the torque saturates and the scaled-down
+    /// gyroscopic compensation turns the precession sideways (voltage actuation never
+    /// converges). 0 disables the limit (the study's law as written). Default 0.7.
+    pub rate_limit_fraction: f64,
     /// Also control ψ (the spin phase); when false τ_z = 0 and only φ, θ are driven.
     /// Default true (the study controls all three angles).
     pub control_psi: bool,
@@ -168,6 +175,7 @@ impl Default for SmcGains {
             k1: [1e-11; 3],
             k2: [3e-4; 3],
             boundary_layer: 0.0,
+            rate_limit_fraction: 0.7,
             control_psi: true,
         }
     }
@@ -339,6 +347,7 @@ impl LawConfig {
             ("pd.k-p", self.pd.k_p),
             ("pd.k-d", self.pd.k_d),
             ("smc.boundary-layer", self.smc.boundary_layer),
+            ("smc.rate-limit-fraction", self.smc.rate_limit_fraction),
         ];
         for (key, value) in gains {
             if !(value.is_finite() && value >= 0.0) {

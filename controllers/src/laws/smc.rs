@@ -3,6 +3,7 @@
 use super::{begin, finish, realise_torque};
 use crate::config::LawConfig;
 use crate::geometry::SailGeometry;
+use crate::mapping;
 use crate::math::{DMat2, DVec2, DVec3};
 use crate::reduced::ReducedModel;
 use crate::{ControlLaw, Setpoint};
@@ -12,10 +13,14 @@ use esail_estimator::frames;
 /// With the reduced-order model Φ̈ = F(Φ, Φ̇) + G(Φ) τ, sliding surface S = ė + Λ e
 /// (e = Φ − Φ_d, angles wrapped) and reaching law Ṡ = −k₁ sgn(S) − k₂ S:
 /// τ = G⁻¹ (Φ̈_d − F − Λ ė − k₁ sgn(S) − k₂ S), with Φ_d of the setpoint's (α, δ)
-/// ([`frames::euler_from_sail_clock`]) and Φ̇_d = Φ̈_d = 0. With a boundary layer ε > 0,
-/// sat(S/ε) replaces sgn(S). With `control-psi = false`, τ_z = 0 and the φ, θ rows are
-/// solved alone. The torque (sp axes) is realised by the configured actuation; when that
-/// saturates, the torque is scaled down as a whole (see [`crate::mapping`]).
+/// ([`frames::euler_from_sail_clock`]) and Φ̇_d = Φ̈_d = 0.
+///
+/// Options: a boundary layer ε > 0 (sat(S/ε) in place of sgn(S)); `control-psi = false`
+/// (τ_z = 0, the φ, θ rows solved alone); `rate-limit-fraction` (**Choice**, default 0.7):
+/// the (φ, θ) error entering S is limited to ‖Λ e‖ ≤ fraction · τ_avail / (I_z Ω), the
+/// precession rate the actuators can sustain, τ_avail the torque available towards the
+/// target ([`mapping::available_torque`]). The torque (sp axes) is realised by the
+/// configured actuation, scaled as a whole at a limit ([`crate::mapping`]).
 pub struct SlidingModeLaw {
     cfg: LawConfig,
     geom: SailGeometry,
@@ -46,22 +51,36 @@ impl SlidingModeLaw {
         self.last_surface
     }
 
-    /// The torque demand (sp axes, N·m) for an attitude, its rates and a target.
+    /// The torque demand (sp axes, N·m) for an attitude, its rates and a target, with the
+    /// (φ, θ) error limited so that ‖Λ e‖ ≤ `max_rate_rad_s` (∞ = no limit).
     pub fn torque_demand(
         &mut self,
         euler: DVec3,
         rate: DVec3,
         target: DVec3,
         sun_distance_m: f64,
+        max_rate_rad_s: f64,
     ) -> DVec3 {
         let g = &self.cfg.smc;
         let lambda = DVec3::from_array(g.lambda);
         let d = euler - target;
-        let error = DVec3::new(
+        let mut error = DVec3::new(
             frames::wrap_angle(d.x),
             frames::wrap_angle(d.y),
             frames::wrap_angle(d.z),
         );
+        let transverse_rate = DVec2::new(lambda.x * error.x, lambda.y * error.y).length();
+        // d(e)/dt as the surface sees it: a limited error has a constant magnitude, so its
+        // rate is (nearly) zero; keeping −Λ ė there would brake the precession to half the
+        // limit.
+        let mut error_rate = rate;
+        if transverse_rate > max_rate_rad_s {
+            let k = max_rate_rad_s / transverse_rate;
+            error.x *= k;
+            error.y *= k;
+            error_rate.x = 0.0;
+            error_rate.y = 0.0;
+        }
         let surface = rate + lambda * error;
         self.last_surface = surface;
         let switch = |s: f64| {
@@ -72,7 +91,7 @@ impl SlidingModeLaw {
             }
         };
         let switching = DVec3::new(switch(surface.x), switch(surface.y), switch(surface.z));
-        let accel = -lambda * rate
+        let accel = -lambda * error_rate
             - DVec3::from_array(g.k1) * switching
             - DVec3::from_array(g.k2) * surface;
         let model = ReducedModel::new(&self.cfg.model, sun_distance_m);
@@ -80,15 +99,45 @@ impl SlidingModeLaw {
         if g.control_psi {
             model.input_matrix_inverse(euler) * want
         } else {
+            // τ_z = 0: the φ, θ rows of Φ̈ = F + G τ with the first two columns of G.
             let gm = model.input_matrix(euler);
             let g2 = DMat2::from_cols(gm.col(0).truncate(), gm.col(1).truncate());
-            let det = g2.determinant();
-            if det.abs() < 1e-300 {
+            if g2.determinant().abs() < 1e-300 {
                 return DVec3::ZERO;
             }
             let t = g2.inverse() * DVec2::new(want.x, want.y);
             DVec3::new(t.x, t.y, 0.0)
         }
+    }
+
+    /// The precession rate the actuators sustain towards `n_d`, times the configured
+    /// fraction, rad/s (∞ when the limit is off).
+    fn max_rate(&self, n_d: DVec3, spin_rate_rad_s: f64) -> f64 {
+        let fraction = self.cfg.smc.rate_limit_fraction;
+        if fraction <= 0.0 {
+            return f64::INFINITY;
+        }
+        let n = self.geom.n;
+        // Torque towards n_d: dh/dt = τ moves n along τ.
+        let toward = n_d - n * n.dot(n_d);
+        let direction = if toward.length() > 1e-12 {
+            toward.normalize()
+        } else {
+            self.geom.plane_basis().0
+        };
+        let tau = mapping::available_torque(
+            self.cfg.actuation,
+            &self.geom,
+            direction,
+            &self.cfg.model,
+            &self.cfg.limits,
+        );
+        let spin = if spin_rate_rad_s.abs() > 0.0 {
+            spin_rate_rad_s.abs()
+        } else {
+            self.cfg.model.spin_rate_rad_s
+        };
+        fraction * tau / (self.cfg.model.axial_inertia_kg_m2() * spin)
     }
 }
 
@@ -117,13 +166,15 @@ impl ControlLaw for SlidingModeLaw {
         }
         let target =
             frames::euler_from_sail_clock(setpoint.sail_angle_rad, setpoint.clock_angle_rad);
-        let torque_sp = self.torque_demand(euler, rate, target, self.geom.sun_distance_m);
+        let n_d = self.geom.c_s_o
+            * frames::axis_from_sail_clock(setpoint.sail_angle_rad, setpoint.clock_angle_rad);
+        let max_rate = self.max_rate(n_d, estimate.spin_rate_rad_s);
+        let torque_sp = self.torque_demand(euler, rate, target, self.geom.sun_distance_m, max_rate);
         self.last_torque_sp_nm = torque_sp;
         if !torque_sp.is_finite() {
             return;
         }
-        let torque_s = self.geom.c_s_sp * torque_sp;
-        let mapped = realise_torque(&self.cfg, &self.geom, torque_s, out);
+        let mapped = realise_torque(&self.cfg, &self.geom, self.geom.c_s_sp * torque_sp, out);
         finish(mapped.saturated, &mut self.saturated_ticks, out);
     }
 

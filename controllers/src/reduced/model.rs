@@ -87,6 +87,13 @@ impl ReducedModel {
         self.frame_rate(euler, rate) + DVec3::Z * self.spin_rate_rad_s
     }
 
+    /// The Euler rates at which the sp frame does not rotate in inertial space (ω_f = 0):
+    /// Φ̇ = −E⁻¹ Cᵀ ω_o/s. The spin axis is then fixed in S and h = I_z Ω n.
+    pub fn inertially_fixed_rate(&self, euler: DVec3) -> DVec3 {
+        -(Self::rate_matrix(euler).inverse()
+            * (frames::dcm_from_euler(euler).transpose() * self.orbit_rate_o()))
+    }
+
     /// Φ̈ under the torque `torque_sp_nm` (sp axes), rad/s².
     pub fn euler_accel(&self, euler: DVec3, rate: DVec3, torque_sp_nm: DVec3) -> DVec3 {
         let inertia = self.inertia();

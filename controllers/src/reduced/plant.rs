@@ -80,7 +80,9 @@ pub struct ReducedPlant {
 }
 
 impl ReducedPlant {
-    /// The plant at its initial attitude, spinning at the model's Ω, with no input.
+    /// The plant at its initial attitude, spinning at the model's Ω about a spin axis fixed
+    /// in inertial space (the sp frame does not turn with the orbit: physics.md §3), with no
+    /// input.
     pub fn new(cfg: &ReducedPlantConfig) -> Result<Self, ReducedPlantError> {
         let n = cfg.model.n_main;
         let bad = |key, expected, value| {
@@ -123,13 +125,14 @@ impl ReducedPlant {
                 euler.y.to_degrees(),
             );
         }
+        let model = ReducedModel::new(&cfg.model, cfg.orbit_radius_m);
         Ok(ReducedPlant {
-            model: ReducedModel::new(&cfg.model, cfg.orbit_radius_m),
+            rate: model.inertially_fixed_rate(euler),
+            model,
             cfg: cfg.clone(),
             time_s: 0.0,
             steps: 0,
             euler,
-            rate: DVec3::ZERO,
             force_n: [DVec3::ZERO; MAX_MAIN_TETHERS],
             voltage_v: [cfg.model.baseline_voltage_v; MAX_MAIN_TETHERS],
             hub_torque_nm: DVec3::ZERO,
