@@ -39,6 +39,7 @@ pub mod plant;
 pub mod propulsion;
 pub mod sparse;
 mod state_out;
+pub mod validation;
 pub mod wind;
 
 pub use actuation::{ActuationLimits, ActuatorInput, CommandVerdict, Faults, validate_command};

@@ -370,3 +370,21 @@ fn place(
         *p = inplane * cb + axes.n * (radius * sb);
     }
 }
+
+impl Plant {
+    /// Unit vector along the internal angular momentum (the true spin axis), S axes.
+    /// Allocation-free.
+    pub fn spin_axis(&self) -> DVec3 {
+        self.model
+            .invariants(&self.pos, &self.vel)
+            .angular_momentum_nms
+            .normalize_or_zero()
+    }
+
+    /// Remote unit positions relative to the hub, m (S axes), into `out` (length N).
+    pub fn remote_units_rel_hub_m(&self, out: &mut [DVec3]) {
+        for (t, o) in out.iter_mut().enumerate().take(self.model.mesh.n_main) {
+            *o = self.pos[self.model.mesh.remote_unit(t)] - self.pos[0];
+        }
+    }
+}
