@@ -232,3 +232,31 @@ fn upward_crossings(samples: &[(f64, f64)], level: f64) -> Vec<f64> {
         })
         .collect()
 }
+
+/// The force per unit length of physics.md 3.1 computed by the model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForceCheckValues {
+    /// Debye length λ_De at 1 au, m (check value 9.531).
+    pub debye_length_m: f64,
+    /// `pic` K₂ at 1 au, u⊥ = 400 km/s, V = 20 kV, r_w = 3.69e-5 m, N/m (3.091e-7).
+    pub pic_k2_n_m: f64,
+    /// `simplified` with the same inputs, N/m (4.498e-7).
+    pub simplified_n_m: f64,
+}
+
+/// Evaluate the check values of physics.md 3.1 with the default plasma.
+pub fn force_check_values() -> ForceCheckValues {
+    use crate::propulsion::ForceModel;
+    let mut cfg = SailConfig::default().propulsion;
+    cfg.pic_k = PicK::K2;
+    cfg.model = ForceModelKind::Pic;
+    let pic = ForceModel::new(&cfg, 3.69e-5);
+    cfg.model = ForceModelKind::Simplified;
+    let simplified = ForceModel::new(&cfg, 3.69e-5);
+    let au = crate::math::AU_M;
+    ForceCheckValues {
+        debye_length_m: pic.plasma(au).debye_length_m,
+        pic_k2_n_m: pic.force_per_length_at(au, 400e3, 20e3),
+        simplified_n_m: simplified.force_per_length_at(au, 400e3, 20e3),
+    }
+}

@@ -1,7 +1,10 @@
 //! esail-plant: the E-sail plant process. `run` puts the model on the bus (lockstep or
-//! realtime).
+//! realtime); `simulate` is a batch simulation without IPC; `validate` is the long validation
+//! of the model against physics.md 3.3.
 
 mod run;
+mod simulate;
+mod validate;
 
 use clap::{Parser, Subcommand};
 
@@ -17,6 +20,10 @@ struct Cli {
 enum Command {
     /// Run the plant on the bus with the estimator and controller processes.
     Run(run::RunArgs),
+    /// Batch simulation without IPC: timeseries.csv and summary.json in an output folder.
+    Simulate(simulate::SimulateArgs),
+    /// Long validation of the model against the analytic results of physics.md 3.3.
+    Validate(validate::ValidateArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -25,6 +32,12 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run::run(args),
+        Command::Simulate(args) => simulate::simulate(args),
+        Command::Validate(args) => match validate::validate(args) {
+            Ok(true) => Ok(()),
+            Ok(false) => return std::process::ExitCode::FAILURE,
+            Err(e) => Err(e),
+        },
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
