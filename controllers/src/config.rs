@@ -132,6 +132,13 @@ pub struct PdGains {
     pub k_p: f64,
     /// Derivative gain k_d, N per rad/s of pointing-error rate. Default 0.015.
     pub k_d: f64,
+    /// Nutation damping c, N·m·s/rad: an added torque −c (n × ṅ) (minimum-norm normal
+    /// forces). **Choice**: a pointing-only law moves the spin axis at the rate K/h towards
+    /// the target and makes the nutation mode grow at that same rate (K = torque per rad of
+    /// error, h = I_z Ω); the mode is damped when c > K J / h (≈ 9.4e4 N·m·s for the study's
+    /// k_p = 0.01 on the default sail) and decays at c/J − K/h. Default 2e6 (decay time ≈ 900 s
+    /// on the default sail); 0 = the study's law as written (unstable on a rigid sail).
+    pub nutation_damping_nms: f64,
 }
 
 impl Default for PdGains {
@@ -139,6 +146,7 @@ impl Default for PdGains {
         PdGains {
             k_p: 0.01,
             k_d: 0.015,
+            nutation_damping_nms: 2e6,
         }
     }
 }
@@ -346,6 +354,7 @@ impl LawConfig {
             ("spin-rate.k-c", self.spin_rate.k_c),
             ("pd.k-p", self.pd.k_p),
             ("pd.k-d", self.pd.k_d),
+            ("pd.nutation-damping-nms", self.pd.nutation_damping_nms),
             ("smc.boundary-layer", self.smc.boundary_layer),
             ("smc.rate-limit-fraction", self.smc.rate_limit_fraction),
         ];
