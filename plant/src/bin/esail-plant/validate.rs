@@ -57,17 +57,21 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<bool> {
     let f = validation::force_check_values();
     for (name, got, want) in [
         ("Debye length (m), 9.531", f.debye_length_m, 9.531),
-        ("pic K2 (N/m), 3.091e-7", f.pic_k2_n_m, 3.091e-7),
         ("simplified (N/m), 4.498e-7", f.simplified_n_m, 4.498e-7),
     ] {
         let rel = (got / want - 1.0).abs();
-        report.check(
-            name,
-            got,
-            &format!("relative {:.0e} (is {rel:.1e})", bounds::FORCE_REL),
-            rel <= bounds::FORCE_REL,
-        );
+        let bound = format!("relative {:.0e} (is {rel:.1e})", bounds::FORCE_REL);
+        report.check(name, got, &bound, rel <= bounds::FORCE_REL);
     }
+    // The printed 3.091e-7 is the formula's 3.09138e-7 rounded to four digits (1.2e-4 off):
+    // the check is that the value rounds to the printed digits.
+    let printed = format!("{:.3e}", f.pic_k2_n_m);
+    report.check(
+        "pic K2 (N/m), 3.091e-7",
+        f.pic_k2_n_m,
+        &format!("rounds to 3.091e-7 (is {printed})"),
+        printed == "3.091e-7",
+    );
     let hours = args.duration_s / 3600.0;
     println!("\nno propulsion, equilibrium start, {hours} h");
     let e = validation::equilibrium_run(&cfg, args.duration_s, 10.0, |_| {})?;
