@@ -5,7 +5,8 @@ use std::fmt::Write;
 
 fn fmt(v: Option<f64>, unit: &str) -> String {
     match v {
-        Some(x) if x.abs() >= 1e5 || (x != 0.0 && x.abs() < 1e-3) => format!("{x:.3e}{unit}"),
+        Some(x) if x.fract() == 0.0 && x.abs() < 1e12 => format!("{x:.0}{unit}"),
+        Some(x) if x.abs() >= 1e5 || x.abs() < 1e-2 => format!("{x:.4e}{unit}"),
         Some(x) => format!("{x:.3}{unit}"),
         None => "-".into(),
     }

@@ -46,6 +46,15 @@ pub enum ScenarioError {
         #[source]
         source: Box<esail_plant::ConfigError>,
     },
+    /// The law or its configuration is refused by the controllers' parser.
+    #[error("{file}: key `controller`: {source}")]
+    Law {
+        /// The scenario.
+        file: PathBuf,
+        /// The controllers' error.
+        #[source]
+        source: Box<esail_controllers::LawError>,
+    },
     /// A key holds a value of the right type but outside what is allowed.
     #[error("{file}: key `{key}`: expected {expected}, found {found}")]
     Invalid {

@@ -23,6 +23,7 @@
 //! ```
 
 mod assertion;
+mod check;
 mod error;
 mod event;
 mod sail;

@@ -1,0 +1,154 @@
+//! The bench's side of a run's bus: it subscribes to every stream and publishes control.
+
+use crate::children::Children;
+use anyhow::{Context, bail};
+use esail_bus::connect::{Bus, Ipc, Join, Mode, Role as BusRole, Stream};
+use esail_bus::{
+    BenchControl, Command, ControlKind, Estimate, Header, Phase, PlantState, ProcessKind, Status,
+};
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use std::time::{Duration, Instant};
+
+/// Ports of the bench on one run.
+pub struct BenchPorts {
+    /// Plant states.
+    pub states: Subscriber<Ipc, PlantState, ()>,
+    /// Estimates.
+    pub estimates: Subscriber<Ipc, Estimate, ()>,
+    /// Commands.
+    pub commands: Subscriber<Ipc, Command, ()>,
+    /// Heartbeats.
+    pub status: Subscriber<Ipc, Status, ()>,
+    control: Publisher<Ipc, BenchControl, ()>,
+    control_ready: Notifier<Ipc>,
+    /// Woken at each published state.
+    pub state_ready: Listener<Ipc>,
+    /// The run id written in control headers.
+    pub run_id: u64,
+    control_seq: u64,
+    // Last: dropped after the ports.
+    _bus: Bus,
+}
+
+/// Phase last reported by each process (`None`: not heard from yet).
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Phases {
+    /// Plant.
+    pub plant: Option<Phase>,
+    /// Estimator.
+    pub estimator: Option<Phase>,
+    /// Controller.
+    pub controller: Option<Phase>,
+}
+
+impl Phases {
+    /// Note a status sample.
+    pub fn note(&mut self, s: &Status) {
+        let phase = Phase::try_from(s.phase).ok();
+        match ProcessKind::try_from(s.process) {
+            Ok(ProcessKind::Plant) => self.plant = phase.or(self.plant),
+            Ok(ProcessKind::Estimator) => self.estimator = phase.or(self.estimator),
+            Ok(ProcessKind::Controller) => self.controller = phase.or(self.controller),
+            _ => {}
+        }
+    }
+}
+
+impl BenchPorts {
+    /// Create (or join, with `attach`) the run `prefix` in `mode`.
+    pub fn open(prefix: &str, mode: Mode, run_id: u64, attach: bool) -> anyhow::Result<Self> {
+        let join = if attach {
+            Join::Existing {
+                timeout: Duration::from_secs(30),
+            }
+        } else {
+            Join::Create(mode)
+        };
+        let bus = Bus::open(prefix, BusRole::Bench, join)
+            .with_context(|| format!("opening the bus of run {prefix:?}"))?;
+        if bus.mode() != mode {
+            bail!(
+                "run {prefix:?} is in {} mode, the scenario asks for {mode}",
+                bus.mode()
+            );
+        }
+        Ok(BenchPorts {
+            states: bus.subscriber()?,
+            estimates: bus.subscriber()?,
+            commands: bus.subscriber()?,
+            status: bus.subscriber()?,
+            control: bus.publisher()?,
+            control_ready: bus.notifier(Stream::Control)?,
+            state_ready: bus.listener(Stream::State)?,
+            run_id,
+            control_seq: 0,
+            _bus: bus,
+        })
+    }
+
+    /// Publish one control message (header run id and sequence filled here).
+    pub fn send(&mut self, mut msg: BenchControl) -> anyhow::Result<()> {
+        msg.header = Header {
+            run_id: self.run_id,
+            seq: self.control_seq,
+            publish_time_ns: esail_bus::runtime::monotonic_ns(),
+            ..msg.header
+        };
+        self.control_seq += 1;
+        self.control
+            .send_copy(msg)
+            .context("publishing a control message")?;
+        self.control_ready
+            .notify()
+            .context("notifying the control stream")?;
+        Ok(())
+    }
+
+    /// Publish a control message of `kind` with no arguments.
+    pub fn send_kind(&mut self, kind: ControlKind) -> anyhow::Result<()> {
+        self.send(BenchControl::new(kind))
+    }
+
+    /// Drain the status stream into `phases`.
+    pub fn read_status(&self, phases: &mut Phases) -> anyhow::Result<()> {
+        while let Some(s) = self.status.receive()? {
+            phases.note(&s);
+        }
+        Ok(())
+    }
+
+    /// Wait until the plant is Ready and the estimator and controller have reported, checking
+    /// the children for crashes meanwhile.
+    pub fn wait_ready(&self, children: &mut Children, timeout: Duration) -> anyhow::Result<Phases> {
+        let end = Instant::now() + timeout;
+        let mut phases = Phases::default();
+        loop {
+            self.read_status(&mut phases)?;
+            if phases.plant == Some(Phase::Ready)
+                && phases.estimator.is_some()
+                && phases.controller.is_some()
+            {
+                return Ok(phases);
+            }
+            if let Some(crash) = children.poll_crashes().first() {
+                bail!("before the start, {}", crash.describe());
+            }
+            if esail_bus::runtime::termination_requested() {
+                bail!("interrupted before the start");
+            }
+            if Instant::now() > end {
+                bail!(
+                    "the processes did not all report Ready within {} s (plant {:?}, estimator {:?}, controller {:?})",
+                    timeout.as_secs(),
+                    phases.plant,
+                    phases.estimator,
+                    phases.controller
+                );
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+}

@@ -1,0 +1,81 @@
+//! The command lines of the three processes for a scenario (docs/architecture.md, "Process
+//! command lines").
+
+use esail_bench::scenario::Scenario;
+use std::path::Path;
+
+/// `esail-plant run ...`.
+pub fn plant(s: &Scenario, prefix: &str, run_id: u64, sail: &Path) -> Vec<String> {
+    let mut a: Vec<String> = vec![
+        "run".into(),
+        "--prefix".into(),
+        prefix.into(),
+        "--sail".into(),
+        sail.display().to_string(),
+        "--run-id".into(),
+        run_id.to_string(),
+        "--mode".into(),
+        s.mode.as_str().into(),
+        "--rtf".into(),
+        s.rtf.to_string(),
+        "--control-hz".into(),
+        s.control_hz.to_string(),
+        "--actuation-delay-ticks".into(),
+        s.actuation_delay_ticks.to_string(),
+        "--duration-s".into(),
+        s.duration_s.to_string(),
+        "--watchdog-s".into(),
+        s.plant.watchdog_s.to_string(),
+        "--wait-for-start".into(),
+    ];
+    if let Some(p) = s.plant.fifo_priority {
+        a.extend(["--fifo".into(), p.to_string()]);
+    }
+    if let Some(cpu) = s.plant.cpu {
+        a.extend(["--cpu".into(), cpu.to_string()]);
+    }
+    if s.plant.mlock {
+        a.push("--mlock".into());
+    }
+    if s.plant.busy_poll {
+        a.push("--busy-poll".into());
+    }
+    a
+}
+
+/// `esail-estimator ...`.
+pub fn estimator(s: &Scenario, prefix: &str) -> Vec<String> {
+    let units: Vec<String> = s.estimator.units.iter().map(u32::to_string).collect();
+    let mut a: Vec<String> = vec![
+        "--prefix".into(),
+        prefix.into(),
+        "--method".into(),
+        s.estimator.method.as_str().into(),
+        "--noise-std-m".into(),
+        s.estimator.noise_std_m.to_string(),
+        "--seed".into(),
+        s.estimator.seed.to_string(),
+    ];
+    if units.len() == 3 {
+        a.push("--units".into());
+        a.extend(units);
+    }
+    a
+}
+
+/// `esail-controller ...`.
+pub fn controller(s: &Scenario, prefix: &str, law_config: Option<&Path>) -> Vec<String> {
+    let mut a: Vec<String> = vec![
+        "--prefix".into(),
+        prefix.into(),
+        "--law".into(),
+        s.controller.law.clone(),
+        format!("--sail-angle-deg={}", s.controller.sail_angle_deg),
+        format!("--clock-angle-deg={}", s.controller.clock_angle_deg),
+        format!("--spin-rate-rad-s={}", s.controller.spin_rate_rad_s),
+    ];
+    if let Some(path) = law_config {
+        a.extend(["--law-config".into(), path.display().to_string()]);
+    }
+    a
+}

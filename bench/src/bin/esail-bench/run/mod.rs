@@ -1,0 +1,264 @@
+//! `esail-bench run`: calibrate, start the processes, drive the scenario, record, report.
+
+mod command_lines;
+mod output;
+mod session;
+
+use crate::calibrate;
+use crate::children::{Children, Role, binary_dir};
+use crate::ports::BenchPorts;
+use crate::{Failure, environment};
+use anyhow::Context;
+use clap::Args;
+use esail_bench::metrics::control::ControlParams;
+use esail_bench::metrics::{Metrics, MetricsParams};
+use esail_bench::record::{Recorder, RecorderOptions};
+use esail_bench::scenario::{SailSource, Scenario, TimingMode};
+use esail_bus::ControlKind;
+use esail_bus::connect::Mode;
+use indicatif::{ProgressBar, ProgressStyle};
+use session::Session;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// Arguments of `esail-bench run`.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:\n  \
+    esail-bench run configs/scenarios/quickstart.toml\n  \
+    esail-bench run configs/scenarios/timing-latency.toml --out out/latency\n  \
+    esail-bench run my.toml --prefix demo --attach     # processes started by hand\n\n\
+    Exit status: 0 every assertion holds, 1 one fails (or a child crashed), 2 usage or\n\
+    configuration error, 130 interrupted (Ctrl-C). Writes report.json, run.mcap, plots/*.svg\n\
+    and the processes' logs into the output directory.")]
+pub struct RunArgs {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// Output directory (default out/<scenario name>-<unix time>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Run prefix (default: a fresh unique one).
+    #[arg(long)]
+    pub prefix: Option<String>,
+    /// Attach to processes already running under --prefix (started with --wait-for-start)
+    /// instead of starting them.
+    #[arg(long, requires = "prefix")]
+    pub attach: bool,
+    /// Skip the calibration even if the scenario asks for it.
+    #[arg(long)]
+    pub no_calibration: bool,
+}
+
+/// A run prefix no other run on this machine uses.
+fn fresh_prefix() -> String {
+    let nanos = esail_bus::runtime::monotonic_ns();
+    format!("b{}-{:x}", std::process::id(), nanos & 0xff_ffff)
+}
+
+/// A run id: random enough to tell runs apart in records.
+fn fresh_run_id() -> u64 {
+    use std::hash::{BuildHasher, RandomState};
+    RandomState::new().hash_one(esail_bus::runtime::monotonic_ns())
+}
+
+fn default_out(s: &Scenario) -> PathBuf {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    PathBuf::from("out").join(format!("{}-{secs}", s.name))
+}
+
+/// The distinct windows of the assertions (index 0 of the metrics is the whole run).
+fn windows(s: &Scenario) -> Vec<[f64; 2]> {
+    let mut w: Vec<[f64; 2]> = Vec::new();
+    for a in &s.assertions {
+        if let Some(win) = a.window_s
+            && !w.contains(&win)
+        {
+            w.push(win);
+        }
+    }
+    w
+}
+
+/// Files the plant and controller read: the sail and the law config, written into `out` when
+/// they are inline tables.
+fn materialize(s: &Scenario, out: &Path) -> anyhow::Result<(PathBuf, Option<PathBuf>)> {
+    let sail = match &s.sail {
+        SailSource::File(p) => p.clone(),
+        SailSource::Inline(table) => {
+            let p = out.join("sail.toml");
+            std::fs::write(&p, toml::to_string(table)?)?;
+            p
+        }
+    };
+    let law = match &s.controller.law_config {
+        None => None,
+        Some(toml::Value::String(rel)) => Some(s.file.parent().unwrap_or(Path::new(".")).join(rel)),
+        Some(_) => {
+            let (text, _) = s.law_config_text()?.context("inline law config")?;
+            let p = out.join("law.toml");
+            std::fs::write(&p, text)?;
+            Some(p)
+        }
+    };
+    Ok((sail, law))
+}
+
+/// Run a scenario; the exit code.
+pub fn run(args: RunArgs) -> Result<i32, Failure> {
+    let scenario = Scenario::load(&args.scenario).map_err(|e| Failure::Config(e.into()))?;
+    let facts = scenario.check().map_err(|e| Failure::Config(e.into()))?;
+    let bin_dir = if args.attach {
+        None
+    } else {
+        Some(binary_dir().map_err(Failure::Config)?)
+    };
+    let out = args.out.clone().unwrap_or_else(|| default_out(&scenario));
+    std::fs::create_dir_all(&out)
+        .with_context(|| format!("creating {}", out.display()))
+        .map_err(Failure::Config)?;
+    let prefix = args.prefix.clone().unwrap_or_else(fresh_prefix);
+    esail_bus::services::ServiceNames::new(&prefix).map_err(|e| Failure::Config(e.into()))?;
+    esail_bus::runtime::install_termination_handler();
+    drive(&scenario, &facts, bin_dir.as_deref(), &out, &prefix, &args).map_err(Failure::Run)
+}
+
+fn drive(
+    scenario: &Scenario,
+    facts: &esail_bench::scenario::SailFacts,
+    bin_dir: Option<&Path>,
+    out: &Path,
+    prefix: &str,
+    args: &RunArgs,
+) -> anyhow::Result<i32> {
+    let run_id = fresh_run_id();
+    let environment = environment::record();
+    let cal = &scenario.calibration;
+    let mode = match scenario.mode {
+        TimingMode::Lockstep => Mode::Lockstep,
+        TimingMode::Realtime => Mode::Realtime,
+    };
+    let floor = (cal.enabled && !args.no_calibration).then(|| {
+        eprintln!(
+            "esail-bench: calibrating ({} s timer loop at {} Hz, echo loop in {mode} mode)",
+            cal.duration_s, cal.tick_hz
+        );
+        let echo = calibrate::EchoSettings {
+            mode,
+            control_hz: scenario.control_hz,
+            rtf: scenario.rtf,
+            duration_s: cal.duration_s,
+        };
+        let fifo = scenario.plant.fifo_priority;
+        calibrate::measure(
+            bin_dir,
+            out,
+            &format!("{prefix}-cal"),
+            cal.duration_s,
+            cal.tick_hz,
+            fifo,
+            echo,
+        )
+    });
+    let (sail_path, law_path) = materialize(scenario, out)?;
+    let mut ports = BenchPorts::open(prefix, mode, run_id, args.attach)?;
+    let mut children = Children::default();
+    if let Some(dir) = bin_dir {
+        let plant_args = command_lines::plant(scenario, prefix, run_id, &sail_path);
+        children.spawn(dir, Role::Plant, plant_args, out.join("plant.log"))?;
+        children.spawn(
+            dir,
+            Role::Estimator,
+            command_lines::estimator(scenario, prefix),
+            out.join("estimator.log"),
+        )?;
+        let controller_args = command_lines::controller(scenario, prefix, law_path.as_deref());
+        children.spawn(
+            dir,
+            Role::Controller,
+            controller_args,
+            out.join("controller.log"),
+        )?;
+    }
+    let mut phases = ports.wait_ready(&mut children, Duration::from_secs(120))?;
+    let control_period_s = 1.0 / scenario.control_hz;
+    let params = MetricsParams {
+        control: ControlParams {
+            setpoints: scenario.setpoints(),
+            settle_band_deg: scenario.metrics.settle_band_deg,
+            voltage_limit_v: facts.voltage_limit_v,
+            saturation_margin_v: scenario.metrics.saturation_margin_v,
+            control_period_s,
+        },
+        tick_period_wall_ns: (scenario.mode == TimingMode::Realtime)
+            .then(|| (control_period_s / scenario.rtf * 1e9) as u64),
+        has_aux: facts.has_aux,
+    };
+    let mut metrics = vec![Metrics::new(params.clone(), None)];
+    metrics.extend(
+        windows(scenario)
+            .into_iter()
+            .map(|w| Metrics::new(params.clone(), Some(w))),
+    );
+    let recorder = if scenario.record.enabled {
+        let file = std::fs::File::create(out.join("run.mcap"))?;
+        let mut options = RecorderOptions::lossless();
+        options.lossless = scenario.mode == TimingMode::Lockstep;
+        for (k, v) in [
+            ("scenario", scenario.name.clone()),
+            ("prefix", prefix.to_string()),
+            ("run_id", run_id.to_string()),
+            ("mode", scenario.mode.as_str().to_string()),
+        ] {
+            options.metadata.insert(k.into(), v);
+        }
+        Some(Recorder::spawn(
+            std::io::BufWriter::with_capacity(1 << 20, file),
+            options,
+        )?)
+    } else {
+        None
+    };
+    let progress = if std::io::stderr().is_terminal() {
+        let bar = ProgressBar::new((scenario.duration_s * 1000.0) as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{bar:30} {percent:>3}% {msg}  ETA {eta}")
+                .expect("valid template"),
+        );
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    let mut session = Session::new(scenario, metrics, recorder, progress.clone());
+    let setpoints = scenario.setpoints();
+    for ev in &scenario.events {
+        // The setpoint in force after this event (omitted keys resolved).
+        let i = setpoints.partition_point(|(from, _)| *from <= ev.at_s);
+        let sp = setpoints[i.saturating_sub(1)].1;
+        if let Some(msg) = ev.to_control(run_id, &sp) {
+            ports.send(msg)?;
+        }
+    }
+    ports.send_kind(ControlKind::Start)?;
+    session.event("start", format!("prefix {prefix}, run id {run_id}"), false);
+    let ending = session.drive(&mut ports, &mut children, &mut phases);
+    progress.finish_and_clear();
+    let _ = ports.send_kind(ControlKind::Stop);
+    children.wait_all(Duration::from_secs(5));
+    drop(ports);
+    let restarts = children.restarts;
+    drop(children);
+    let ending = ending?;
+    output::finish(output::Finish {
+        scenario,
+        session,
+        floor,
+        environment,
+        ending,
+        out,
+        prefix,
+        run_id,
+        restarts,
+    })
+}

@@ -1,0 +1,155 @@
+//! The end of a run: metrics to report keys, assertions, report.json, plots, the MCAP footer,
+//! the terminal summary and the exit code.
+
+use super::session::{Ending, Session};
+use crate::calibrate::Floor;
+use esail_bench::metrics::MetricValues;
+use esail_bench::plots::render_all;
+use esail_bench::record::RecordMessage;
+use esail_bench::report::{self, Report, RunInfo, ScenarioInfo, Verdict};
+use esail_bench::scenario::Scenario;
+use serde_json::Value;
+use std::path::Path;
+
+/// What `finish` needs.
+pub struct Finish<'a> {
+    pub scenario: &'a Scenario,
+    pub session: Session<'a>,
+    pub floor: Option<Floor>,
+    pub environment: Value,
+    pub ending: Ending,
+    pub out: &'a Path,
+    pub prefix: &'a str,
+    pub run_id: u64,
+    pub restarts: u64,
+}
+
+/// Write everything and return the exit code.
+pub fn finish(f: Finish<'_>) -> anyhow::Result<i32> {
+    let Finish {
+        scenario,
+        mut session,
+        floor,
+        environment,
+        ending,
+        out,
+        prefix,
+        run_id,
+        restarts,
+    } = f;
+    let wall_s = session.wall_s();
+    let mut notes = std::mem::take(&mut session.notes);
+    let mut values: MetricValues = session.metrics[0].values();
+    if let Some(floor) = &floor {
+        values.extend(floor.values());
+        notes.extend(floor.notes.iter().cloned());
+    }
+    values.insert("run.sim_time_s".into(), Some(session.sim_time_s));
+    values.insert("run.wall_time_s".into(), Some(wall_s));
+    values.insert(
+        "run.rtf_achieved".into(),
+        Some(session.sim_time_s / wall_s.max(1e-9)),
+    );
+    values.insert("run.restarts".into(), Some(restarts as f64));
+    report::add_ratios(&mut values);
+    let leftovers = esail_bus::connect::run_resources(prefix);
+    if !leftovers.is_empty() {
+        esail_bus::connect::cleanup_dead_nodes();
+        notes.push(format!(
+            "iceoryx2 resources left by the run were cleaned: {leftovers:?}"
+        ));
+    }
+    let mut recorder = session.recorder.take();
+    let dropped = recorder.as_ref().map_or(0, |r| r.dropped());
+    values.insert("record.dropped".into(), Some(dropped as f64));
+    report::complete(&mut values);
+    let mut assertions = Vec::new();
+    for a in &scenario.assertions {
+        let window_values = a.window_s.and_then(|w| {
+            session
+                .metrics
+                .iter()
+                .find(|m| m.window_s() == Some(w))
+                .map(|m| m.values())
+        });
+        let value = window_values
+            .as_ref()
+            .and_then(|v| v.get(&a.metric).copied())
+            .unwrap_or_else(|| values.get(&a.metric).copied().flatten());
+        assertions.push(a.evaluate(value));
+    }
+    let (verdict, ending_note) = match &ending {
+        Ending::Interrupted(sig) => (
+            Verdict::Interrupted,
+            Some(format!("interrupted by signal {sig}")),
+        ),
+        Ending::Failed(why) => (Verdict::Fail, Some(format!("run failed: {why}"))),
+        Ending::Completed if assertions.iter().all(|a| a.passed) => (Verdict::Pass, None),
+        Ending::Completed => (Verdict::Fail, None),
+    };
+    notes.extend(ending_note);
+    // Plant warnings (refused SCHED_FIFO, mlock...) belong in the report.
+    if let Ok(log) = std::fs::read_to_string(out.join("plant.log")) {
+        notes.extend(
+            log.lines()
+                .filter(|l| l.contains("warning"))
+                .map(str::to_string),
+        );
+    }
+    if let Some(r) = recorder.as_mut() {
+        let flat: serde_json::Map<String, Value> = values
+            .iter()
+            .map(|(k, v)| (k.clone(), v.map_or(Value::Null, |x| serde_json::json!(x))))
+            .collect();
+        r.record(RecordMessage::Metrics(Value::Object(flat)));
+    }
+    let record_summary = recorder.map(|r| r.finish()).transpose();
+    let messages = match &record_summary {
+        Ok(Some(s)) => Some(s.messages as f64),
+        Ok(None) => None,
+        Err(e) => {
+            notes.push(format!("the MCAP recorder failed: {e}"));
+            None
+        }
+    };
+    values.insert("record.messages".into(), messages);
+    let report = Report {
+        scenario: ScenarioInfo::of(scenario),
+        run: RunInfo {
+            prefix: prefix.into(),
+            run_id,
+            verdict,
+            exit_code: verdict.exit_code(),
+            notes,
+        },
+        environment,
+        metrics: values,
+        assertions,
+    };
+    std::fs::write(
+        out.join("report.json"),
+        serde_json::to_string_pretty(&report.to_json())?,
+    )?;
+    let plots_dir = out.join("plots");
+    std::fs::create_dir_all(&plots_dir)?;
+    let floor_timing = floor.as_ref().and_then(|f| f.echo.as_ref());
+    let floor_timer = floor.as_ref().map(|f| &f.timer_lateness);
+    match render_all(
+        &session.history,
+        &session.metrics[0].timing,
+        floor_timing,
+        floor_timer,
+    ) {
+        Ok(plots) => {
+            for (name, svg) in plots {
+                std::fs::write(plots_dir.join(name), svg)?;
+            }
+        }
+        Err(e) => eprintln!("esail-bench: warning: {e}"),
+    }
+    let summary = report.summary_text();
+    std::fs::write(out.join("summary.txt"), &summary)?;
+    print!("{summary}");
+    println!("  output   {}", out.display());
+    Ok(verdict.exit_code())
+}

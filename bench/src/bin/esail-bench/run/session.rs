@@ -1,0 +1,310 @@
+//! The loop of a run: receive every stream, feed the metrics, history and recorder, perform
+//! process events, watch the children, stop on Finished, a crash or Ctrl-C.
+
+use crate::children::{Children, Role};
+use crate::ports::{BenchPorts, Phases};
+use esail_bench::metrics::Metrics;
+use esail_bench::metrics::truth::Truth;
+use esail_bench::plots::History;
+use esail_bench::record::{EventRecord, RecordMessage, Recorder, StateRecord, TimingRecord};
+use esail_bench::scenario::{
+    CrashPolicy, EventAction, ProcessAction, Scenario, SetpointDeg, TargetProcess, TimedEvent,
+};
+use esail_bus::runtime::{monotonic_ns, termination_requested, termination_signal};
+use esail_bus::{ControlKind, Phase, ProcessKind};
+use indicatif::ProgressBar;
+use std::time::{Duration, Instant};
+
+/// How the loop ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Ending {
+    /// The plant reached the end of the scenario.
+    Completed,
+    /// A child crashed (under `on-crash = "fail"`, or the plant), or the run stalled.
+    Failed(String),
+    /// SIGINT or SIGTERM.
+    Interrupted(i32),
+}
+
+/// A restarted process the bench waits to hear from, to send it the timeline again.
+struct AwaitingRestart {
+    kind: ProcessKind,
+    pid: u32,
+}
+
+/// Everything the loop accumulates.
+pub struct Session<'a> {
+    scenario: &'a Scenario,
+    setpoints: Vec<(f64, SetpointDeg)>,
+    /// Metrics: index 0 the whole run, then one per distinct assertion window.
+    pub metrics: Vec<Metrics>,
+    /// History for the plots.
+    pub history: History,
+    /// The recorder, if recording.
+    pub recorder: Option<Recorder>,
+    /// Notes for the report.
+    pub notes: Vec<String>,
+    /// Last simulated time seen, s.
+    pub sim_time_s: f64,
+    states_seen: u64,
+    next_process_event: usize,
+    awaiting: Vec<AwaitingRestart>,
+    resend_pending: bool,
+    progress: ProgressBar,
+    started: Instant,
+    last_state_at: Instant,
+}
+
+fn role_of(p: TargetProcess) -> (Role, ProcessKind) {
+    match p {
+        TargetProcess::Estimator => (Role::Estimator, ProcessKind::Estimator),
+        TargetProcess::Controller => (Role::Controller, ProcessKind::Controller),
+    }
+}
+
+/// Wall time without a new state after which a running plant counts as stalled.
+const STALL: Duration = Duration::from_secs(60);
+
+impl<'a> Session<'a> {
+    /// A session over `metrics` (whole run first), recording into `recorder`.
+    pub fn new(
+        scenario: &'a Scenario,
+        metrics: Vec<Metrics>,
+        recorder: Option<Recorder>,
+        progress: ProgressBar,
+    ) -> Self {
+        Session {
+            scenario,
+            setpoints: scenario.setpoints(),
+            metrics,
+            history: History::new(),
+            recorder,
+            notes: Vec::new(),
+            sim_time_s: 0.0,
+            states_seen: 0,
+            next_process_event: 0,
+            awaiting: Vec::new(),
+            resend_pending: false,
+            progress,
+            started: Instant::now(),
+            last_state_at: Instant::now(),
+        }
+    }
+
+    /// Wall time since the session started, s.
+    pub fn wall_s(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+
+    /// Record an event in the MCAP file (and the notes when `note`).
+    pub fn event(&mut self, kind: &str, detail: String, note: bool) {
+        if note {
+            self.notes
+                .push(format!("t = {:.1} s: {kind}: {detail}", self.sim_time_s));
+        }
+        if let Some(r) = &mut self.recorder {
+            r.record(RecordMessage::Event(EventRecord {
+                t_s: self.sim_time_s,
+                wall_ns: monotonic_ns(),
+                kind: kind.into(),
+                detail,
+            }));
+        }
+    }
+
+    fn setpoint_at(&self, t: f64) -> SetpointDeg {
+        let i = self.setpoints.partition_point(|(from, _)| *from <= t);
+        self.setpoints[i.saturating_sub(1)].1.normalized()
+    }
+
+    /// Drain every stream once.
+    fn drain(&mut self, ports: &BenchPorts, phases: &mut Phases) -> anyhow::Result<()> {
+        while let Some(sample) = ports.states.receive()? {
+            let s = &*sample;
+            for m in &mut self.metrics {
+                m.on_state(s);
+            }
+            let truth = Truth::of(s);
+            let sp = self.setpoint_at(s.header.sim_time_s);
+            self.history.offer(s, &truth, &sp);
+            if let Some(r) = &mut self.recorder {
+                r.record(RecordMessage::Timing(TimingRecord::of(s)));
+                if self.states_seen % u64::from(self.scenario.record.state_every) == 0 {
+                    r.record(RecordMessage::State(Box::new(StateRecord::of(s, &truth))));
+                }
+            }
+            self.states_seen += 1;
+            self.sim_time_s = s.header.sim_time_s;
+            self.last_state_at = Instant::now();
+        }
+        while let Some(sample) = ports.estimates.receive()? {
+            for m in &mut self.metrics {
+                m.on_estimate(&sample);
+            }
+            if let Some(r) = &mut self.recorder {
+                r.record(RecordMessage::Estimate(Box::new(*sample)));
+            }
+        }
+        while let Some(sample) = ports.commands.receive()? {
+            for m in &mut self.metrics {
+                m.on_command(&sample);
+            }
+            if let Some(r) = &mut self.recorder {
+                r.record(RecordMessage::Command(Box::new(*sample)));
+            }
+        }
+        while let Some(s) = ports.status.receive()? {
+            phases.note(&s);
+            if Phase::try_from(s.phase) == Ok(Phase::Failed) {
+                let kind =
+                    ProcessKind::try_from(s.process).map_or("?".into(), |k| format!("{k:?}"));
+                self.event(
+                    "failed",
+                    format!("{kind} reported Failed, error code {}", s.error_code),
+                    true,
+                );
+            }
+            if let Some(i) = self
+                .awaiting
+                .iter()
+                .position(|a| ProcessKind::try_from(s.process) == Ok(a.kind) && s.pid == a.pid)
+            {
+                self.awaiting.remove(i);
+                self.resend_pending = true;
+            }
+        }
+        Ok(())
+    }
+
+    /// Send a restarted process the setpoint in force, the events still to come, and Start
+    /// (it missed the timeline sent before the first Start). The other processes receive them
+    /// too, which changes nothing for them: every timed event sets a value (a setpoint, a
+    /// speed, a fault, a delay), so applying it twice is applying it once.
+    fn resend_timeline(&mut self, ports: &mut BenchPorts) -> anyhow::Result<()> {
+        let now = self.sim_time_s;
+        let sp = self.setpoint_at(now);
+        let current = TimedEvent {
+            at_s: now,
+            action: EventAction::Setpoint {
+                sail_angle_deg: Some(sp.sail_angle_deg),
+                clock_angle_deg: Some(sp.clock_angle_deg),
+                spin_rate_rad_s: Some(sp.spin_rate_rad_s),
+            },
+        };
+        let mut messages = vec![current.to_control(ports.run_id, &sp)];
+        for ev in self.scenario.events.iter().filter(|e| e.at_s > now) {
+            messages.push(ev.to_control(ports.run_id, &self.setpoint_at(ev.at_s)));
+        }
+        for msg in messages.into_iter().flatten() {
+            ports.send(msg)?;
+        }
+        ports.send_kind(ControlKind::Start)?;
+        self.event("timeline-resent", "to the restarted process".into(), false);
+        Ok(())
+    }
+
+    /// Perform the process events whose time has come.
+    fn process_events(&mut self, children: &mut Children) -> anyhow::Result<()> {
+        let events = &self.scenario.events;
+        while self.next_process_event < events.len() {
+            let ev = &events[self.next_process_event];
+            let Some((action, target)) = ev.action.process_action() else {
+                self.next_process_event += 1;
+                continue;
+            };
+            if ev.at_s > self.sim_time_s {
+                break;
+            }
+            self.next_process_event += 1;
+            let (role, kind) = role_of(target);
+            let result = match action {
+                ProcessAction::Kill => children.signal(role, libc::SIGKILL),
+                ProcessAction::Pause => children.signal(role, libc::SIGSTOP),
+                ProcessAction::Resume => children.signal(role, libc::SIGCONT),
+                ProcessAction::Restart => children.restart(role).map(|()| {
+                    if let Some(pid) = children.pid(role) {
+                        self.awaiting.push(AwaitingRestart { kind, pid });
+                    }
+                }),
+            };
+            let detail = match result {
+                Ok(()) => role.binary().to_string(),
+                Err(e) => format!("{}: {e:#}", role.binary()),
+            };
+            self.event(ev.action.kind_name(), detail, true);
+        }
+        Ok(())
+    }
+
+    /// Run until the end of the scenario, a failure or an interruption.
+    pub fn drive(
+        &mut self,
+        ports: &mut BenchPorts,
+        children: &mut Children,
+        phases: &mut Phases,
+    ) -> anyhow::Result<Ending> {
+        let duration = self.scenario.duration_s;
+        let mut last_progress = Instant::now();
+        loop {
+            let _ = ports
+                .state_ready
+                .timed_wait(|_| {}, Duration::from_millis(5));
+            self.drain(ports, phases)?;
+            if std::mem::take(&mut self.resend_pending) {
+                self.resend_timeline(ports)?;
+            }
+            self.process_events(children)?;
+            if termination_requested() {
+                return Ok(Ending::Interrupted(termination_signal()));
+            }
+            if phases.plant == Some(Phase::Finished) {
+                self.drain(ports, phases)?;
+                return Ok(Ending::Completed);
+            }
+            for crash in children.poll_crashes() {
+                let what = crash.describe();
+                self.event("crash", what.clone(), true);
+                let restartable = crash.role != Role::Plant;
+                if restartable && self.scenario.on_crash == CrashPolicy::Restart {
+                    children.restart(crash.role)?;
+                    let kind = if crash.role == Role::Estimator {
+                        ProcessKind::Estimator
+                    } else {
+                        ProcessKind::Controller
+                    };
+                    if let Some(pid) = children.pid(crash.role) {
+                        self.awaiting.push(AwaitingRestart { kind, pid });
+                    }
+                    self.event("restart", crash.role.binary().into(), true);
+                } else if crash.role == Role::Plant
+                    && crash.status.success()
+                    && self.sim_time_s >= duration - 1.0 / self.scenario.control_hz
+                {
+                    self.drain(ports, phases)?;
+                    return Ok(Ending::Completed);
+                } else {
+                    return Ok(Ending::Failed(what));
+                }
+            }
+            if phases.plant == Some(Phase::Running) && self.last_state_at.elapsed() > STALL {
+                return Ok(Ending::Failed(format!(
+                    "no plant state for {} s of wall time",
+                    STALL.as_secs()
+                )));
+            }
+            if last_progress.elapsed() > Duration::from_millis(100) {
+                last_progress = Instant::now();
+                let wall = self.wall_s();
+                self.progress
+                    .set_position((self.sim_time_s * 1000.0) as u64);
+                self.progress.set_message(format!(
+                    "sim {:.0}/{:.0} s  wall {:.1} s  rtf {:.0}",
+                    self.sim_time_s,
+                    duration,
+                    wall,
+                    self.sim_time_s / wall.max(1e-9)
+                ));
+            }
+        }
+    }
+}
