@@ -4,8 +4,8 @@ use crate::plant::Plant;
 use esail_bus::PlantState;
 
 impl Plant {
-    /// Fill every field of `state` except `header`, `counters` and `watchdog_active` (the
-    /// process owns those). Allocation-free: the ~100 KiB payload is written where it lies
+    /// Fill every field of `state` except `header`, `counters`, `watchdog_active` and the
+    /// loop-timing fields (the process owns those). Allocation-free: the ~100 KiB payload is written where it lies
     /// (a loaned shared-memory sample). Takes `&mut self` because it re-evaluates the forces
     /// at the current state in the plant's scratch space.
     pub fn write_state(&mut self, state: &mut PlantState) {
