@@ -167,9 +167,7 @@ fn wait_until(
             ports.drain_commands(core)?;
             core::hint::spin_loop();
         } else {
-            let _ = ports
-                .command_ready
-                .timed_wait(|_| {}, Duration::from_nanos(deadline_ns - MARGIN_NS - now));
+            listen(ports, deadline_ns - MARGIN_NS - now);
             ports.drain_commands(core)?;
         }
     }
@@ -199,10 +197,20 @@ fn wait_for_answer(
         if args.busy_poll {
             core::hint::spin_loop();
         } else {
-            let _ = ports
-                .command_ready
-                .timed_wait(|_| {}, Duration::from_nanos(deadline_ns - now));
+            listen(ports, deadline_ns - now);
         }
+    }
+}
+
+/// Sleeps on the command event for at most `timeout_ns`. Below 10 µs it only yields: the
+/// listener's socket timeout has microsecond resolution and a zero timeout blocks forever.
+fn listen(ports: &Ports, timeout_ns: u64) {
+    if timeout_ns < 10_000 {
+        std::thread::yield_now();
+    } else {
+        let _ = ports
+            .command_ready
+            .timed_wait(|_| {}, Duration::from_nanos(timeout_ns));
     }
 }
 

@@ -1,0 +1,230 @@
+//! The closed loop in one process, with no IPC: the same plant, estimator and law as the
+//! three processes, with the same control-tick semantics (`esail_bus::schedule`, lockstep).
+//! Comparing its states with those of a lockstep run on the bus proves that the bus changes
+//! no semantics.
+
+use esail_bus::schedule::{DelayLine, TickSchedule};
+use esail_bus::{Command, Estimate, Header, PlantState, SourceRef};
+use esail_controllers::{ControlLaw, LawConfig, Setpoint, law_by_name};
+use esail_estimator::{Estimator, EstimatorConfig};
+use esail_plant::{ActuationLimits, ActuatorInput, Plant, SailConfig, validate_command};
+
+/// What a closed loop is made of (the processes' command-line defaults).
+#[derive(Debug, Clone)]
+pub struct LoopConfig {
+    /// The sail.
+    pub sail: SailConfig,
+    /// Control rate, Hz (a divisor of 1/dt). Default 10.
+    pub control_hz: f64,
+    /// Actuation delay, control ticks. Default 0.
+    pub actuation_delay_ticks: u64,
+    /// Estimator settings. Default `EstimatorConfig::default()`.
+    pub estimator: EstimatorConfig,
+    /// Law name. Default `spin-rate`.
+    pub law: String,
+    /// Law settings. Default `LawConfig::default()`.
+    pub law_config: LawConfig,
+    /// Setpoint. Default `Setpoint::default()`.
+    pub setpoint: Setpoint,
+    /// Run id written in every header. Default 0.
+    pub run_id: u64,
+}
+
+impl LoopConfig {
+    /// The defaults around `sail`.
+    pub fn new(sail: SailConfig) -> Self {
+        LoopConfig {
+            sail,
+            control_hz: 10.0,
+            actuation_delay_ticks: 0,
+            estimator: EstimatorConfig::default(),
+            law: "spin-rate".to_string(),
+            law_config: LawConfig::default(),
+            setpoint: Setpoint::default(),
+            run_id: 0,
+        }
+    }
+}
+
+/// Plant → estimator → law → plant, one control tick at a time, in one process.
+pub struct InProcessLoop {
+    plant: Plant,
+    limits: ActuationLimits,
+    safe: ActuatorInput,
+    active: ActuatorInput,
+    scratch: ActuatorInput,
+    active_state_seq: u64,
+    schedule: TickSchedule,
+    line: DelayLine<Command>,
+    estimator: Estimator,
+    law: Box<dyn ControlLaw>,
+    setpoint: Setpoint,
+    run_id: u64,
+    state: Box<PlantState>,
+    estimate: Box<Estimate>,
+    command: Box<Command>,
+}
+
+impl InProcessLoop {
+    /// Builds the plant (equilibrium included), estimator and law.
+    pub fn new(config: &LoopConfig) -> anyhow::Result<Self> {
+        let plant = Plant::new(&config.sail)?;
+        let schedule = TickSchedule::new(
+            plant.dt_s(),
+            config.control_hz,
+            config.actuation_delay_ticks,
+        )?;
+        Ok(InProcessLoop {
+            limits: ActuationLimits::from_config(&config.sail),
+            safe: ActuatorInput::safe(&config.sail),
+            active: ActuatorInput::safe(&config.sail),
+            scratch: ActuatorInput::safe(&config.sail),
+            active_state_seq: u64::MAX,
+            line: DelayLine::with_capacity(config.actuation_delay_ticks as usize + 8),
+            schedule,
+            estimator: Estimator::new(config.estimator.clone())?,
+            law: law_by_name(&config.law, &config.law_config)?,
+            setpoint: config.setpoint,
+            run_id: config.run_id,
+            plant,
+            state: Box::new(PlantState::zeroed()),
+            estimate: Box::new(Estimate::zeroed()),
+            command: Box::new(Command::zeroed()),
+        })
+    }
+
+    /// The tick schedule.
+    pub fn schedule(&self) -> TickSchedule {
+        self.schedule
+    }
+
+    fn activate_due(&mut self, tick: u64) {
+        if let Some(command) = self.line.pop_due(tick) {
+            let _ = validate_command(&command, &self.limits, &mut self.active);
+            self.active_state_seq = command.source.state_seq;
+        }
+    }
+
+    /// Runs `duration_s` of simulated time, calling `on_state` with the state of every
+    /// control tick (ticks 0..=n, as the plant process publishes them).
+    pub fn run(
+        &mut self,
+        duration_s: f64,
+        mut on_state: impl FnMut(&PlantState),
+    ) -> anyhow::Result<()> {
+        let ticks = self
+            .schedule
+            .control_ticks_in(duration_s, self.plant.dt_s());
+        let steps = self.schedule.steps_per_control_tick();
+        for tick in 0..=ticks {
+            self.activate_due(tick);
+            self.plant.write_state(&mut self.state);
+            self.state.header = Header {
+                run_id: self.run_id,
+                seq: tick,
+                sim_time_s: self.plant.time_s(),
+                step: self.plant.step_index(),
+                publish_time_ns: 0,
+            };
+            self.state.active_command_state_seq = self.active_state_seq;
+            on_state(&self.state);
+            if tick == ticks {
+                break;
+            }
+            self.estimator.update(&self.state, &mut self.estimate);
+            self.estimate.header = Header {
+                seq: tick,
+                ..self.state.header
+            };
+            self.estimate.source = SourceRef {
+                state_seq: tick,
+                ..SourceRef::ZERO
+            };
+            self.law
+                .compute(&self.estimate, &self.setpoint, &mut self.command);
+            self.command.header = Header {
+                seq: tick,
+                ..self.state.header
+            };
+            self.command.source = self.estimate.source;
+            let verdict = validate_command(&self.command, &self.limits, &mut self.scratch);
+            if verdict.rejected.is_none() {
+                self.line
+                    .push(self.schedule.activation_tick(tick), *self.command);
+            }
+            self.activate_due(tick);
+            let input = if self.active_state_seq == u64::MAX {
+                &self.safe
+            } else {
+                &self.active
+            };
+            for _ in 0..steps {
+                self.plant.step(input)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A digest of the physics of a state (every meaningful model field, bit for bit, and the
+/// tick it belongs to), leaving out wall-clock timing and counters. Equal digests over a run
+/// mean bit-identical trajectories.
+pub fn physics_digest(state: &PlantState) -> u64 {
+    let mut h = Fnv::default();
+    let n_main = (state.n_main as usize).min(esail_bus::MAX_MAIN_TETHERS);
+    let n_nodes = (state.n_nodes as usize).min(esail_bus::MAX_NODES);
+    h.u64(state.header.seq);
+    h.u64(state.header.step);
+    h.f64(state.header.sim_time_s);
+    h.u64(n_main as u64);
+    h.u64(n_nodes as u64);
+    h.vec3s(&[state.hub_pos_helio_m, state.hub_vel_helio_m_s]);
+    h.vec3s(&state.node_pos_rel_hub_m[..n_nodes]);
+    h.vec3s(&state.node_vel_rel_hub_m_s[..n_nodes]);
+    h.vec3s(&state.ru_pos_rel_hub_m[..n_main]);
+    h.vec3s(&state.ru_vel_rel_hub_m_s[..n_main]);
+    h.vec3s(&state.ru_force_applied_n[..n_main]);
+    for x in state.tension_main_root_n[..n_main]
+        .iter()
+        .chain(&state.tension_aux_n[..n_main])
+        .chain(&state.voltage_applied_v[..n_main])
+    {
+        h.f64(*x);
+    }
+    h.vec3s(&[
+        state.hub_torque_applied_nm,
+        state.thrust_n,
+        state.spin_axis_true,
+        state.angular_momentum_internal_nms,
+    ]);
+    h.f64(state.energy_internal_j);
+    h.f64(state.solar_wind_speed_m_s);
+    h.u64(state.slack_elements as u64);
+    h.u64(state.active_command_state_seq);
+    h.0
+}
+
+/// FNV-1a, 64 bit: stable across builds and platforms (unlike `DefaultHasher`).
+struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    fn u64(&mut self, x: u64) {
+        for byte in x.to_le_bytes() {
+            self.0 = (self.0 ^ byte as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    fn f64(&mut self, x: f64) {
+        self.u64(x.to_bits());
+    }
+    fn vec3s(&mut self, v: &[[f64; 3]]) {
+        for x in v.iter().flatten() {
+            self.f64(*x);
+        }
+    }
+}

@@ -1,0 +1,236 @@
+//! Lockstep runs of the three real processes on the bus: determinism against a second run and
+//! against the in-process loop, bad commands, a second command publisher, another payload
+//! layout, clean stops and no leftovers.
+
+use esail_bus::connect::{ConnectError, Mode, Stream, run_resources};
+use esail_bus::{Command, ControlKind, Phase, PlantState, ProcessKind};
+use esail_plant::SailConfig;
+use esail_tests::harness::Harness;
+use esail_tests::in_process::{InProcessLoop, LoopConfig, physics_digest};
+use esail_tests::procs::workspace_root;
+use iceoryx2::prelude::ZeroCopySend;
+use std::time::Duration;
+
+const DURATION_S: f64 = 600.0;
+const TIMEOUT: Duration = Duration::from_secs(300);
+
+fn default_sail_path() -> String {
+    workspace_root()
+        .join("configs/sails/default.toml")
+        .display()
+        .to_string()
+}
+
+/// One lockstep run of plant + estimator + spin-rate controller: the digest of every state.
+fn bus_run(tag: &str) -> Vec<u64> {
+    let mut h = Harness::new(tag, Mode::Lockstep);
+    let duration = DURATION_S.to_string();
+    let sail = default_sail_path();
+    let mut plant = h.plant(&["--sail", &sail, "--duration-s", &duration]);
+    let mut estimator = h.estimator(&[]);
+    let mut controller = h.controller(0, &["--law", "spin-rate"]);
+    h.wait_ready(Duration::from_secs(60));
+    h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
+    let mut digests = Vec::new();
+    h.collect_until_finished(TIMEOUT, |s| digests.push(physics_digest(s)));
+    assert_eq!(
+        h.phase(ProcessKind::Plant),
+        Some(Phase::Finished),
+        "{}",
+        plant.log_text()
+    );
+    h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
+    for p in [&mut plant, &mut estimator, &mut controller] {
+        p.expect_success(Duration::from_secs(20));
+    }
+    let prefix = h.prefix.clone();
+    drop(h);
+    let left = run_resources(&prefix);
+    assert!(left.is_empty(), "run left resources behind: {left:?}");
+    digests
+}
+
+#[test]
+fn lockstep_closed_loop_is_bit_identical_across_runs_and_to_the_in_process_loop() {
+    let first = bus_run("lockstep-a");
+    let second = bus_run("lockstep-b");
+    assert_eq!(first.len(), 6001, "one state per control tick, 0..=6000");
+    assert_eq!(first, second, "two lockstep runs differ");
+
+    let sail = SailConfig::from_toml_file(default_sail_path()).unwrap();
+    let mut in_process = Vec::new();
+    let mut forces_applied = false;
+    let mut spin_axis_z = Vec::new();
+    InProcessLoop::new(&LoopConfig::new(sail))
+        .unwrap()
+        .run(DURATION_S, |s| {
+            in_process.push(physics_digest(s));
+            forces_applied |= s.ru_force_applied_n[..s.n_main as usize]
+                .iter()
+                .any(|f| f.iter().any(|x| *x != 0.0));
+            spin_axis_z.push(s.angular_momentum_internal_nms);
+        })
+        .unwrap();
+    // The loop really closed: the law's forces reached the sail (the spin-rate law pushes
+    // from 0.004 rad/s towards 0.0045 rad/s).
+    assert!(forces_applied, "no command force was ever applied");
+    let h0 = spin_axis_z[0];
+    let h1 = *spin_axis_z.last().unwrap();
+    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    assert!(
+        norm(h1) > norm(h0),
+        "spin angular momentum did not grow: {h0:?} -> {h1:?}"
+    );
+    let first_mismatch = first.iter().zip(&in_process).position(|(a, b)| a != b);
+    assert_eq!(
+        first_mismatch, None,
+        "bus and in-process loops diverge at this tick"
+    );
+    assert_eq!(first.len(), in_process.len());
+}
+
+/// The test itself is the controller: it answers each state, once with a NaN force and
+/// once with a force 100 times the thruster limit.
+#[test]
+fn nan_commands_are_rejected_and_oversized_ones_clamped_and_counted() {
+    let mut h = Harness::new("badcmd", Mode::Lockstep);
+    let sail = default_sail_path();
+    let mut plant = h.plant(&["--sail", &sail, "--duration-s", "3"]);
+    let mut estimator = h.estimator(&[]);
+    let commands = h.bus.publisher::<Command>().unwrap();
+    let command_ready = h.bus.notifier(Stream::Command).unwrap();
+    assert!(h.wait_for(
+        Duration::from_secs(60),
+        |h| h.phase(ProcessKind::Plant).is_some() && h.phase(ProcessKind::Estimator).is_some()
+    ));
+    h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
+    let mut last = None;
+    h.collect_until_finished(TIMEOUT, |s| {
+        let mut c = Command::zeroed();
+        c.header.seq = s.header.seq;
+        c.source.state_seq = s.header.seq;
+        c.n_main = s.n_main;
+        c.actuators = esail_bus::actuators::THRUST;
+        match s.header.seq {
+            5 => c.ru_force_n[2] = [f64::NAN, 0.0, 0.0],
+            8 => c.ru_force_n[0] = [1.0, 0.0, 0.0],
+            _ => {}
+        }
+        commands.send_copy(c).unwrap();
+        command_ready.notify().unwrap();
+        last = Some((s.header.seq, s.counters));
+    });
+    let (seq, counters) = last.unwrap();
+    assert_eq!(seq, 30);
+    assert_eq!(counters.commands_received, 30);
+    assert_eq!(counters.commands_rejected, 1, "{counters:?}");
+    assert_eq!(counters.values_clamped, 1, "{counters:?}");
+    h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
+    plant.expect_success(Duration::from_secs(20));
+    estimator.expect_success(Duration::from_secs(20));
+    drop((commands, command_ready));
+    let prefix = h.prefix.clone();
+    drop(h);
+    assert!(
+        run_resources(&prefix).is_empty(),
+        "{:?}",
+        run_resources(&prefix)
+    );
+}
+
+/// What a process built with another payload layout would use for the state.
+#[derive(Debug, Clone, Copy, ZeroCopySend)]
+#[type_name("esail.PlantState.v0-test")]
+#[repr(C)]
+struct OtherLayoutState {
+    seq: u64,
+    sim_time_s: f64,
+}
+
+#[test]
+fn second_controller_and_other_payload_layout_are_refused() {
+    let mut h = Harness::new("refuse", Mode::Lockstep);
+    let sail = default_sail_path();
+    let mut plant = h.plant(&["--sail", &sail, "--duration-s", "1"]);
+    let mut estimator = h.estimator(&[]);
+    let mut controller = h.controller(0, &[]);
+    h.wait_ready(Duration::from_secs(60));
+
+    // In this process: the command service admits one publisher and it is taken.
+    let refused = h.bus.publisher::<Command>();
+    assert!(
+        matches!(
+            refused,
+            Err(ConnectError::PublisherRefused {
+                max_publishers: 1,
+                ..
+            })
+        ),
+        "{refused:?}"
+    );
+    // A second controller process fails with the reason.
+    let mut second = h.controller(1, &[]);
+    let status = second
+        .wait_timeout(Duration::from_secs(30))
+        .expect("second controller exits");
+    assert!(!status.success());
+    assert!(
+        second.log_text().contains("admits 1 publisher"),
+        "{}",
+        second.log_text()
+    );
+
+    // Another payload layout on the state service is refused with a clear error.
+    let err = h
+        .bus
+        .open_stream_as::<OtherLayoutState>(Stream::State)
+        .unwrap_err();
+    assert!(
+        matches!(err, ConnectError::LayoutMismatch { .. }),
+        "{err:?}"
+    );
+    let text = err.to_string();
+    assert!(
+        text.contains("payload layout v2") && text.contains("the run uses another"),
+        "{text}"
+    );
+
+    h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
+    h.collect_until_finished(TIMEOUT, |_| {});
+    h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
+    for p in [&mut plant, &mut estimator, &mut controller] {
+        p.expect_success(Duration::from_secs(20));
+    }
+    let prefix = h.prefix.clone();
+    drop(h);
+    assert!(
+        run_resources(&prefix).is_empty(),
+        "{:?}",
+        run_resources(&prefix)
+    );
+}
+
+#[test]
+fn sigterm_and_sigint_stop_every_process_cleanly_mid_run() {
+    let mut h = Harness::new("signal", Mode::Lockstep);
+    let sail = default_sail_path();
+    let mut plant = h.plant(&["--sail", &sail, "--duration-s", "100000"]);
+    let mut estimator = h.estimator(&[]);
+    let mut controller = h.controller(0, &[]);
+    h.wait_ready(Duration::from_secs(60));
+    h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
+    h.collect_while(TIMEOUT, |s: &PlantState| s.header.seq < 50);
+    controller.signal(libc::SIGINT);
+    controller.expect_success(Duration::from_secs(20));
+    plant.signal(libc::SIGTERM);
+    plant.expect_success(Duration::from_secs(20));
+    estimator.signal(libc::SIGTERM);
+    estimator.expect_success(Duration::from_secs(20));
+    let prefix = h.prefix.clone();
+    drop(h);
+    assert!(
+        run_resources(&prefix).is_empty(),
+        "{:?}",
+        run_resources(&prefix)
+    );
+}
