@@ -27,11 +27,13 @@ fn inputs() -> (Box<PlantState>, Box<Estimate>) {
 fn laws(c: &mut Criterion) {
     let (state, estimate) = inputs();
     let setpoint = Setpoint::default();
-    let mut open = LawConfig::default();
-    open.open_loop = vec![OpenLoopSegment {
-        torque_sp_nm: Some([50.0, -20.0, 10.0]),
+    let open = LawConfig {
+        open_loop: vec![OpenLoopSegment {
+            torque_sp_nm: Some([50.0, -20.0, 10.0]),
+            ..Default::default()
+        }],
         ..Default::default()
-    }];
+    };
     let voltage = LawConfig {
         actuation: Actuation::Voltage,
         ..Default::default()

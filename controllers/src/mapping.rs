@@ -329,7 +329,9 @@ pub fn available_torque(
 fn solve_2x2(gram: DMat2, target: DVec2) -> (DVec2, bool) {
     let det = gram.determinant();
     let size = gram.col(0).x + gram.col(1).y;
-    if !(size > 0.0) || !(det > SINGULAR * size * size) {
+    // (NaN fails both comparisons and counts as singular.)
+    let controllable = size > 0.0 && det > SINGULAR * size * size;
+    if !controllable {
         return (DVec2::ZERO, true);
     }
     (gram.inverse() * target, false)

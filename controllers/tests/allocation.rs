@@ -31,12 +31,14 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn estimator_update_and_law_compute_do_not_allocate() {
-    let mut open = LawConfig::default();
-    open.open_loop = vec![OpenLoopSegment {
-        torque_sp_nm: Some([50.0, 0.0, 10.0]),
-        voltage_v: Some(2e4),
+    let open = LawConfig {
+        open_loop: vec![OpenLoopSegment {
+            torque_sp_nm: Some([50.0, 0.0, 10.0]),
+            voltage_v: Some(2e4),
+            ..Default::default()
+        }],
         ..Default::default()
-    }];
+    };
     let voltage = LawConfig {
         actuation: Actuation::Voltage,
         ..Default::default()

@@ -103,25 +103,27 @@ fn cases() -> Vec<(String, &'static str, LawConfig)> {
     let mut boundary = LawConfig::default();
     boundary.smc.boundary_layer = 1e-6;
     boundary.smc.control_psi = false;
-    let mut open = LawConfig::default();
-    open.open_loop = vec![
-        OpenLoopSegment {
-            start_s: 0.0,
-            normal_force_n: 0.001,
-            ..Default::default()
-        },
-        OpenLoopSegment {
-            start_s: 5.0,
-            torque_sp_nm: Some([50.0, -20.0, 10.0]),
-            ..Default::default()
-        },
-        OpenLoopSegment {
-            start_s: 3600.0,
-            voltage_v: Some(30e3),
-            tangential_force_n: 0.002,
-            ..Default::default()
-        },
-    ];
+    let open = LawConfig {
+        open_loop: vec![
+            OpenLoopSegment {
+                start_s: 0.0,
+                normal_force_n: 0.001,
+                ..Default::default()
+            },
+            OpenLoopSegment {
+                start_s: 5.0,
+                torque_sp_nm: Some([50.0, -20.0, 10.0]),
+                ..Default::default()
+            },
+            OpenLoopSegment {
+                start_s: 3600.0,
+                voltage_v: Some(30e3),
+                tangential_force_n: 0.002,
+                ..Default::default()
+            },
+        ],
+        ..Default::default()
+    };
     let mut open_voltage = open.clone();
     open_voltage.actuation = Actuation::Voltage;
     vec![

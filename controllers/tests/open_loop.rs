@@ -76,11 +76,13 @@ fn bad_schedules_are_refused_with_the_key() {
 
 #[test]
 fn constant_open_loop_torque_precesses_the_reduced_sail_at_tau_over_iz_omega() {
-    let mut cfg = LawConfig::default();
-    cfg.open_loop = vec![OpenLoopSegment {
-        torque_sp_nm: Some([100.0, 0.0, 0.0]),
+    let cfg = LawConfig {
+        open_loop: vec![OpenLoopSegment {
+            torque_sp_nm: Some([100.0, 0.0, 0.0]),
+            ..Default::default()
+        }],
         ..Default::default()
-    }];
+    };
     let plant = ReducedPlantConfig {
         dt_s: 0.5,
         ..Default::default()

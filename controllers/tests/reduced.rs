@@ -27,7 +27,7 @@ fn torque_free_angular_momentum_is_fixed_in_inertial_space() {
     let mut worst: f64 = 0.0;
     for _ in 0..(86_400 * 2) {
         plant.step();
-        if plant.time_s() as u64 % 600 == 0 {
+        if (plant.time_s() as u64).is_multiple_of(600) {
             worst = worst.max((plant.angular_momentum_s() - h0).length() / h0.length());
         }
     }

@@ -167,7 +167,9 @@ impl Estimator {
                 let p_jk = pos[k] - pos[j];
                 let cross = p_ij.cross(p_jk);
                 let scale = p_ij.length() * p_jk.length();
-                if !(cross.length() > DEGENERATE_SINE * scale) {
+                if cross.length().partial_cmp(&(DEGENERATE_SINE * scale))
+                    != Some(std::cmp::Ordering::Greater)
+                {
                     return None;
                 }
                 cross.normalize()
