@@ -1,0 +1,170 @@
+//! Realtime runs of the three real processes: a run at a high real-time factor with its
+//! deadline misses counted, and a controller killed mid-run (watchdog, then a restarted
+//! controller resumes control).
+
+use esail_bus::connect::{Mode, run_resources};
+use esail_bus::{ControlKind, Phase, PlantCounters, ProcessKind};
+use esail_tests::harness::Harness;
+use esail_tests::procs::workspace_root;
+use std::time::Duration;
+
+const TIMEOUT: Duration = Duration::from_secs(300);
+
+fn default_sail_path() -> String {
+    workspace_root()
+        .join("configs/sails/default.toml")
+        .display()
+        .to_string()
+}
+
+#[test]
+fn realtime_run_at_high_rtf_completes_with_misses_counted() {
+    let mut h = Harness::new("rt-fast", Mode::Realtime);
+    let sail = default_sail_path();
+    let mut plant = h.plant(&[
+        "--sail",
+        &sail,
+        "--mode",
+        "realtime",
+        "--rtf",
+        "20",
+        "--duration-s",
+        "60",
+    ]);
+    let mut estimator = h.estimator(&[]);
+    let mut controller = h.controller(0, &["--law", "spin-rate"]);
+    h.wait_ready(Duration::from_secs(60));
+    h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
+    let mut last: Option<(u64, f64, PlantCounters)> = None;
+    let mut received = 0u64;
+    let mut late_flags = 0u64;
+    h.collect_until_finished(TIMEOUT, |s| {
+        received += 1;
+        late_flags += s.last_command.late as u64;
+        if let Some((seq, t, _)) = last {
+            assert!(
+                s.header.seq > seq && s.header.sim_time_s > t,
+                "states out of order"
+            );
+        }
+        last = Some((s.header.seq, s.header.sim_time_s, s.counters));
+    });
+    assert_eq!(h.phase(ProcessKind::Plant), Some(Phase::Finished));
+    let (seq, t, c) = last.expect("states received");
+    assert_eq!(seq, 600, "last state is control tick 600");
+    assert!((t - 60.0).abs() < 1e-9);
+    assert_eq!(c.steps, 6000);
+    assert!(
+        c.commands_received >= 1 && c.commands_received <= 600,
+        "{c:?}"
+    );
+    // Each late command missed the tick it was due at first.
+    assert!(c.late_commands <= c.deadline_misses, "{c:?}");
+    assert!(c.deadline_misses <= 600);
+    assert_eq!(c.commands_rejected, 0);
+    eprintln!(
+        "realtime rtf 20, default sail, 600 control ticks: {} deadline misses, {} late commands, \
+         {} overruns, {} commands received; the test read {received} of 601 states",
+        c.deadline_misses, c.late_commands, c.overruns, c.commands_received
+    );
+    h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
+    for p in [&mut plant, &mut estimator, &mut controller] {
+        p.expect_success(Duration::from_secs(20));
+    }
+    let prefix = h.prefix.clone();
+    drop(h);
+    assert!(
+        run_resources(&prefix).is_empty(),
+        "{:?}",
+        run_resources(&prefix)
+    );
+}
+
+#[test]
+fn killed_controller_trips_the_watchdog_and_a_restarted_one_resumes_control() {
+    let mut h = Harness::new("rt-kill", Mode::Realtime);
+    let sail = default_sail_path();
+    let mut plant = h.plant(&[
+        "--sail",
+        &sail,
+        "--mode",
+        "realtime",
+        "--rtf",
+        "10",
+        "--duration-s",
+        "80",
+        "--watchdog-s",
+        "1",
+        "--actuation-delay-ticks",
+        "1",
+    ]);
+    let mut estimator = h.estimator(&[]);
+    let mut first = h.controller(0, &["--law", "spin-rate"]);
+    h.wait_ready(Duration::from_secs(60));
+    h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
+
+    // Closed loop running: commands arriving, watchdog quiet.
+    h.collect_while(TIMEOUT, |s| {
+        !(s.header.seq >= 100 && s.counters.commands_received >= 50)
+    });
+    first.signal(libc::SIGKILL);
+    assert!(first.wait_timeout(Duration::from_secs(10)).is_some());
+
+    // The plant keeps integrating on the safe command.
+    let mut tripped_at = None;
+    h.collect_while(TIMEOUT, |s| {
+        if s.watchdog_active == 1 && tripped_at.is_none() {
+            tripped_at = Some((s.header.sim_time_s, s.counters));
+        }
+        match tripped_at {
+            Some((t, _)) => s.header.sim_time_s < t + 3.0,
+            None => true,
+        }
+    });
+    let (t_trip, at_trip) = tripped_at.unwrap();
+    assert_eq!(at_trip.watchdog_trips, 1);
+
+    let mut second = h.controller(1, &["--law", "spin-rate"]);
+    assert!(h.wait_for(Duration::from_secs(60), |h| {
+        h.phase(ProcessKind::Controller)
+            .is_some_and(|p| p == Phase::Ready || p == Phase::Running)
+            && h.last_status[ProcessKind::Controller as usize]
+                .is_some_and(|s| s.pid == second.pid())
+    }));
+    h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
+
+    // Control resumes: watchdog off, new commands, the active command answers a recent state.
+    let mut resumed = None;
+    h.collect_while(TIMEOUT, |s| {
+        let recent = s.active_command_state_seq != u64::MAX
+            && s.header.seq.saturating_sub(s.active_command_state_seq) <= 3;
+        if s.watchdog_active == 0
+            && s.counters.commands_received > at_trip.commands_received
+            && recent
+        {
+            resumed = Some((s.header.sim_time_s, s.counters));
+            false
+        } else {
+            true
+        }
+    });
+    let (t_resume, after) = resumed.unwrap();
+    assert!(
+        t_resume > t_trip + 3.0,
+        "resumed at {t_resume} s, tripped at {t_trip} s"
+    );
+    assert_eq!(after.watchdog_trips, 1, "{after:?}");
+    h.collect_until_finished(TIMEOUT, |_| {});
+    h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
+    for p in [&mut plant, &mut estimator, &mut second] {
+        p.expect_success(Duration::from_secs(20));
+    }
+    let prefix = h.prefix.clone();
+    drop(h);
+    // The killed controller's node was cleaned when the second one started.
+    assert!(
+        run_resources(&prefix).is_empty(),
+        "{:?}",
+        run_resources(&prefix)
+    );
+}
