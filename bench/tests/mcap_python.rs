@@ -5,35 +5,9 @@
 use esail_bench::metrics::truth::{Truth, synthetic_state};
 use esail_bench::record::{EventRecord, RecordMessage, Recorder, RecorderOptions, StateRecord};
 use glam::DVec3;
-use std::path::Path;
-use std::process::Command;
 
-/// The decoded summary, or `None` (with the reason printed) when no reader is available.
-pub fn decode_with_python(path: &Path) -> Option<serde_json::Value> {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/support/read_mcap.py");
-    let out = match Command::new("python3").arg(&script).arg(path).output() {
-        Ok(out) => out,
-        Err(e) => {
-            eprintln!(
-                "SKIPPED: python3 is not available ({e}); install python3 and `pip install mcap zstandard`"
-            );
-            return None;
-        }
-    };
-    if out.status.code() == Some(3) {
-        eprintln!(
-            "SKIPPED: the Python `mcap` package is missing; run `python3 -m pip install mcap zstandard lz4`"
-        );
-        return None;
-    }
-    assert!(
-        out.status.success(),
-        "the Python reader failed on {}:\n{}",
-        path.display(),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    Some(serde_json::from_slice(&out.stdout).expect("the reader prints JSON"))
-}
+mod support;
+use support::decode_with_python;
 
 #[test]
 fn python_mcap_decodes_every_channel_of_a_recording() {

@@ -225,3 +225,12 @@ fn an_unreadable_file_is_a_read_error() {
     assert!(matches!(err, ScenarioError::Read { .. }));
     assert!(err.to_string().contains("/nonexistent/x.toml"));
 }
+
+#[test]
+fn default_estimator_units_spread_over_the_sail() {
+    let s = Scenario::from_toml_str(GOOD, path()).unwrap();
+    assert_eq!(s.estimator.resolved_units(12), [1, 5, 9]);
+    assert_eq!(s.estimator.resolved_units(4), [1, 2, 3]);
+    let small = SailFacts { n_main: 4, ..FACTS };
+    s.validate(&small).unwrap();
+}

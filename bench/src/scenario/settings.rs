@@ -100,8 +100,9 @@ impl EstimatorMethod {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
 pub struct EstimatorSettings {
-    /// Remote units used by `three-point`, 1-based (default [1, 5, 9]).
-    pub units: Vec<u32>,
+    /// Remote units used by `three-point`, 1-based (default: three spread evenly,
+    /// [1, 1 + N/3, 1 + 2N/3], which is [1, 5, 9] for 12 tethers).
+    pub units: Option<Vec<u32>>,
     /// Method (default `three-point`).
     pub method: EstimatorMethod,
     /// Standard deviation of the Gaussian noise added to each remote-unit position, m
@@ -111,10 +112,19 @@ pub struct EstimatorSettings {
     pub seed: u64,
 }
 
+impl EstimatorSettings {
+    /// The units to use for a sail of `n_main` tethers.
+    pub fn resolved_units(&self, n_main: u32) -> Vec<u32> {
+        self.units
+            .clone()
+            .unwrap_or_else(|| vec![1, 1 + n_main / 3, 1 + 2 * n_main / 3])
+    }
+}
+
 impl Default for EstimatorSettings {
     fn default() -> Self {
         EstimatorSettings {
-            units: vec![1, 5, 9],
+            units: None,
             method: EstimatorMethod::ThreePoint,
             noise_std_m: 0.0,
             seed: 1,

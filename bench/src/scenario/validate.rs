@@ -107,7 +107,8 @@ impl Scenario {
     fn validate_estimator(&self, sail: &SailFacts) -> Result<(), ScenarioError> {
         let est = &self.estimator;
         let f = self.file.as_path();
-        if let Some(&u) = est.units.iter().find(|&&u| u == 0 || u > sail.n_main) {
+        let units = est.resolved_units(sail.n_main);
+        if let Some(&u) = units.iter().find(|&&u| u == 0 || u > sail.n_main) {
             return Err(ScenarioError::invalid(
                 f,
                 "estimator.units",
@@ -115,17 +116,15 @@ impl Scenario {
                 u,
             ));
         }
-        let mut distinct = est.units.clone();
+        let mut distinct = units.clone();
         distinct.sort_unstable();
         distinct.dedup();
-        if est.method == EstimatorMethod::ThreePoint
-            && (est.units.len() != 3 || distinct.len() != 3)
-        {
+        if est.method == EstimatorMethod::ThreePoint && (units.len() != 3 || distinct.len() != 3) {
             return Err(ScenarioError::invalid(
                 f,
                 "estimator.units",
                 "three distinct remote units for `three-point`",
-                format!("{:?}", est.units),
+                format!("{units:?}"),
             ));
         }
         if !(est.noise_std_m.is_finite() && est.noise_std_m >= 0.0) {

@@ -44,8 +44,13 @@ pub fn plant(s: &Scenario, prefix: &str, run_id: u64, sail: &Path) -> Vec<String
 }
 
 /// `esail-estimator ...`.
-pub fn estimator(s: &Scenario, prefix: &str) -> Vec<String> {
-    let units: Vec<String> = s.estimator.units.iter().map(u32::to_string).collect();
+pub fn estimator(s: &Scenario, prefix: &str, n_main: u32) -> Vec<String> {
+    let units: Vec<String> = s
+        .estimator
+        .resolved_units(n_main)
+        .iter()
+        .map(u32::to_string)
+        .collect();
     let mut a: Vec<String> = vec![
         "--prefix".into(),
         prefix.into(),

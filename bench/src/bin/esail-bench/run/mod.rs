@@ -170,7 +170,7 @@ fn drive(
         children.spawn(
             dir,
             Role::Estimator,
-            command_lines::estimator(scenario, prefix),
+            command_lines::estimator(scenario, prefix, facts.n_main),
             out.join("estimator.log"),
         )?;
         let controller_args = command_lines::controller(scenario, prefix, law_path.as_deref());

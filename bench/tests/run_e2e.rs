@@ -1,0 +1,229 @@
+//! End to end: `esail-bench` starts the real processes. The quickstart passes; a failing
+//! assertion exits 1; a malformed scenario exits 2; Ctrl-C leaves a readable MCAP file and
+//! nothing running or in shared memory; the report holds every documented key.
+
+mod support;
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+use support::*;
+
+fn run_bench(args: &[&str]) -> std::process::Output {
+    Command::new(bench_exe())
+        .current_dir(repo())
+        .args(args)
+        .output()
+        .expect("running esail-bench")
+}
+
+#[test]
+fn quickstart_passes_end_to_end_with_every_documented_key_and_a_decodable_record() {
+    ensure_process_binaries();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let p = prefix("qs");
+    let result = run_bench(&[
+        "run",
+        "configs/scenarios/quickstart.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--prefix",
+        &p,
+    ]);
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert_eq!(
+        result.status.code(),
+        Some(0),
+        "stdout:\n{stdout}\nstderr:\n{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    assert!(stdout.starts_with("PASS  quickstart"), "{stdout}");
+    let report = report(&out);
+    for key in esail_bench::report::keys::all_keys() {
+        let node = key.split('.').try_fold(&report, |n, part| n.get(part));
+        assert!(node.is_some(), "report.json lacks {key}");
+    }
+    assert_eq!(report["run"]["verdict"], "pass");
+    assert_eq!(report["run"]["control_ticks"], 6001.0);
+    assert!(
+        report["assertions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|a| a["passed"] == true)
+    );
+    // Lockstep: every hop measured once per command, and the floor was measured.
+    assert_eq!(report["timing"]["loop_latency_us"]["count"], 6000.0);
+    assert!(
+        report["timing"]["floor"]["loop_latency_us"]["count"]
+            .as_f64()
+            .unwrap()
+            > 100.0
+    );
+    assert!(report["environment"]["cpu_count"].as_u64().unwrap() >= 1);
+    for plot in [
+        "lateness_histogram",
+        "latency_distribution",
+        "sail_angle",
+        "spin_rate",
+        "coning",
+        "tensions",
+    ] {
+        let svg = std::fs::read_to_string(out.join("plots").join(format!("{plot}.svg"))).unwrap();
+        assert!(
+            svg.contains("<polyline") || plot.starts_with("lat"),
+            "{plot} has no line"
+        );
+    }
+    if let Some(d) = decode_with_python(&out.join("run.mcap")) {
+        // Lockstep loses nothing: every state's timing, every estimate and command.
+        assert_eq!(d["counts"]["/timing"], 6001);
+        assert_eq!(d["counts"]["/estimate"], 6001);
+        assert_eq!(d["counts"]["/command"], 6001);
+        assert_eq!(d["counts"]["/state"], 601);
+        assert_eq!(d["counts"]["/metrics"], 1);
+    }
+    assert_nothing_left(&p);
+}
+
+const SHORT: &str = r#"
+duration-s = 30
+mode = "lockstep"
+[controller]
+law = "spin-rate"
+[calibration]
+enabled = false
+"#;
+
+#[test]
+fn a_failing_assertion_exits_1_and_says_which() {
+    ensure_process_binaries();
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "sail = {:?}\n{SHORT}\n[[assert]]\nmetric = \"stability.spin_rate_rad_s\"\nmax = 0.001\n",
+        small_sail()
+    );
+    let scenario = write(dir.path(), "fails.toml", &text);
+    let out = dir.path().join("out");
+    let p = prefix("fail");
+    let result = run_bench(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--prefix",
+        &p,
+    ]);
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(1), "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("FAIL  stability.spin_rate_rad_s <= 0.001"),
+        "{stdout}"
+    );
+    let report = report(&out);
+    assert_eq!(report["run"]["verdict"], "fail");
+    let a = &report["assertions"][0];
+    assert_eq!(a["passed"], false);
+    assert!((a["value"].as_f64().unwrap() - 0.004).abs() < 1e-4);
+    assert_nothing_left(&p);
+}
+
+#[test]
+fn a_malformed_scenario_exits_2_naming_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = write(
+        dir.path(),
+        "bad.toml",
+        &format!("sail = {{}}\n{SHORT}\ncontrol-rate = 5\n"),
+    );
+    for cmd in ["check", "run"] {
+        let result = run_bench(&[cmd, scenario.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        assert_eq!(result.status.code(), Some(2), "{cmd}: {stderr}");
+        assert!(
+            stderr.contains("bad.toml") && stderr.contains("control-rate"),
+            "{stderr}"
+        );
+        assert!(stderr.contains("expected one of"), "{stderr}");
+    }
+    let bad_sail = write(
+        dir.path(),
+        "bad-sail.toml",
+        &format!("sail = {{ mesh = {{ main-tethers = 1 }} }}\n{SHORT}"),
+    );
+    let result = run_bench(&["check", bad_sail.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("main-tethers"), "{stderr}");
+    let bad_law = write(
+        dir.path(),
+        "bad-law.toml",
+        &format!("sail = {{}}\n{}", SHORT.replace("spin-rate", "pid")),
+    );
+    let result = run_bench(&["check", bad_law.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("pid") && stderr.contains("spin-rate"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn ctrl_c_finalizes_the_record_and_leaves_nothing_behind() {
+    ensure_process_binaries();
+    let dir = tempfile::tempdir().unwrap();
+    // Realtime at rtf 10: 3600 s would take 6 minutes; we interrupt it after a few seconds.
+    let text = format!(
+        "sail = {:?}\nduration-s = 3600\nmode = \"realtime\"\nrtf = 10\n[controller]\nlaw = \"spin-rate\"\n[calibration]\nenabled = false\n",
+        small_sail()
+    );
+    let scenario = write(dir.path(), "long.toml", &text);
+    let out = dir.path().join("out");
+    let p = prefix("int");
+    let mut child = Command::new(bench_exe())
+        .current_dir(repo())
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--prefix",
+            &p,
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the run is under way (the record is being written), then interrupt.
+    let start = Instant::now();
+    while !out.join("run.mcap").exists() || start.elapsed() < Duration::from_secs(3) {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the run did not start"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    std::thread::sleep(Duration::from_secs(2));
+    // SAFETY: a pid we spawned and have not reaped.
+    unsafe { libc::kill(child.id() as i32, libc::SIGINT) };
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let report = report(&out);
+    assert_eq!(report["run"]["verdict"], "interrupted");
+    let sim = report["run"]["sim_time_s"].as_f64().unwrap();
+    assert!(sim > 1.0 && sim < 3600.0, "simulated {sim} s");
+    // The MCAP file is complete (summary and footer): the crate's reader and Python's read it.
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("a summary section");
+    let timing_messages: u64 = summary.stats.as_ref().map(|s| s.message_count).unwrap_or(0);
+    assert!(timing_messages > 10, "{timing_messages} messages");
+    if let Some(d) = decode_with_python(&out.join("run.mcap")) {
+        assert!(d["counts"]["/timing"].as_u64().unwrap() > 10);
+        assert_eq!(d["counts"]["/metrics"], 1);
+    }
+    assert_nothing_left(&p);
+}

@@ -1,0 +1,146 @@
+//! Shared helpers of the end-to-end tests: the binaries, scenario files, and leftover checks.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::Once;
+
+/// The `esail-bench` executable under test.
+pub fn bench_exe() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_esail-bench"))
+}
+
+/// The repository root.
+pub fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+static BUILD: Once = Once::new();
+
+/// Make sure the process executables beside `esail-bench` exist and are current: a
+/// `cargo test -p esail-bench` from a clean checkout builds only this package's binary, so
+/// build the three processes with the same cargo and profile (a no-op when they are current,
+/// as under `cargo nextest run --release --workspace`).
+pub fn ensure_process_binaries() {
+    BUILD.call_once(|| {
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let status = Command::new(cargo)
+            .current_dir(repo())
+            .args([
+                "build",
+                "--release",
+                "--bins",
+                "-p",
+                "esail-plant",
+                "-p",
+                "esail-estimator",
+                "-p",
+                "esail-controllers",
+            ])
+            .status()
+            .expect("running cargo build for the process binaries");
+        assert!(status.success(), "building the process binaries failed");
+    });
+    let dir = bench_exe().parent().unwrap().to_path_buf();
+    for bin in ["esail-plant", "esail-estimator", "esail-controller"] {
+        assert!(
+            dir.join(bin).is_file(),
+            "{bin} missing in {}",
+            dir.display()
+        );
+    }
+}
+
+/// A unique run prefix for a test.
+pub fn prefix(tag: &str) -> String {
+    format!("t{}{tag}", std::process::id())
+}
+
+/// Write `text` as `name` in `dir`; its path.
+pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// The small test sail of the repository (4 tethers), as an absolute path for scenario files.
+pub fn small_sail() -> String {
+    repo()
+        .join("configs/sails/small.toml")
+        .display()
+        .to_string()
+}
+
+/// Processes whose command line names `prefix` (the children of a run).
+pub fn processes_with(prefix: &str) -> Vec<u32> {
+    let mut found = Vec::new();
+    let Ok(entries) = std::fs::read_dir("/proc") else {
+        return found;
+    };
+    for e in entries.flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        if let Ok(cmd) = std::fs::read(e.path().join("cmdline")) {
+            let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+            let is_child = ["esail-plant", "esail-estimator", "esail-controller"]
+                .iter()
+                .any(|b| cmd.contains(b));
+            if is_child && cmd.contains(prefix) {
+                found.push(pid);
+            }
+        }
+    }
+    found
+}
+
+/// Assert that nothing of the run `prefix` (and its calibration run) is left: no process, no
+/// iceoryx2 node or service.
+pub fn assert_nothing_left(prefix: &str) {
+    iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
+    assert!(
+        processes_with(prefix).is_empty(),
+        "processes of {prefix} still running"
+    );
+    for p in [prefix.to_string(), format!("{prefix}-cal")] {
+        let left = esail_bus::connect::run_resources(&p);
+        assert!(left.is_empty(), "iceoryx2 resources of {p} left: {left:?}");
+    }
+}
+
+/// The parsed report.json of `out`.
+pub fn report(out: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(out.join("report.json")).expect("report.json written");
+    serde_json::from_str(&text).expect("report.json is JSON")
+}
+
+/// The decoded summary, or `None` (with the reason printed) when no reader is available.
+pub fn decode_with_python(path: &Path) -> Option<serde_json::Value> {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/support/read_mcap.py");
+    let out = match Command::new("python3").arg(&script).arg(path).output() {
+        Ok(out) => out,
+        Err(e) => {
+            eprintln!(
+                "SKIPPED: python3 is not available ({e}); install python3 and `pip install mcap zstandard`"
+            );
+            return None;
+        }
+    };
+    if out.status.code() == Some(3) {
+        eprintln!(
+            "SKIPPED: the Python `mcap` package is missing; run `python3 -m pip install mcap zstandard lz4`"
+        );
+        return None;
+    }
+    assert!(
+        out.status.success(),
+        "the Python reader failed on {}:\n{}",
+        path.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Some(serde_json::from_slice(&out.stdout).expect("the reader prints JSON"))
+}
