@@ -81,7 +81,7 @@ impl Plant {
             .iter()
             .map(|a| (a - nominal).abs())
             .fold(0.0, f64::max);
-        let tension = &self.scratch.tension_n;
+        let tension = &self.scratch.buffers.tension_n;
         let tension_aux_n = if mesh.per_aux > 0 {
             (0..n)
                 .map(|t| {

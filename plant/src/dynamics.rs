@@ -7,10 +7,11 @@
 //! g(R + x) − g(R), which is computed in closed form without cancellation.
 
 use crate::actuation::ActuatorInput;
-use crate::config::{ForceModelKind, GravityModel, MassMatrixKind, SailConfig};
+use crate::config::{GravityModel, MassMatrixKind, SailConfig};
+use crate::forces::ForceBuffers;
 use crate::math::{DVec3, MU_SUN_M3_S2};
 use crate::mesh::Mesh;
-use crate::propulsion::{ForceModel, scale_exponent};
+use crate::propulsion::ForceModel;
 use crate::sparse::{Ldlt, NotPositiveDefinite, SymmetricCsr};
 
 /// Everything constant during a run: mesh, mass matrix and its factor, quadrature, force
@@ -201,107 +202,8 @@ pub struct ForceTotals {
 }
 
 impl Model {
-    /// Nodal forces, N, into `force`; element tensions, N, into `tension_n`.
-    /// Allocation-free: this is the hot loop.
-    #[allow(clippy::too_many_arguments)]
-    pub fn forces(
-        &self,
-        frame: &TidalFrame,
-        pos: &[DVec3],
-        vel: &[DVec3],
-        wind_speed_m_s: f64,
-        input: &ActuatorInput,
-        force: &mut [DVec3],
-        tension_n: &mut [f64],
-    ) -> ForceTotals {
-        let mesh = &self.mesh;
-        let mut totals = ForceTotals::default();
-        force.fill(DVec3::ZERO);
-        let model = &self.force_model;
-        let charged = model.kind != ForceModelKind::None && wind_speed_m_s > 0.0;
-        let coeff_ref = model.coefficients(frame.distance_m());
-        let scale_power = scale_exponent(model.kind) / 2.0;
-        let n_main_el = mesh.n_main_elements();
-        let u2_wind = wind_speed_m_s * wind_speed_m_s;
-        let quadrature_gravity = self.gravity == GravityModel::Quadrature;
-        let mut inv_voltage = [0.0; esail_bus::MAX_MAIN_TETHERS];
-        for (inv, &v) in inv_voltage.iter_mut().zip(&input.voltage_v) {
-            *inv = if v > 0.0 { 1.0 / v } else { 0.0 };
-        }
-        for k in 0..mesh.n_elements() {
-            let (a, b) = (mesh.node_a[k] as usize, mesh.node_b[k] as usize);
-            let (e, len, t) = self.element_tension(k, pos, vel);
-            totals.slack_elements += u32::from(t == 0.0);
-            tension_n[k] = t;
-            let mut fa = t * e;
-            let mut fb = -fa;
-            let (xa, xb) = (pos[a], pos[b]);
-            if charged && k < n_main_el {
-                // The force law at the midpoint, corrected to first order at each point:
-                // the wind direction and distance change by ~1e-8 across an element, so the
-                // neglected second order is below round-off.
-                let tether = k / mesh.per_main;
-                let xm = 0.5 * (xa + xb);
-                let qm = frame.q(xm);
-                let cm = frame.direction(xm, qm).dot(e);
-                let sin2m = 1.0 - cm * cm;
-                if sin2m > 1e-24 {
-                    let inv_sin2m = 1.0 / sin2m;
-                    let (fm, d_sin2, d_q) = model.force_with_derivatives(
-                        &coeff_ref,
-                        scale_power,
-                        u2_wind,
-                        sin2m,
-                        inv_sin2m,
-                        qm,
-                        input.voltage_v[tether],
-                        inv_voltage[tether],
-                    );
-                    // f_dl = f(u⊥) (d − c e)/sin; 1/sin to first order in sin² − sin²_m.
-                    let inv_sin_m = inv_sin2m.sqrt();
-                    let half_inv_sin2m = 0.5 * inv_sin2m;
-                    for &(na, nb, w) in &self.quadrature {
-                        let x = na * xa + nb * xb;
-                        let q = frame.q(x);
-                        let d = frame.direction(x, q);
-                        let c = d.dot(e);
-                        let ds2 = (1.0 - c * c) - sin2m;
-                        let fq = fm * (1.0 + d_sin2 * ds2 + d_q * (q - qm));
-                        let scale = fq * len * w * inv_sin_m * (1.0 - half_inv_sin2m * ds2);
-                        let p = (d - c * e) * scale;
-                        totals.thrust_n += p;
-                        fa += na * p;
-                        fb += nb * p;
-                    }
-                }
-            }
-            if quadrature_gravity {
-                let mass_half = mesh.linear_density_kg_m[k] * mesh.rest_length_m[k];
-                for &(na, nb, w) in &self.quadrature {
-                    let (g, _) = frame.tidal(na * xa + nb * xb);
-                    let f = g * (mass_half * w);
-                    fa += na * f;
-                    fb += nb * f;
-                }
-            }
-            force[a] += fa;
-            force[b] += fb;
-        }
-        if quadrature_gravity {
-            for &(i, m) in &self.point_masses {
-                force[i] += m * frame.tidal(pos[i]).0;
-            }
-        }
-        for t in 0..mesh.n_main {
-            force[mesh.remote_unit(t)] += input.ru_force_n[t];
-        }
-        totals
-    }
-}
-
-impl Model {
-    /// Accelerations, m/s², into `acc`: forces, then M_s a = F per axis. `work` has the node
-    /// count. Allocation-free.
+    /// Accelerations, m/s², into `acc`: forces, then M_s a = F per axis (and the nodal
+    /// tidal field). Allocation-free.
     #[allow(clippy::too_many_arguments)]
     pub fn accelerations(
         &self,
@@ -311,11 +213,11 @@ impl Model {
         wind_speed_m_s: f64,
         input: &ActuatorInput,
         acc: &mut [DVec3],
-        tension_n: &mut [f64],
-        work: &mut [DVec3],
+        buffers: &mut ForceBuffers,
     ) -> ForceTotals {
-        let totals = self.forces(frame, pos, vel, wind_speed_m_s, input, acc, tension_n);
-        self.mass_factor.solve_in_place(acc, work);
+        let totals = self.forces(frame, pos, vel, wind_speed_m_s, input, acc, buffers);
+        self.mass_factor
+            .solve_in_place(acc, &mut buffers.solve_work);
         if self.gravity == GravityModel::Nodal {
             for (a, &x) in acc.iter_mut().zip(pos) {
                 *a += frame.tidal(x).0;

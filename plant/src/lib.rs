@@ -30,6 +30,7 @@ pub mod config;
 pub mod diagnostics;
 pub mod dynamics;
 pub mod equilibrium;
+pub mod forces;
 pub mod initial;
 pub mod invariants;
 pub mod math;

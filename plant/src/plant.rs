@@ -51,21 +51,19 @@ pub(crate) struct Scratch {
     pub acc: Vec<DVec3>,
     pub sum_vel: Vec<DVec3>,
     pub sum_acc: Vec<DVec3>,
-    pub work: Vec<DVec3>,
-    pub tension_n: Vec<f64>,
+    pub buffers: crate::forces::ForceBuffers,
 }
 
 impl Scratch {
-    fn new(n_nodes: usize, n_elements: usize) -> Scratch {
-        let v = vec![DVec3::ZERO; n_nodes];
+    fn new(model: &Model) -> Scratch {
+        let v = vec![DVec3::ZERO; model.mesh.n_nodes];
         Scratch {
             stage_pos: v.clone(),
             stage_vel: v.clone(),
             acc: v.clone(),
             sum_vel: v.clone(),
-            sum_acc: v.clone(),
-            work: v,
-            tension_n: vec![0.0; n_elements],
+            sum_acc: v,
+            buffers: crate::forces::ForceBuffers::new(model),
         }
     }
 }
@@ -123,7 +121,6 @@ impl Plant {
         for i in 0..n_nodes {
             vel[i] = spin * axes.n.cross(pos[i]);
         }
-        let n_el = model.mesh.n_elements();
         Ok(Plant {
             cfg: cfg.clone(),
             pos,
@@ -138,7 +135,7 @@ impl Plant {
             wind_override_m_s: None,
             faults: Faults::none(cfg.mesh.main_tethers),
             applied: ActuatorInput::safe(cfg),
-            scratch: Scratch::new(n_nodes, n_el),
+            scratch: Scratch::new(&model),
             equilibrium,
             recenterings: 0,
             model,
@@ -178,8 +175,7 @@ impl Plant {
                 wind,
                 &self.applied,
                 &mut s.acc,
-                &mut s.tension_n,
-                &mut s.work,
+                &mut s.buffers,
             );
             let w = weight[stage];
             if stage == 0 {
@@ -348,7 +344,7 @@ impl Plant {
             wind,
             &self.applied,
             &mut s.acc,
-            &mut s.tension_n,
+            &mut s.buffers,
         )
     }
 }

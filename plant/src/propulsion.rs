@@ -114,58 +114,6 @@ impl ForceModel {
         }
     }
 
-    /// f (N/m) and its log-derivatives ∂ln f/∂(sin²) and ∂ln f/∂q, where u⊥² = U² sin² is
-    /// the normal wind speed squared and the plasma is that at |R|·√(1 + q) given the
-    /// coefficients `c` at |R| (`scale_power`: exponent of `scale` in (1 + q)). The hot loop
-    /// evaluates this once per element (at its midpoint) and corrects each quadrature point
-    /// to first order: the wind direction and distance change by ~1e-8 across an element,
-    /// so the neglected second order is below round-off (as is the factor 1/(1 + q) ≈ 1 −
-    /// 1e-7 left out of ∂ln f/∂q). Arguments are passed as inverses to save divisions.
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    pub(crate) fn force_with_derivatives(
-        &self,
-        c: &ForceCoefficients,
-        scale_power: f64,
-        wind_u2: f64,
-        sin2: f64,
-        inv_sin2: f64,
-        q: f64,
-        voltage_v: f64,
-        inv_voltage: f64,
-    ) -> (f64, f64, f64) {
-        let scale = c.scale * pow1p(q, scale_power);
-        let u2 = wind_u2 * sin2;
-        match self.kind {
-            ForceModelKind::Pic => {
-                if voltage_v <= 0.0 {
-                    return (0.0, 0.0, 0.0);
-                }
-                let a = c.exponent_per_u2_over_v + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p(q);
-                let arg = a * u2 * inv_voltage;
-                let ex = arg.exp();
-                // exp − 1 has no cancellation for arg > 0.25 and is faster than expm1.
-                let em1 = if arg > 0.25 {
-                    ex - 1.0
-                } else {
-                    small_exp_m1(arg)
-                };
-                let inv_em1 = 1.0 / em1;
-                let f = scale * u2 * inv_em1.sqrt();
-                let ratio = 0.5 * ex * inv_em1;
-                // ln f = ln scale + ln u² − ½ ln(exp(a u²/V) − 1).
-                let d_sin2 = inv_sin2 - ratio * arg * inv_sin2;
-                let d_q = scale_power - ratio * u2 * inv_voltage * PIC_EXPONENT_PER_LN_R * 0.5;
-                (f, d_sin2, d_q)
-            }
-            ForceModelKind::Simplified => {
-                let f = scale * (voltage_v - self.wind_potential_v).max(0.0) * u2.sqrt();
-                (f, 0.5 * inv_sin2, scale_power)
-            }
-            ForceModelKind::None => (0.0, 0.0, 0.0),
-        }
-    }
-
     /// Force per unit length at `distance_m` from the Sun (convenience, not for hot loops).
     pub fn force_per_length_at(&self, distance_m: f64, u_perp_m_s: f64, voltage_v: f64) -> f64 {
         let c = self.coefficients(distance_m);
@@ -210,10 +158,4 @@ pub(crate) fn ln1p(q: f64) -> f64 {
 #[inline(never)]
 fn far_ln1p(q: f64) -> f64 {
     q.ln_1p()
-}
-
-#[cold]
-#[inline(never)]
-fn small_exp_m1(x: f64) -> f64 {
-    x.exp_m1()
 }

@@ -217,20 +217,11 @@ fn nodal_gravity_agrees_with_element_quadrature() {
         let input = ActuatorInput::safe(&cfg);
         let frame = TidalFrame::new(DVec3::new(1.2e11, 8e10, 1e9));
         let mut acc = vec![DVec3::ZERO; n];
-        let mut tension = vec![0.0; model.mesh.n_elements()];
+        let mut buffers = esail_plant::forces::ForceBuffers::new(&model);
         // Elastic forces off: compare gravity alone by giving every element slack.
         let shrunk: Vec<DVec3> = pos.iter().map(|p| *p * 1e-3).collect();
-        model.accelerations(
-            &frame,
-            &shrunk,
-            &vel,
-            0.0,
-            &input,
-            &mut acc,
-            &mut tension,
-            &mut vec![DVec3::ZERO; n],
-        );
-        assert!(tension.iter().all(|&t| t == 0.0));
+        model.accelerations(&frame, &shrunk, &vel, 0.0, &input, &mut acc, &mut buffers);
+        assert!(buffers.tension_n.iter().all(|&t| t == 0.0));
         accs.push(acc);
     }
     let scale = accs[0].iter().map(|a| a.length()).fold(0.0, f64::max);
