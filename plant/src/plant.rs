@@ -303,7 +303,14 @@ impl Plant {
         &mut self.faults
     }
 
-    /// The input applied in the last step (faults included).
+    /// Whether the hub torque input acts: `false`, the NPFEM hub is a lumped mass (physics.md
+    /// 3.2; the rigid hub of section 4 would use it). The torque is still reported as applied
+    /// in the state so that the bench sees what the controller asked for.
+    pub fn hub_torque_supported(&self) -> bool {
+        false
+    }
+
+    /// The input applied in the last step (faults included; on a failed step, that step's).
     pub fn applied_input(&self) -> &ActuatorInput {
         &self.applied
     }
