@@ -234,3 +234,51 @@ fn default_estimator_units_spread_over_the_sail() {
     let small = SailFacts { n_main: 4, ..FACTS };
     s.validate(&small).unwrap();
 }
+
+#[test]
+fn docs_report_md_lists_every_key_and_no_unknown_one() {
+    use esail_bench::report::keys::{FLOOR_HIST_GROUPS, HIST_STATS, RUN_HIST_GROUPS, SCALARS};
+    let doc =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/report.md"))
+            .unwrap();
+    for key in RUN_HIST_GROUPS
+        .iter()
+        .chain(FLOOR_HIST_GROUPS)
+        .chain(SCALARS)
+    {
+        assert!(
+            doc.contains(&format!("`{key}`")),
+            "docs/report.md does not list `{key}`"
+        );
+    }
+    for stat in HIST_STATS {
+        assert!(
+            doc.contains(&format!("`G.{stat}`")),
+            "docs/report.md does not list the statistic {stat}"
+        );
+    }
+    // Every backquoted dotted name in the tables of metrics is a key the code knows.
+    let known: Vec<&str> = RUN_HIST_GROUPS
+        .iter()
+        .chain(FLOOR_HIST_GROUPS)
+        .chain(SCALARS)
+        .copied()
+        .collect();
+    let start = doc.find("## Histograms").unwrap();
+    let end = doc.find("## The MCAP record").unwrap();
+    for line in doc[start..end].lines().filter(|l| {
+        l.starts_with("| `timing.")
+            || l.starts_with("| `stability.")
+            || l.starts_with("| `control.")
+            || l.starts_with("| `run.")
+            || l.starts_with("| `commands.")
+            || l.starts_with("| `record.")
+            || l.starts_with("| `estimator.")
+    }) {
+        let key = line.split('`').nth(1).unwrap();
+        assert!(
+            known.contains(&key),
+            "docs/report.md lists `{key}`, which the code does not know"
+        );
+    }
+}
