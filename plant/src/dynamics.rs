@@ -178,6 +178,28 @@ impl TidalFrame {
         w * inv_len
     }
 
+    /// Sun → point direction at the midpoint `xm` of an element (given its q and direction)
+    /// and the derivatives of the direction and of q along x(ξ) = xm + ξ h, to first order.
+    #[inline]
+    pub fn direction_derivative(
+        &self,
+        xm: DVec3,
+        h: DVec3,
+        qm: f64,
+        dm: DVec3,
+    ) -> (DVec3, DVec3, f64) {
+        let inv = self.inv_distance;
+        let dq = 2.0 * (self.unit.dot(h) + xm.dot(h) * inv) * inv;
+        // d = (û + x/R)(1 + q)^(-1/2): d' = (h/R)(1 + q)^(-1/2) − ½ d q'/(1 + q).
+        let s = if qm.abs() < 1e-5 {
+            1.0 + qm * (-0.5 + qm * 0.375)
+        } else {
+            far_power(qm, -0.5)
+        };
+        let dd = h * (inv * s) - dm * (0.5 * dq * s * s);
+        (dm, dd, dq)
+    }
+
     /// Distance of the reference from the Sun, m.
     pub fn distance_m(&self) -> f64 {
         self.distance_m

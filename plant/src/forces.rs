@@ -24,6 +24,8 @@ pub struct ForceBuffers {
     sin2: Vec<f64>,
     /// Main elements: q at the midpoint.
     q_mid: Vec<f64>,
+    /// Main elements: unit vector Sun → midpoint.
+    dir_mid: Vec<DVec3>,
     /// Main elements: `pic` exponent per unit u⊥²/V at the midpoint's distance.
     exponent: Vec<f64>,
     /// Main elements: exp(argument) of the `pic` law.
@@ -42,6 +44,7 @@ impl ForceBuffers {
             length_m: vec![0.0; n_el],
             sin2: vec![0.0; n_main_el],
             q_mid: vec![0.0; n_main_el],
+            dir_mid: vec![DVec3::ZERO; n_main_el],
             exponent: vec![0.0; n_main_el],
             exp_arg: vec![0.0; n_main_el],
             solve_work: vec![DVec3::ZERO; model.mesh.n_nodes],
@@ -135,7 +138,9 @@ impl Model {
             let (a, b) = (mesh.node_a[k] as usize, mesh.node_b[k] as usize);
             let xm = 0.5 * (pos[a] + pos[b]);
             let qm = frame.q(xm);
-            let c = frame.direction(xm, qm).dot(buffers.unit[k]);
+            let d = frame.direction(xm, qm);
+            let c = d.dot(buffers.unit[k]);
+            buffers.dir_mid[k] = d;
             buffers.sin2[k] = 1.0 - c * c;
             buffers.q_mid[k] = qm;
             let exponent = coeff.exponent_per_u2_over_v + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p(qm);
@@ -186,21 +191,42 @@ impl Model {
             };
             let (a, b) = (mesh.node_a[k] as usize, mesh.node_b[k] as usize);
             let (xa, xb, e, len) = (pos[a], pos[b], buffers.unit[k], buffers.length_m[k]);
-            // f_dl = f(u⊥) (d − c e)/sin; 1/sin to first order in sin² − sin²_m.
             let inv_sin_m = inv_sin2m.sqrt();
-            let half_inv_sin2m = 0.5 * inv_sin2m;
-            let (mut fa, mut fb) = (DVec3::ZERO, DVec3::ZERO);
-            for &(na, nb, w) in &self.quadrature {
-                let x = na * xa + nb * xb;
-                let q = frame.q(x);
-                let d = frame.direction(x, q);
-                let c = d.dot(e);
-                let ds2 = (1.0 - c * c) - sin2m;
-                let fq = fm * (1.0 + d_sin2 * ds2 + d_q * (q - qm));
-                let p = (d - c * e) * (fq * len * w * inv_sin_m * (1.0 - half_inv_sin2m * ds2));
-                fa += na * p;
-                fb += nb * p;
-            }
+            let (fa, fb) = if self.quadrature.len() == 2 {
+                // f_dl(ξ) = f (d − c e)/sin is linear in ξ along the element to round-off
+                // (its curvature is of relative order (L_e/r)² ≈ 1e-16), and the 2-point
+                // rule integrates N·f_dl exactly: ∫N_a f_dl = (L/2)(p_m − p'/3), ∫N_b f_dl =
+                // (L/2)(p_m + p'/3), with p_m, p' the value and ξ-derivative at the midpoint.
+                let h = 0.5 * (xb - xa);
+                let (dm, dd, dq) =
+                    frame.direction_derivative(0.5 * (xa + xb), h, qm, buffers.dir_mid[k]);
+                let cm = dm.dot(e);
+                let dc = dd.dot(e);
+                let ds2 = -2.0 * cm * dc;
+                let vm = dm - cm * e;
+                let dv = dd - dc * e;
+                let df = fm * (d_sin2 * ds2 + d_q * dq);
+                let pm = vm * (fm * inv_sin_m);
+                let dp = (vm * df + dv * fm - vm * (0.5 * fm * inv_sin2m * ds2)) * inv_sin_m;
+                let half = 0.5 * len;
+                ((pm - dp / 3.0) * half, (pm + dp / 3.0) * half)
+            } else {
+                // Any other rule: the force law corrected to first order at each point.
+                let half_inv_sin2m = 0.5 * inv_sin2m;
+                let (mut fa, mut fb) = (DVec3::ZERO, DVec3::ZERO);
+                for &(na, nb, w) in &self.quadrature {
+                    let x = na * xa + nb * xb;
+                    let q = frame.q(x);
+                    let d = frame.direction(x, q);
+                    let c = d.dot(e);
+                    let ds2 = (1.0 - c * c) - sin2m;
+                    let fq = fm * (1.0 + d_sin2 * ds2 + d_q * (q - qm));
+                    let p = (d - c * e) * (fq * len * w * inv_sin_m * (1.0 - half_inv_sin2m * ds2));
+                    fa += na * p;
+                    fb += nb * p;
+                }
+                (fa, fb)
+            };
             thrust += fa + fb;
             force[a] += fa;
             force[b] += fb;

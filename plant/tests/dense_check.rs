@@ -230,3 +230,42 @@ fn nodal_gravity_agrees_with_element_quadrature() {
         assert!((*a - *b).length() <= 1e-9 * scale + 1e-24, "{a} vs {b}");
     }
 }
+
+#[test]
+fn two_point_propulsion_integral_agrees_with_other_gauss_rules() {
+    // The default 2-point rule integrates the linearised force exactly; 3 and 5 points go
+    // through the general quadrature loop. On a bent, tilted sail all must agree.
+    let mut results = Vec::new();
+    for points in [2, 3, 5] {
+        let mut cfg = SailConfig::default();
+        cfg.mesh.quadrature_points = points;
+        cfg.initial.sail_angle_deg = 40.0;
+        cfg.initial.clock_angle_deg = 30.0;
+        cfg.initial.coning_deg = 2.0;
+        let model = Model::new(&cfg).unwrap();
+        let n = model.mesh.n_nodes;
+        let mut noise = Noise(4242);
+        let mut plant = esail_plant::Plant::new(&cfg).unwrap();
+        let mut pos = vec![DVec3::ZERO; n];
+        plant.positions_rel_hub_m(&mut pos);
+        pos.iter_mut().skip(1).for_each(|p| *p += noise.vec(100.0));
+        let vel = vec![DVec3::ZERO; n];
+        let input = ActuatorInput::safe(&cfg);
+        let frame = TidalFrame::new(plant.hub_position_helio_m());
+        let mut force = vec![DVec3::ZERO; n];
+        let mut buffers = esail_plant::forces::ForceBuffers::new(&model);
+        let totals = model.forces(&frame, &pos, &vel, 400e3, &input, &mut force, &mut buffers);
+        let mut elastic = vec![DVec3::ZERO; n];
+        model.elastic_forces(&pos, &vel, &mut elastic);
+        let propulsive: Vec<DVec3> = force.iter().zip(&elastic).map(|(f, e)| *f - *e).collect();
+        results.push((totals.thrust_n, propulsive));
+        let _ = plant.step(&input);
+    }
+    let scale = results[0].0.length() / 12.0;
+    for (thrust, nodal) in &results[1..] {
+        assert!((*thrust - results[0].0).length() < 1e-12 * results[0].0.length());
+        for (a, b) in nodal.iter().zip(&results[0].1) {
+            assert!((*a - *b).length() < 1e-12 * scale, "{a} vs {b}");
+        }
+    }
+}
