@@ -153,15 +153,13 @@ pub fn validate_command(
 
 fn first_non_finite(cmd: &Command, n: usize) -> Option<Rejection> {
     let bad = |field, index| Some(Rejection::NonFinite { field, index });
-    if cmd.actuators & actuators::THRUST != 0 {
-        if let Some(i) = (0..n).find(|&i| cmd.ru_force_n[i].iter().any(|c| !c.is_finite())) {
-            return bad("ru_force_n", i);
-        }
+    let thrust = cmd.actuators & actuators::THRUST != 0;
+    if let Some(i) = (0..n).find(|&i| thrust && cmd.ru_force_n[i].iter().any(|c| !c.is_finite())) {
+        return bad("ru_force_n", i);
     }
-    if cmd.actuators & actuators::VOLTAGE != 0 {
-        if let Some(i) = (0..n).find(|&i| !cmd.voltage_v[i].is_finite()) {
-            return bad("voltage_v", i);
-        }
+    let voltage = cmd.actuators & actuators::VOLTAGE != 0;
+    if let Some(i) = (0..n).find(|&i| voltage && !cmd.voltage_v[i].is_finite()) {
+        return bad("voltage_v", i);
     }
     if cmd.actuators & actuators::HUB_TORQUE != 0
         && cmd.hub_torque_nm.iter().any(|c| !c.is_finite())

@@ -210,7 +210,7 @@ pub fn equilibrium_sector(
         newton_iterations,
         residual_n,
     };
-    if !(residual_n <= EQUILIBRIUM_TARGET_N) {
+    if residual_n.is_nan() || residual_n > EQUILIBRIUM_TARGET_N {
         return Err(EquilibriumError {
             residual_n,
             newton_iterations,

@@ -38,8 +38,8 @@ impl Model {
             cm += self.node_mass_kg[i] * (pos[i] - pos[0]);
             vcm += self.node_mass_kg[i] * (vel[i] - vel[0]);
         }
-        cm = cm / m;
-        vcm = vcm / m;
+        cm /= m;
+        vcm /= m;
         let (x0, v0) = (pos[0] + cm, vel[0] + vcm);
         let a = &self.mass;
         let mut kinetic = 0.0;

@@ -49,6 +49,7 @@ impl SymmetricCsr {
     }
 
     /// y = A x, for vectors of `DVec3` (the same scalar matrix on each axis).
+    #[allow(clippy::needless_range_loop)] // row index drives the CSR offsets
     pub fn mul_vec3(&self, x: &[DVec3], y: &mut [DVec3]) {
         for (i, yi) in y.iter_mut().enumerate().take(self.n) {
             let mut acc = DVec3::ZERO;
@@ -62,9 +63,9 @@ impl SymmetricCsr {
     /// The quadratic form Σ A_ij (x_i · y_j).
     pub fn bilinear(&self, x: &[DVec3], y: &[DVec3]) -> f64 {
         let mut sum = 0.0;
-        for i in 0..self.n {
+        for (i, xi) in x.iter().enumerate().take(self.n) {
             for k in self.row_start[i]..self.row_start[i + 1] {
-                sum += self.val[k] * x[i].dot(y[self.col[k]]);
+                sum += self.val[k] * xi.dot(y[self.col[k]]);
             }
         }
         sum
@@ -183,6 +184,7 @@ impl Ldlt {
 
     /// Solve A x = b for the three axes at once: `b` is overwritten by x. `work` must have
     /// the matrix order; no allocation.
+    #[allow(clippy::needless_range_loop)] // k indexes the factor's columns and `work` alike
     pub fn solve_in_place(&self, b: &mut [DVec3], work: &mut [DVec3]) {
         let n = self.order();
         for k in 0..n {
@@ -210,8 +212,13 @@ impl Ldlt {
     }
 }
 
-/// Greedy minimum-degree elimination order of the matrix graph (ties: lowest index), on the
-/// explicit elimination graph. Run once at set-up; O(n · fill) for the sail's graphs.
+/// Greedy minimum-degree elimination order of the matrix graph, on the explicit elimination
+/// graph. Run once at set-up; O(n · fill) for the sail's graphs.
+///
+/// Ties are broken by a scrambled rank rather than by index: a tether's chain nodes are then
+/// eliminated in a spread-out order, which gives a shallow elimination tree, so that the
+/// substitutions of one solve are not one long chain of dependent operations (the fill is the
+/// same O(n)).
 fn minimum_degree_order(a: &SymmetricCsr) -> Vec<usize> {
     let n = a.n;
     let mut adj: Vec<BTreeSet<usize>> = (0..n)
@@ -223,13 +230,19 @@ fn minimum_degree_order(a: &SymmetricCsr) -> Vec<usize> {
                 .collect()
         })
         .collect();
-    let mut by_degree: BTreeSet<(usize, usize)> = (0..n).map(|i| (adj[i].len(), i)).collect();
+    let rank = |i: usize| {
+        (i as u64)
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .rotate_left(17)
+    };
+    let mut by_degree: BTreeSet<(usize, u64, usize)> =
+        (0..n).map(|i| (adj[i].len(), rank(i), i)).collect();
     let mut order = Vec::with_capacity(n);
-    while let Some((_, v)) = by_degree.pop_first() {
+    while let Some((_, _, v)) = by_degree.pop_first() {
         order.push(v);
         let neighbours: Vec<usize> = adj[v].iter().copied().collect();
         for &u in &neighbours {
-            by_degree.remove(&(adj[u].len(), u));
+            by_degree.remove(&(adj[u].len(), rank(u), u));
             adj[u].remove(&v);
         }
         for (x, &u) in neighbours.iter().enumerate() {
@@ -239,7 +252,7 @@ fn minimum_degree_order(a: &SymmetricCsr) -> Vec<usize> {
             }
         }
         for &u in &neighbours {
-            by_degree.insert((adj[u].len(), u));
+            by_degree.insert((adj[u].len(), rank(u), u));
         }
         adj[v].clear();
     }

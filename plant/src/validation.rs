@@ -97,7 +97,7 @@ pub fn equilibrium_run(
     let total = steps_for(duration_s, plant.dt_s());
     for k in 1..=total {
         plant.step(&input)?;
-        if k % every != 0 && k != total {
+        if !k.is_multiple_of(every) && k != total {
             continue;
         }
         let d = plant.diagnostics();
@@ -171,7 +171,7 @@ pub fn coning_run(
         if k > 0 {
             plant.step(&input)?;
         }
-        if k % every != 0 {
+        if !k.is_multiple_of(every) {
             continue;
         }
         let axis = plant.spin_axis();
@@ -183,7 +183,7 @@ pub fn coning_run(
         }
         let mean = coning.iter().sum::<f64>() / coning.len() as f64;
         samples.push((plant.time_s(), mean.to_degrees()));
-        if k > 0 && (k / every) % 1000 == 0 {
+        if k > 0 && (k / every).is_multiple_of(1000) {
             progress(plant.time_s());
         }
     }

@@ -29,7 +29,7 @@ pub enum ConfigError {
         reason: String,
         /// The parser's error.
         #[source]
-        source: toml::de::Error,
+        source: Box<toml::de::Error>,
     },
     /// A value is outside its allowed range, or keys contradict each other.
     #[error("{file}: key `{key}` = {value}: expected {expected}")]
@@ -98,7 +98,7 @@ impl SailConfig {
                 line,
                 key,
                 reason: source.message().to_string(),
-                source,
+                source: Box::new(source),
             }
         })?;
         cfg.check(&file)?;
