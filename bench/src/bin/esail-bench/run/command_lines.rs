@@ -62,8 +62,8 @@ pub fn estimator(s: &Scenario, prefix: &str, n_main: u32) -> Vec<String> {
         s.estimator.seed.to_string(),
     ];
     if units.len() == 3 {
-        a.push("--units".into());
-        a.extend(units);
+        // The documented form (docs/architecture.md): --units 1,5,9.
+        a.extend(["--units".into(), units.join(",")]);
     }
     a
 }

@@ -1,0 +1,57 @@
+//! Every shipped scenario of class `fast` passes (`esail-bench validate`, one run after the
+//! other so the realtime ones have the machine to themselves), and every shipped scenario,
+//! fast or long, passes `esail-bench check`.
+
+mod support;
+
+use std::process::Command;
+use support::*;
+
+#[test]
+fn every_shipped_scenario_is_valid() {
+    let dir = repo().join("configs/scenarios");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 10, "{} scenarios", files.len());
+    let out = Command::new(bench_exe())
+        .arg("check")
+        .args(&files)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn every_fast_scenario_passes() {
+    ensure_process_binaries();
+    let out_dir = tempfile::tempdir().unwrap();
+    let result = Command::new(bench_exe())
+        .current_dir(repo())
+        .args(["validate", "--out", out_dir.path().to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    // The table of verdicts is the last part of the output.
+    let table = &stdout[stdout.find("scenario ").unwrap_or(0)..];
+    println!("{table}");
+    assert_eq!(
+        result.status.code(),
+        Some(0),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    assert!(
+        table.contains("quickstart") && table.contains("timing-controller-crash"),
+        "{table}"
+    );
+    assert!(!table.contains("FAIL"), "{table}");
+}
