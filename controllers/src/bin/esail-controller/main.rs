@@ -47,6 +47,12 @@ struct Args {
     /// Desired spin rate, rad/s.
     #[arg(long)]
     spin_rate_rad_s: Option<f64>,
+    /// SCHED_FIFO priority (a warning and SCHED_OTHER if refused).
+    #[arg(long)]
+    fifo: Option<i32>,
+    /// Pin to this CPU.
+    #[arg(long)]
+    cpu: Option<usize>,
     /// No-work relay: answer each estimate at once with an empty command (same payloads).
     #[arg(long)]
     echo: bool,
@@ -96,6 +102,9 @@ fn law_from(args: &Args) -> anyhow::Result<Option<Box<dyn ControlLaw>>> {
 fn run(args: Args) -> anyhow::Result<()> {
     let mut law = law_from(&args)?;
     let mut setpoint = setpoint_from(&args);
+    for warning in esail_bus::runtime::apply_realtime(args.fifo, args.cpu, false).warnings {
+        eprintln!("esail-controller: warning: {warning}");
+    }
     let bus = Bus::open(&args.prefix, Role::Controller, Join::existing())?;
     let estimates = bus.subscriber::<Estimate>()?;
     let estimate_ready = bus.listener(Stream::Estimate)?;

@@ -31,7 +31,7 @@ struct Args {
     #[arg(long)]
     prefix: String,
     /// Three remote units of the three-point estimate, 1-based, counter-clockwise.
-    #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [1usize, 5, 9])]
+    #[arg(long, value_delimiter = ',', default_values_t = [1usize, 5, 9])]
     units: Vec<usize>,
     /// Spin-axis method.
     #[arg(long, default_value = "three-point", value_parser = parse_method)]
@@ -42,6 +42,12 @@ struct Args {
     /// Seed of the noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// SCHED_FIFO priority (a warning and SCHED_OTHER if refused).
+    #[arg(long)]
+    fifo: Option<i32>,
+    /// Pin to this CPU.
+    #[arg(long)]
+    cpu: Option<usize>,
     /// No-work relay: answer each state at once with an empty estimate (same payloads).
     #[arg(long)]
     echo: bool,
@@ -68,6 +74,11 @@ fn main() -> std::process::ExitCode {
 }
 
 fn run(args: Args) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        args.units.len() == 3,
+        "--units takes three remote units, e.g. 1,5,9; got {:?}",
+        args.units
+    );
     let mut units = [0usize; 3];
     for (slot, &unit) in units.iter_mut().zip(&args.units) {
         anyhow::ensure!(unit >= 1, "--units are 1-based, got {unit}");
@@ -85,6 +96,9 @@ fn run(args: Args) -> anyhow::Result<()> {
         };
         Some(Estimator::new(config).context("estimator settings")?)
     };
+    for warning in esail_bus::runtime::apply_realtime(args.fifo, args.cpu, false).warnings {
+        eprintln!("esail-estimator: warning: {warning}");
+    }
     let bus = Bus::open(&args.prefix, Role::Estimator, Join::existing())?;
     let states = bus.subscriber::<PlantState>()?;
     let state_ready = bus.listener(Stream::State)?;

@@ -24,7 +24,7 @@ pub fn run_loops(
     ports.heartbeat.publish(&report);
     let ticks = core.schedule.control_ticks_in(args.duration_s, dt_s);
     match args.mode {
-        Mode::Lockstep => lockstep(ports, core, ticks),
+        Mode::Lockstep => lockstep(ports, core, ticks, args.busy_poll),
         Mode::Realtime => realtime(args, ports, core, ticks, dt_s),
     }
 }
@@ -59,8 +59,15 @@ fn wait_for_start(args: &RunArgs, ports: &mut Ports, core: &mut Ledger) -> anyho
     }
 }
 
-/// Lockstep: publish, wait for the command answering this very state, step.
-fn lockstep(ports: &mut Ports, core: &mut Ledger, ticks: u64) -> anyhow::Result<()> {
+/// Lockstep: publish, wait for the command answering this very state, step. With
+/// `busy_poll` the plant spins on the command queue instead of sleeping on its event (the
+/// chain is sequential, so on two CPUs the spinning plant does not slow the others much).
+fn lockstep(
+    ports: &mut Ports,
+    core: &mut Ledger,
+    ticks: u64,
+    busy_poll: bool,
+) -> anyhow::Result<()> {
     let steps = core.schedule.steps_per_control_tick();
     for tick in 0..=ticks {
         let wake_ns = monotonic_ns();
@@ -72,7 +79,18 @@ fn lockstep(ports: &mut Ports, core: &mut Ledger, ticks: u64) -> anyhow::Result<
             break;
         }
         while core.newest_answered.is_none_or(|n| n < tick) {
-            let _ = ports.command_ready.timed_wait(|_| {}, HEARTBEAT);
+            if busy_poll {
+                ports.drain_commands(core)?;
+                if core.newest_answered.is_some_and(|n| n >= tick) {
+                    break;
+                }
+                std::hint::spin_loop();
+                if !ports.heartbeat.due() {
+                    continue;
+                }
+            } else {
+                let _ = ports.command_ready.timed_wait(|_| {}, HEARTBEAT);
+            }
             ports.drain(core)?;
             if core.stop_requested || termination_requested() {
                 return Ok(());
