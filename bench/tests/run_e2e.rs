@@ -227,3 +227,84 @@ fn ctrl_c_finalizes_the_record_and_leaves_nothing_behind() {
     }
     assert_nothing_left(&p);
 }
+
+/// Start a realtime run of `extra` scenario keys, SIGKILL its controller from outside once it
+/// runs, and return the bench's exit code, the report and the prefix.
+fn run_and_kill_the_controller(tag: &str, extra: &str) -> (Option<i32>, serde_json::Value, String) {
+    ensure_process_binaries();
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "sail = {:?}\nmode = \"realtime\"\nrtf = 10\nactuation-delay-ticks = 1\n{extra}\n[controller]\nlaw = \"spin-rate\"\n[calibration]\nenabled = false\n",
+        small_sail()
+    );
+    let scenario = write(dir.path(), "crash.toml", &text);
+    let out = dir.path().join("out");
+    let p = prefix(tag);
+    let mut bench = Command::new(bench_exe())
+        .current_dir(repo())
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--prefix",
+            &p,
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    let controller = loop {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the run did not start"
+        );
+        if let Some(status) = bench.try_wait().unwrap() {
+            panic!("esail-bench ended early with {status}");
+        }
+        let pids = process_of(&p, &["esail-controller"]);
+        if out.join("run.mcap").exists()
+            && pids.len() == 1
+            && start.elapsed() > Duration::from_secs(3)
+        {
+            break pids[0];
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    // SAFETY: kill(2) of a process of this test's run.
+    unsafe { libc::kill(controller as i32, libc::SIGKILL) };
+    let status = bench.wait().unwrap();
+    let report = report(&out);
+    assert_nothing_left(&p);
+    (status.code(), report, p)
+}
+
+#[test]
+fn a_crashed_controller_fails_the_run_with_its_exit_status() {
+    let (code, report, _) = run_and_kill_the_controller("crf", "duration-s = 600");
+    assert_eq!(code, Some(1));
+    assert_eq!(report["run"]["verdict"], "fail");
+    let notes = report["run"]["notes"].to_string();
+    assert!(
+        notes.contains("esail-controller was killed by signal 9"),
+        "{notes}"
+    );
+    // Detected at once: the run stopped long before its 60 s of wall time.
+    assert!(report["run"]["wall_time_s"].as_f64().unwrap() < 30.0);
+}
+
+#[test]
+fn on_crash_restart_brings_a_new_controller_and_control_resumes() {
+    let extra = "duration-s = 200\non-crash = \"restart\"\n\
+        [[assert]]\nmetric = \"run.restarts\"\nmin = 1\nmax = 1\n\
+        [[assert]]\nmetric = \"commands.received\"\nmin = 400\nwindow-s = [140, 200]\n\
+        [[assert]]\nmetric = \"timing.watchdog_active_s\"\nmax = 0\nwindow-s = [140, 200]\n";
+    let (code, report, _) = run_and_kill_the_controller("crr", extra);
+    let notes = report["run"]["notes"].to_string();
+    assert_eq!(code, Some(0), "{notes}\n{}", report["assertions"]);
+    assert!(
+        notes.contains("crash") && notes.contains("restart"),
+        "{notes}"
+    );
+}

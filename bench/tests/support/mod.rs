@@ -77,6 +77,14 @@ pub fn small_sail() -> String {
 
 /// Processes whose command line names `prefix` (the children of a run).
 pub fn processes_with(prefix: &str) -> Vec<u32> {
+    process_of(
+        prefix,
+        &["esail-plant", "esail-estimator", "esail-controller"],
+    )
+}
+
+/// Processes of the run `prefix` whose command line names one of `binaries`.
+pub fn process_of(prefix: &str, binaries: &[&str]) -> Vec<u32> {
     let mut found = Vec::new();
     let Ok(entries) = std::fs::read_dir("/proc") else {
         return found;
@@ -87,10 +95,8 @@ pub fn processes_with(prefix: &str) -> Vec<u32> {
         };
         if let Ok(cmd) = std::fs::read(e.path().join("cmdline")) {
             let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
-            let is_child = ["esail-plant", "esail-estimator", "esail-controller"]
-                .iter()
-                .any(|b| cmd.contains(b));
-            if is_child && cmd.contains(prefix) {
+            let is_child = binaries.iter().any(|b| cmd.contains(b));
+            if is_child && cmd.contains(&format!("--prefix {prefix} ")) {
                 found.push(pid);
             }
         }

@@ -121,8 +121,12 @@ impl BenchPorts {
     }
 
     /// Wait until the plant is Ready and the estimator and controller have reported, checking
-    /// the children for crashes meanwhile.
-    pub fn wait_ready(&self, children: &mut Children, timeout: Duration) -> anyhow::Result<Phases> {
+    /// the children for crashes meanwhile. `None` when SIGINT/SIGTERM came first.
+    pub fn wait_ready(
+        &self,
+        children: &mut Children,
+        timeout: Duration,
+    ) -> anyhow::Result<Option<Phases>> {
         let end = Instant::now() + timeout;
         let mut phases = Phases::default();
         loop {
@@ -131,13 +135,13 @@ impl BenchPorts {
                 && phases.estimator.is_some()
                 && phases.controller.is_some()
             {
-                return Ok(phases);
+                return Ok(Some(phases));
             }
             if let Some(crash) = children.poll_crashes().first() {
                 bail!("before the start, {}", crash.describe());
             }
             if esail_bus::runtime::termination_requested() {
-                bail!("interrupted before the start");
+                return Ok(None);
             }
             if Instant::now() > end {
                 bail!(

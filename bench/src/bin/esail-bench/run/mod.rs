@@ -161,6 +161,10 @@ fn drive(
             echo,
         )
     });
+    if esail_bus::runtime::termination_requested() {
+        eprintln!("esail-bench: interrupted during the calibration");
+        return Ok(130);
+    }
     let (sail_path, law_path) = materialize(scenario, out)?;
     let mut ports = BenchPorts::open(prefix, mode, run_id, args.attach)?;
     let mut children = Children::default();
@@ -181,7 +185,11 @@ fn drive(
             out.join("controller.log"),
         )?;
     }
-    let mut phases = ports.wait_ready(&mut children, Duration::from_secs(120))?;
+    let Some(mut phases) = ports.wait_ready(&mut children, Duration::from_secs(120))? else {
+        eprintln!("esail-bench: interrupted before the start");
+        children.stop_all(Duration::from_secs(5));
+        return Ok(130);
+    };
     let control_period_s = 1.0 / scenario.control_hz;
     let params = MetricsParams {
         control: ControlParams {
