@@ -57,7 +57,7 @@ impl History {
     pub fn offer(&mut self, s: &PlantState, t: &Truth, setpoint: &SetpointDeg) {
         let k = self.seen;
         self.seen += 1;
-        if k % self.stride != 0 {
+        if !k.is_multiple_of(self.stride) {
             return;
         }
         let n = t.n_main;

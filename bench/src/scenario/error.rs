@@ -23,7 +23,7 @@ pub enum ScenarioError {
         file: PathBuf,
         /// The TOML error.
         #[source]
-        source: toml::de::Error,
+        source: Box<toml::de::Error>,
     },
     /// One entry of a list (`event[i]`, `assert[i]`, `sail`, `controller.law-config`) has the
     /// wrong shape.
@@ -35,7 +35,7 @@ pub enum ScenarioError {
         key: String,
         /// The TOML error.
         #[source]
-        source: toml::de::Error,
+        source: Box<toml::de::Error>,
     },
     /// The sail definition is refused by the plant's parser (its message names the key).
     #[error("sail of {file}: {source}")]

@@ -146,7 +146,7 @@ impl Scenario {
         let file = path.to_path_buf();
         let raw: ScenarioFile = toml::from_str(text).map_err(|source| ScenarioError::Parse {
             file: file.clone(),
-            source,
+            source: Box::new(source),
         })?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let sail = match raw.sail {
@@ -171,7 +171,7 @@ impl Scenario {
             let assertion: Assertion = value.try_into().map_err(|source| ScenarioError::Entry {
                 file: file.clone(),
                 key: format!("assert[{i}]"),
-                source,
+                source: Box::new(source),
             })?;
             assertions.push(assertion);
         }
@@ -299,7 +299,7 @@ fn parse_event(value: toml::Value, path: &Path, i: usize) -> Result<TimedEvent, 
             .map_err(|source| ScenarioError::Entry {
                 file: path.to_path_buf(),
                 key,
-                source,
+                source: Box::new(source),
             })?;
     Ok(TimedEvent { at_s, action })
 }

@@ -129,7 +129,10 @@ impl<'a> Session<'a> {
             self.history.offer(s, &truth, &sp);
             if let Some(r) = &mut self.recorder {
                 r.record(RecordMessage::Timing(TimingRecord::of(s)));
-                if self.states_seen % u64::from(self.scenario.record.state_every) == 0 {
+                if self
+                    .states_seen
+                    .is_multiple_of(u64::from(self.scenario.record.state_every))
+                {
                     r.record(RecordMessage::State(Box::new(StateRecord::of(s, &truth))));
                 }
             }
@@ -245,6 +248,8 @@ impl<'a> Session<'a> {
     ) -> anyhow::Result<Ending> {
         let duration = self.scenario.duration_s;
         let mut last_progress = Instant::now();
+        // Without a terminal (CI, logs), a line every tenth of the run instead of a bar.
+        let mut next_line = 0.1;
         loop {
             let _ = ports
                 .state_ready
@@ -291,6 +296,16 @@ impl<'a> Session<'a> {
                     "no plant state for {} s of wall time",
                     STALL.as_secs()
                 )));
+            }
+            if self.progress.is_hidden() && self.sim_time_s >= next_line * duration {
+                eprintln!(
+                    "esail-bench: {:>3.0}%  sim {:.0} s  wall {:.1} s  rtf {:.0}",
+                    next_line * 100.0,
+                    self.sim_time_s,
+                    self.wall_s(),
+                    self.sim_time_s / self.wall_s().max(1e-9)
+                );
+                next_line += 0.1;
             }
             if last_progress.elapsed() > Duration::from_millis(100) {
                 last_progress = Instant::now();
