@@ -34,12 +34,52 @@ pub struct Model {
     pub force_model: ForceModel,
     /// Nodes with a lumped point mass (hub, remote units), with that mass, kg.
     pub point_masses: Vec<(usize, f64)>,
-    /// 1 / L0 of each element, 1/m.
-    pub inv_rest_length: Vec<f64>,
+    /// The element table the hot loop reads (one record per element).
+    pub elements: Vec<ElementRecord>,
+    /// Main tether of each main element (element k / n_m, without a division per step).
+    pub tether_of: Vec<u32>,
     /// Whether any element has Kelvin–Voigt damping.
     pub damped: bool,
     /// How gravity is distributed.
     pub gravity: GravityModel,
+}
+
+/// What the hot loop needs of one element, in one record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElementRecord {
+    /// First node.
+    pub node_a: u32,
+    /// Second node.
+    pub node_b: u32,
+    /// Undeformed length L0, m.
+    pub rest_length_m: f64,
+    /// 1 / L0, 1/m.
+    pub inv_rest_length: f64,
+    /// E·A, N.
+    pub axial_stiffness_n: f64,
+    /// E·A·τ (Kelvin–Voigt), N·s.
+    pub damping_n_s: f64,
+}
+
+impl ElementRecord {
+    /// Unit vector a → b, current length (m) and tension (N, ≥ 0: slack in compression).
+    #[inline(always)]
+    pub fn tension(&self, pos: &[DVec3], vel: &[DVec3], damped: bool) -> (DVec3, f64, f64) {
+        let (a, b) = (self.node_a as usize, self.node_b as usize);
+        let d = pos[b] - pos[a];
+        let len = d.length();
+        let e = d * (1.0 / len);
+        let strain = (len - self.rest_length_m) * self.inv_rest_length;
+        let mut t = 0.0;
+        if strain > 0.0 {
+            t = self.axial_stiffness_n * strain;
+            if damped {
+                let rate = e.dot(vel[b] - vel[a]) * self.inv_rest_length;
+                t = (t + self.damping_n_s * rate).max(0.0);
+            }
+        }
+        (e, len, t)
+    }
 }
 
 /// Gauss–Legendre points and weights on [−1, 1].
@@ -101,10 +141,22 @@ impl Model {
             .map(|(xi, w)| ((1.0 - xi) / 2.0, (1.0 + xi) / 2.0, w / 2.0))
             .collect();
         let force_model = ForceModel::new(&cfg.propulsion, cfg.main_tether.radius_m);
-        let inv_rest_length = mesh.rest_length_m.iter().map(|l| 1.0 / l).collect();
+        let elements = (0..mesh.n_elements())
+            .map(|k| ElementRecord {
+                node_a: mesh.node_a[k],
+                node_b: mesh.node_b[k],
+                rest_length_m: mesh.rest_length_m[k],
+                inv_rest_length: 1.0 / mesh.rest_length_m[k],
+                axial_stiffness_n: mesh.axial_stiffness_n[k],
+                damping_n_s: mesh.axial_stiffness_n[k] * mesh.kelvin_voigt_s[k],
+            })
+            .collect();
         let damped = mesh.kelvin_voigt_s.iter().any(|&t| t > 0.0);
         Ok(Model {
-            inv_rest_length,
+            tether_of: (0..mesh.n_main_elements())
+                .map(|k| (k / mesh.per_main) as u32)
+                .collect(),
+            elements,
             damped,
             gravity: cfg.mesh.gravity,
             mesh,
@@ -178,26 +230,19 @@ impl TidalFrame {
         w * inv_len
     }
 
-    /// Sun → point direction at the midpoint `xm` of an element (given its q and direction)
-    /// and the derivatives of the direction and of q along x(ξ) = xm + ξ h, to first order.
+    /// (1 + q)^(-1/2), exact to round-off by its series for |q| < 1e-5.
     #[inline]
-    pub fn direction_derivative(
-        &self,
-        xm: DVec3,
-        h: DVec3,
-        qm: f64,
-        dm: DVec3,
-    ) -> (DVec3, DVec3, f64) {
-        let inv = self.inv_distance;
-        let dq = 2.0 * (self.unit.dot(h) + xm.dot(h) * inv) * inv;
-        // d = (û + x/R)(1 + q)^(-1/2): d' = (h/R)(1 + q)^(-1/2) − ½ d q'/(1 + q).
-        let s = if qm.abs() < 1e-5 {
-            1.0 + qm * (-0.5 + qm * 0.375)
+    pub fn inv_sqrt_1p(&self, q: f64) -> f64 {
+        if q.abs() < 1e-5 {
+            1.0 + q * (-0.5 + q * 0.375)
         } else {
-            far_power(qm, -0.5)
-        };
-        let dd = h * (inv * s) - dm * (0.5 * dq * s * s);
-        (dm, dd, dq)
+            far_power(q, -0.5)
+        }
+    }
+
+    /// 1 / |R|, 1/m.
+    pub fn inv_distance(&self) -> f64 {
+        self.inv_distance
     }
 
     /// Distance of the reference from the Sun, m.
@@ -251,24 +296,9 @@ impl Model {
 
 impl Model {
     /// Unit vector a → b, current length (m) and tension (N, ≥ 0) of element k.
-    #[inline]
+    #[inline(always)]
     pub fn element_tension(&self, k: usize, pos: &[DVec3], vel: &[DVec3]) -> (DVec3, f64, f64) {
-        let mesh = &self.mesh;
-        let (a, b) = (mesh.node_a[k] as usize, mesh.node_b[k] as usize);
-        let d = pos[b] - pos[a];
-        let len = d.length();
-        let inv_len = 1.0 / len;
-        let e = d * inv_len;
-        let strain = (len - mesh.rest_length_m[k]) * self.inv_rest_length[k];
-        let mut t = 0.0;
-        if strain > 0.0 {
-            t = mesh.axial_stiffness_n[k] * strain;
-            if self.damped {
-                let rate = e.dot(vel[b] - vel[a]) * self.inv_rest_length[k];
-                t = (t + mesh.axial_stiffness_n[k] * mesh.kelvin_voigt_s[k] * rate).max(0.0);
-            }
-        }
-        (e, len, t)
+        self.elements[k].tension(pos, vel, self.damped)
     }
 
     /// Elastic nodal forces only (+T ê on node a, −T ê on node b), N.

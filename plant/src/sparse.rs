@@ -107,12 +107,8 @@ pub struct NotPositiveDefinite {
 pub struct Ldlt {
     /// `perm[k]` = original index eliminated k-th.
     perm: Vec<usize>,
-    /// Column starts of the strictly lower factor L (permuted indices, length n + 1).
-    col_start: Vec<usize>,
-    /// Row (permuted index, > column) of each stored entry of L.
-    row: Vec<usize>,
-    /// Value of each stored entry of L.
-    val: Vec<f64>,
+    /// Entries of the strictly lower factor L, in column order.
+    entries: Vec<FactorEntry>,
     /// 1 / D_kk.
     inv_diag: Vec<f64>,
 }
@@ -141,9 +137,7 @@ impl Ldlt {
         }
         let mut ldlt = Ldlt {
             perm,
-            col_start: vec![0],
-            row: Vec::new(),
-            val: Vec::new(),
+            entries: Vec::new(),
             inv_diag: vec![0.0; n],
         };
         for k in 0..n {
@@ -163,10 +157,12 @@ impl Ldlt {
                 }
             }
             for (i, l) in entries {
-                ldlt.row.push(i);
-                ldlt.val.push(l);
+                ldlt.entries.push(FactorEntry {
+                    row: i as u32,
+                    col: k as u32,
+                    val: l,
+                });
             }
-            ldlt.col_start.push(ldlt.row.len());
             ldlt.inv_diag[k] = 1.0 / d;
         }
         Ok(ldlt)
@@ -179,37 +175,54 @@ impl Ldlt {
 
     /// Stored non-zeros of the strictly lower factor.
     pub fn factor_nonzeros(&self) -> usize {
-        self.row.len()
+        self.entries.len()
     }
 
     /// Solve A x = b for the three axes at once: `b` is overwritten by x. `work` must have
     /// the matrix order; no allocation.
-    #[allow(clippy::needless_range_loop)] // k indexes the factor's columns and `work` alike
     pub fn solve_in_place(&self, b: &mut [DVec3], work: &mut [DVec3]) {
         let n = self.order();
-        for k in 0..n {
-            work[k] = b[self.perm[k]];
+        assert!(
+            b.len() >= n && work.len() >= n,
+            "vectors shorter than the matrix order"
+        );
+        let work = &mut work[..n];
+        for (w, &p) in work.iter_mut().zip(&self.perm) {
+            *w = b[p];
         }
-        for k in 0..n {
-            let yk = work[k];
-            for e in self.col_start[k]..self.col_start[k + 1] {
-                work[self.row[e]] -= self.val[e] * yk;
+        // Forward substitution with the unit lower factor: entries in column order, so that
+        // work[col] is final when its column's entries are applied.
+        for entry in &self.entries {
+            // SAFETY: `factor` stores only indices < n, and `work` has length n.
+            unsafe {
+                let y = *work.get_unchecked(entry.col as usize);
+                *work.get_unchecked_mut(entry.row as usize) -= entry.val * y;
             }
         }
-        for k in 0..n {
-            work[k] *= self.inv_diag[k];
+        for (w, &d) in work.iter_mut().zip(&self.inv_diag) {
+            *w *= d;
         }
-        for k in (0..n).rev() {
-            let mut yk = work[k];
-            for e in self.col_start[k]..self.col_start[k + 1] {
-                yk -= self.val[e] * work[self.row[e]];
+        // Back substitution with Lᵀ: entries in reverse column order, so that every work[row]
+        // (row > col) is final when it is used.
+        for entry in self.entries.iter().rev() {
+            // SAFETY: as above.
+            unsafe {
+                let x = *work.get_unchecked(entry.row as usize);
+                *work.get_unchecked_mut(entry.col as usize) -= entry.val * x;
             }
-            work[k] = yk;
         }
-        for k in 0..n {
-            b[self.perm[k]] = work[k];
+        for (w, &p) in work.iter().zip(&self.perm) {
+            b[p] = *w;
         }
     }
+}
+
+/// One stored entry of the strictly lower factor (permuted indices, row > col).
+#[derive(Debug, Clone, Copy)]
+struct FactorEntry {
+    row: u32,
+    col: u32,
+    val: f64,
 }
 
 /// Greedy minimum-degree elimination order of the matrix graph, on the explicit elimination
