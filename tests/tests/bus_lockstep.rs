@@ -234,3 +234,55 @@ fn sigterm_and_sigint_stop_every_process_cleanly_mid_run() {
         run_resources(&prefix)
     );
 }
+
+/// Timed events published before Start take effect at the first step at or after their
+/// simulated time, in the plant (solar wind) and in the controller (setpoint); Stop ends the
+/// run mid-way with exit code 0.
+#[test]
+fn timed_events_apply_at_their_simulated_time_and_stop_ends_the_run() {
+    let mut h = Harness::new("events", Mode::Lockstep);
+    let sail = default_sail_path();
+    let mut plant = h.plant(&["--sail", &sail, "--duration-s", "100000"]);
+    let mut estimator = h.estimator(&[]);
+    let mut controller = h.controller(0, &["--law", "spin-rate", "--spin-rate-rad-s", "0.004"]);
+    h.wait_ready(Duration::from_secs(60));
+    // 2.05 s lies between the steps of 2.04 s and 2.06 s... of a 0.01 s plant: the first
+    // step at or after it is the one starting at 2.05 s, inside control tick 20.
+    h.send(ControlKind::SolarWind, 2.05, 0, [8.0e5, 0.0, 0.0, 0.0]);
+    h.send(ControlKind::Setpoint, 3.0, 0, [0.0, 0.0, 0.0045, 0.0]);
+    h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
+    let mut wind = Vec::new();
+    let mut force = Vec::new();
+    h.collect_while(TIMEOUT, |s| {
+        wind.push((s.header.sim_time_s, s.solar_wind_speed_m_s));
+        let largest = s.ru_force_applied_n[..s.n_main as usize]
+            .iter()
+            .map(|f| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt())
+            .fold(0.0, f64::max);
+        force.push(largest);
+        s.header.seq < 50
+    });
+    h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
+    for p in [&mut plant, &mut estimator, &mut controller] {
+        p.expect_success(Duration::from_secs(20));
+    }
+    let speed_at = |t: f64| wind.iter().find(|(ts, _)| (ts - t).abs() < 1e-9).unwrap().1;
+    assert_ne!(speed_at(2.0), 8.0e5, "wind changed too early");
+    assert_eq!(speed_at(2.1), 8.0e5, "wind not changed at 2.05 s");
+    // At the setpoint of the initial spin rate the law asks for (almost) nothing; from the
+    // estimate of the state at 3.0 s (tick 30) it pushes towards 0.0045 rad/s. The state of
+    // tick k shows the force applied in the step before it.
+    let before = force[1..=30].iter().cloned().fold(0.0, f64::max);
+    let after = force[32..].iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(
+        before < 0.1 * after,
+        "force {before} N before the setpoint, {after} N after"
+    );
+    let prefix = h.prefix.clone();
+    drop(h);
+    assert!(
+        run_resources(&prefix).is_empty(),
+        "{:?}",
+        run_resources(&prefix)
+    );
+}
