@@ -308,3 +308,67 @@ fn on_crash_restart_brings_a_new_controller_and_control_resumes() {
         "{notes}"
     );
 }
+
+#[test]
+fn attach_drives_processes_started_by_hand() {
+    ensure_process_binaries();
+    let dir = tempfile::tempdir().unwrap();
+    let p = prefix("att");
+    let bin = bench_exe().parent().unwrap().to_path_buf();
+    let sail = small_sail();
+    let log = |name: &str| std::fs::File::create(dir.path().join(name)).unwrap();
+    let mut hand_started = vec![
+        Command::new(bin.join("esail-plant"))
+            .args([
+                "run",
+                "--prefix",
+                &p,
+                "--sail",
+                &sail,
+                "--duration-s",
+                "60",
+                "--wait-for-start",
+            ])
+            .stderr(log("plant.log"))
+            .spawn()
+            .unwrap(),
+        Command::new(bin.join("esail-estimator"))
+            .args(["--prefix", &p, "--units", "1,2,3"])
+            .stderr(log("estimator.log"))
+            .spawn()
+            .unwrap(),
+        Command::new(bin.join("esail-controller"))
+            .args(["--prefix", &p, "--law", "spin-rate"])
+            .stderr(log("controller.log"))
+            .spawn()
+            .unwrap(),
+    ];
+    let text = format!(
+        "sail = {sail:?}\nduration-s = 60\n[controller]\nlaw = \"spin-rate\"\n[calibration]\nenabled = false\n\
+         [[assert]]\nmetric = \"run.control_ticks\"\nmin = 601\nmax = 601\n"
+    );
+    let scenario = write(dir.path(), "attach.toml", &text);
+    let out = dir.path().join("out");
+    let result = run_bench(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--prefix",
+        &p,
+        "--attach",
+    ]);
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert_eq!(
+        result.status.code(),
+        Some(0),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    // Stop ends the processes started by hand too.
+    for child in &mut hand_started {
+        let status = child.wait().unwrap();
+        assert!(status.success(), "{status}");
+    }
+    assert_nothing_left(&p);
+}

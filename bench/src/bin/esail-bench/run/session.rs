@@ -297,7 +297,10 @@ impl<'a> Session<'a> {
                     STALL.as_secs()
                 )));
             }
-            if self.progress.is_hidden() && self.sim_time_s >= next_line * duration {
+            if self.progress.is_hidden()
+                && self.sim_time_s >= next_line * duration
+                && self.wall_s() > 5.0
+            {
                 eprintln!(
                     "esail-bench: {:>3.0}%  sim {:.0} s  wall {:.1} s  rtf {:.0}",
                     next_line * 100.0,
