@@ -254,3 +254,77 @@ impl Ledger {
         out.last_command = self.last_command;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn command_for(state_seq: u64) -> Command {
+        let mut c = Command::zeroed();
+        c.source.state_seq = state_seq;
+        c.header.seq = state_seq;
+        c
+    }
+
+    fn ledger(delay: u64, watchdog_ticks: Option<u64>) -> Ledger {
+        let schedule = TickSchedule::new(0.01, 10.0, delay).unwrap();
+        Ledger::new(None, true, schedule, 0, watchdog_ticks.map(Watchdog::new)).unwrap()
+    }
+
+    #[test]
+    fn command_activates_delay_ticks_after_its_state() {
+        let mut l = ledger(2, None);
+        l.receive_command(&command_for(0), 1);
+        for tick in 0..2 {
+            l.activate_due(tick);
+            assert!(l.on_safe_input(), "tick {tick}");
+            l.close_tick(tick);
+        }
+        l.activate_due(2);
+        assert_eq!(l.active_state_seq, 0);
+        // No command for state 1 arrived by tick 3: a miss, the command of state 0 is held.
+        l.close_tick(2);
+        l.activate_due(3);
+        l.close_tick(3);
+        assert_eq!(l.counters.deadline_misses, 1);
+        assert_eq!(l.active_state_seq, 0);
+        // It arrives now: late, recorded, applied from the next open tick.
+        l.receive_command(&command_for(1), 2);
+        assert_eq!(l.counters.late_commands, 1);
+        assert_eq!(l.last_command.late, 1);
+        l.activate_due(4);
+        assert_eq!(l.active_state_seq, 1);
+    }
+
+    #[test]
+    fn wrong_run_id_is_rejected_and_counted() {
+        let mut l = ledger(0, None);
+        let mut c = command_for(0);
+        c.header.run_id = 7;
+        l.receive_command(&c, 1);
+        assert_eq!(l.counters.commands_received, 1);
+        assert_eq!(l.counters.commands_rejected, 1);
+        l.activate_due(0);
+        assert!(l.on_safe_input());
+    }
+
+    #[test]
+    fn watchdog_trips_after_silence_and_resumes_on_a_command() {
+        let mut l = ledger(0, Some(3));
+        l.receive_command(&command_for(0), 1);
+        l.activate_due(0);
+        l.close_tick(0);
+        for tick in 1..4 {
+            l.activate_due(tick);
+            l.close_tick(tick);
+        }
+        assert_eq!(l.counters.watchdog_trips, 1);
+        assert!(l.on_safe_input());
+        l.receive_command(&command_for(4), 2);
+        l.activate_due(4);
+        l.close_tick(4);
+        assert!(!l.on_safe_input());
+        assert_eq!(l.active_state_seq, 4);
+        assert_eq!(l.counters.watchdog_trips, 1);
+    }
+}
