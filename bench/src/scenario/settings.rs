@@ -110,6 +110,10 @@ pub struct EstimatorSettings {
     pub noise_std_m: f64,
     /// Seed of that noise (default 1).
     pub seed: u64,
+    /// SCHED_FIFO priority 1..=99 of the estimator (default none).
+    pub fifo_priority: Option<u8>,
+    /// CPU to pin the estimator to (default none).
+    pub cpu: Option<u32>,
 }
 
 impl EstimatorSettings {
@@ -128,6 +132,8 @@ impl Default for EstimatorSettings {
             method: EstimatorMethod::ThreePoint,
             noise_std_m: 0.0,
             seed: 1,
+            fifo_priority: None,
+            cpu: None,
         }
     }
 }
@@ -151,6 +157,12 @@ pub struct ControllerSettings {
     /// Initial spin-rate setpoint Ω, rad/s (default 0.004, the study's Ω₀).
     #[serde(default = "default_spin_rate")]
     pub spin_rate_rad_s: f64,
+    /// SCHED_FIFO priority 1..=99 of the controller (default none).
+    #[serde(default)]
+    pub fifo_priority: Option<u8>,
+    /// CPU to pin the controller to (default none).
+    #[serde(default)]
+    pub cpu: Option<u32>,
 }
 
 fn default_spin_rate() -> f64 {

@@ -47,10 +47,16 @@ impl Scenario {
                 self.plant.watchdog_s.to_string(),
             );
         }
-        if let Some(p) = self.plant.fifo_priority
-            && !(1..=99).contains(&p)
-        {
-            return bad("plant.fifo-priority", "a priority 1..=99", p.to_string());
+        for (key, prio) in [
+            ("plant.fifo-priority", self.plant.fifo_priority),
+            ("estimator.fifo-priority", self.estimator.fifo_priority),
+            ("controller.fifo-priority", self.controller.fifo_priority),
+        ] {
+            if let Some(p) = prio
+                && !(1..=99).contains(&p)
+            {
+                return bad(key, "a priority 1..=99", p.to_string());
+            }
         }
         self.validate_estimator(sail)?;
         if self.controller.law.trim().is_empty() {

@@ -28,12 +28,7 @@ pub fn plant(s: &Scenario, prefix: &str, run_id: u64, sail: &Path) -> Vec<String
         s.plant.watchdog_s.to_string(),
         "--wait-for-start".into(),
     ];
-    if let Some(p) = s.plant.fifo_priority {
-        a.extend(["--fifo".into(), p.to_string()]);
-    }
-    if let Some(cpu) = s.plant.cpu {
-        a.extend(["--cpu".into(), cpu.to_string()]);
-    }
+    realtime_flags(&mut a, s.plant.fifo_priority, s.plant.cpu);
     if s.plant.mlock {
         a.push("--mlock".into());
     }
@@ -65,7 +60,17 @@ pub fn estimator(s: &Scenario, prefix: &str, n_main: u32) -> Vec<String> {
         // The documented form (docs/architecture.md): --units 1,5,9.
         a.extend(["--units".into(), units.join(",")]);
     }
+    realtime_flags(&mut a, s.estimator.fifo_priority, s.estimator.cpu);
     a
+}
+
+fn realtime_flags(a: &mut Vec<String>, fifo: Option<u8>, cpu: Option<u32>) {
+    if let Some(p) = fifo {
+        a.extend(["--fifo".into(), p.to_string()]);
+    }
+    if let Some(c) = cpu {
+        a.extend(["--cpu".into(), c.to_string()]);
+    }
 }
 
 /// `esail-controller ...`.
@@ -82,5 +87,6 @@ pub fn controller(s: &Scenario, prefix: &str, law_config: Option<&Path>) -> Vec<
     if let Some(path) = law_config {
         a.extend(["--law-config".into(), path.display().to_string()]);
     }
+    realtime_flags(&mut a, s.controller.fifo_priority, s.controller.cpu);
     a
 }
