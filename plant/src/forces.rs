@@ -16,24 +16,36 @@ use crate::propulsion::{ForceCoefficients, PIC_EXPONENT_PER_LN_R, ln1p, pow1p, s
 pub struct ForceBuffers {
     /// Tension of each element after the last evaluation, N.
     pub tension_n: Vec<f64>,
-    /// Unit vector a → b of each element.
-    unit: Vec<DVec3>,
-    /// Current length of each element, m.
-    length_m: Vec<f64>,
-    /// Main elements: sin² of the angle between element and wind at the midpoint.
-    sin2: Vec<f64>,
-    /// Main elements: q at the midpoint.
-    q_mid: Vec<f64>,
-    /// Main elements: cosine between element and wind at the midpoint.
-    cos_mid: Vec<f64>,
-    /// Main elements: unit vector Sun → midpoint.
-    dir_mid: Vec<DVec3>,
-    /// Main elements: `pic` exponent per unit u⊥²/V at the midpoint's distance.
-    exponent: Vec<f64>,
-    /// Main elements: exp(argument) of the `pic` law.
-    exp_arg: Vec<f64>,
+    /// Geometry of each element.
+    geometry: Vec<ElementGeometry>,
+    /// Force-law state at the midpoint of each main tether element.
+    midpoint: Vec<Midpoint>,
     /// Work space of the mass solve.
     pub(crate) solve_work: Vec<DVec3>,
+}
+
+/// Unit vector a → b and current length (m) of an element.
+#[derive(Debug, Clone, Copy, Default)]
+struct ElementGeometry {
+    unit: DVec3,
+    length_m: f64,
+}
+
+/// The force law's inputs at the midpoint of a main tether element.
+#[derive(Debug, Clone, Copy, Default)]
+struct Midpoint {
+    /// Unit vector Sun → midpoint.
+    dir: DVec3,
+    /// Cosine between the element and the wind.
+    cos: f64,
+    /// 1 − cos².
+    sin2: f64,
+    /// q of the midpoint.
+    q: f64,
+    /// `pic` exponent per unit u⊥²/V at the midpoint's distance.
+    exponent: f64,
+    /// The `pic` law's exponential (its argument until pass 2).
+    exp_arg: f64,
 }
 
 impl ForceBuffers {
@@ -42,17 +54,29 @@ impl ForceBuffers {
         let (n_el, n_main_el) = (model.mesh.n_elements(), model.mesh.n_main_elements());
         ForceBuffers {
             tension_n: vec![0.0; n_el],
-            unit: vec![DVec3::ZERO; n_el],
-            length_m: vec![0.0; n_el],
-            sin2: vec![0.0; n_main_el],
-            q_mid: vec![0.0; n_main_el],
-            cos_mid: vec![0.0; n_main_el],
-            dir_mid: vec![DVec3::ZERO; n_main_el],
-            exponent: vec![0.0; n_main_el],
-            exp_arg: vec![0.0; n_main_el],
+            geometry: vec![ElementGeometry::default(); n_el],
+            midpoint: vec![Midpoint::default(); n_main_el],
             solve_work: vec![DVec3::ZERO; model.mesh.n_nodes],
         }
     }
+}
+
+/// Node `i` of `v` without a bounds check.
+///
+/// # Safety
+/// `i < v.len()`: the callers index with element node numbers, all below the node count
+/// (`Mesh::new`), after asserting that the slices have the node count.
+#[inline(always)]
+unsafe fn node(v: &[DVec3], i: u32) -> DVec3 {
+    // SAFETY: the caller guarantees i < v.len().
+    unsafe { *v.get_unchecked(i as usize) }
+}
+
+/// Mutable node `i` of `v` without a bounds check (same contract as [`node`]).
+#[inline(always)]
+unsafe fn node_mut(v: &mut [DVec3], i: u32) -> &mut DVec3 {
+    // SAFETY: the caller guarantees i < v.len().
+    unsafe { v.get_unchecked_mut(i as usize) }
 }
 
 impl Model {
@@ -70,38 +94,68 @@ impl Model {
         buffers: &mut ForceBuffers,
     ) -> ForceTotals {
         let mesh = &self.mesh;
+        let n_nodes = mesh.n_nodes;
+        assert!(pos.len() >= n_nodes && vel.len() >= n_nodes && force.len() >= n_nodes);
         let mut totals = ForceTotals::default();
         force.fill(DVec3::ZERO);
         let charged = self.force_model.kind != ForceModelKind::None && wind_speed_m_s > 0.0;
         let law = PropulsionLaw::new(self, frame, wind_speed_m_s, input);
+        let n_el = self.elements.len();
+        let n_main_el = mesh.n_main_elements();
+        let (tension, geometry) = (
+            &mut buffers.tension_n[..n_el],
+            &mut buffers.geometry[..n_el],
+        );
+        let midpoint = &mut buffers.midpoint[..n_main_el];
+        let tether_of = &self.tether_of[..n_main_el];
         // Pass 1: elastic forces of every element; on the main tethers also the geometry of
         // the force law at each element's midpoint.
-        let n_main_el = mesh.n_main_elements();
-        for k in 0..mesh.n_elements() {
+        for k in 0..n_el {
             let el = &self.elements[k];
-            let (e, len, t) = el.tension(pos, vel, self.damped);
+            // SAFETY: node numbers are < n_nodes ≤ the slices' lengths (asserted above).
+            let (xa, xb) = unsafe { (node(pos, el.node_a), node(pos, el.node_b)) };
+            let d = xb - xa;
+            let len = d.length();
+            let e = d * (1.0 / len);
+            let strain = (len - el.rest_length_m) * el.inv_rest_length;
+            let mut t = 0.0;
+            if strain > 0.0 {
+                t = el.axial_stiffness_n * strain;
+                if self.damped {
+                    // SAFETY: as above.
+                    let dv = unsafe { node(vel, el.node_b) - node(vel, el.node_a) };
+                    t = (t + el.damping_n_s * e.dot(dv) * el.inv_rest_length).max(0.0);
+                }
+            }
             totals.slack_elements += u32::from(t == 0.0);
-            buffers.tension_n[k] = t;
-            buffers.unit[k] = e;
-            buffers.length_m[k] = len;
-            let (xa, xb) = (pos[el.node_a as usize], pos[el.node_b as usize]);
-            force[el.node_a as usize] += t * e;
-            force[el.node_b as usize] -= t * e;
+            tension[k] = t;
+            geometry[k] = ElementGeometry {
+                unit: e,
+                length_m: len,
+            };
+            // SAFETY: as above.
+            unsafe {
+                *node_mut(force, el.node_a) += t * e;
+                *node_mut(force, el.node_b) -= t * e;
+            }
             if charged && k < n_main_el {
                 let xm = 0.5 * (xa + xb);
-                let qm = frame.q(xm);
-                let d = frame.direction(xm, qm);
-                let c = d.dot(e);
-                let sin2 = 1.0 - c * c;
-                buffers.dir_mid[k] = d;
+                let q = frame.q(xm);
+                let dir = frame.direction(xm, q);
+                let cos = dir.dot(e);
+                let sin2 = 1.0 - cos * cos;
                 let exponent =
-                    law.coeff.exponent_per_u2_over_v + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p(qm);
-                buffers.cos_mid[k] = c;
-                buffers.sin2[k] = sin2;
-                buffers.q_mid[k] = qm;
-                buffers.exponent[k] = exponent;
-                buffers.exp_arg[k] =
-                    exponent * law.u2_wind * sin2 * law.inv_voltage[self.tether_of[k] as usize];
+                    law.coeff.exponent_per_u2_over_v + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p(q);
+                let exp_arg =
+                    exponent * law.u2_wind * sin2 * law.inv_voltage[tether_of[k] as usize];
+                midpoint[k] = Midpoint {
+                    dir,
+                    cos,
+                    sin2,
+                    q,
+                    exponent,
+                    exp_arg,
+                };
             }
         }
         if charged {
@@ -150,33 +204,38 @@ impl Model {
         let n_main_el = self.mesh.n_main_elements();
         let model = &self.force_model;
         let pic = model.kind == ForceModelKind::Pic;
+        let midpoint = &mut buffers.midpoint[..n_main_el];
+        let geometry = &buffers.geometry[..n_main_el];
+        let tether_of = &self.tether_of[..n_main_el];
+        let elements = &self.elements[..n_main_el];
         // Pass 2: the exponentials, independent of each other.
         if pic {
-            for x in &mut buffers.exp_arg[..n_main_el] {
-                *x = x.exp();
+            for m in midpoint.iter_mut() {
+                m.exp_arg = m.exp_arg.exp();
             }
         }
         // Pass 3: force law, its derivatives and the quadrature.
         let mut thrust = DVec3::ZERO;
         let (u2_wind, scale_power) = (law.u2_wind, law.scale_power);
+        let two_point = self.quadrature.len() == 2;
+        let r_inv = frame.inv_distance();
         for k in 0..n_main_el {
-            let sin2m = buffers.sin2[k];
-            let tether = self.tether_of[k] as usize;
+            let m = midpoint[k];
+            let tether = tether_of[k] as usize;
             let voltage = input.voltage_v[tether];
-            if sin2m <= 1e-24 || voltage <= 0.0 {
+            if m.sin2 <= 1e-24 || voltage <= 0.0 {
                 continue;
             }
-            let qm = buffers.q_mid[k];
-            let inv_sin2m = 1.0 / sin2m;
-            let u2 = u2_wind * sin2m;
-            let scale = law.coeff.scale * pow1p(qm, scale_power);
+            let inv_sin2m = 1.0 / m.sin2;
+            let u2 = u2_wind * m.sin2;
+            let scale = law.coeff.scale * pow1p(m.q, scale_power);
             // f and ∂ln f/∂sin², ∂ln f/∂q (the factor 1/(1 + q) ≈ 1 − 1e-7 left out of the
             // latter multiplies a 1e-8 correction).
             let (fm, d_sin2, d_q) = if pic {
                 // ln f = ln scale + ln u² − ½ ln(exp(a u²/V) − 1).
-                let ex = buffers.exp_arg[k];
+                let ex = m.exp_arg;
                 let u2_over_v = u2 * law.inv_voltage[tether];
-                let arg = buffers.exponent[k] * u2_over_v;
+                let arg = m.exponent * u2_over_v;
                 let em1 = if arg > 0.25 {
                     ex - 1.0
                 } else {
@@ -193,10 +252,10 @@ impl Model {
                 let f = scale * (voltage - model.wind_potential_v).max(0.0) * u2.sqrt();
                 (f, 0.5 * inv_sin2m, scale_power)
             };
-            let el = &self.elements[k];
-            let (e, len, cm) = (buffers.unit[k], buffers.length_m[k], buffers.cos_mid[k]);
+            let el = &elements[k];
+            let (e, len, cm) = (geometry[k].unit, geometry[k].length_m, m.cos);
             let inv_sin_m = inv_sin2m.sqrt();
-            let (fa, fb) = if self.quadrature.len() == 2 {
+            let (fa, fb) = if two_point {
                 // f_dl(ξ) = f (d − c e)/sin is linear in ξ along the element to round-off
                 // (its curvature is of relative order (L_e/r)² ≈ 1e-16), and the 2-point
                 // rule integrates N·f_dl exactly: ∫N_a f_dl = (L/2)(p_m − p'/3), ∫N_b f_dl =
@@ -204,14 +263,13 @@ impl Model {
                 // With x(ξ) = x_m + ξ (L/2) e and d = (û + x/R) S, S = (1 + q)^(-1/2):
                 // q' = (L/R)(û + x_m/R)·e = (L/R) c_m/S, c' = (L/2)S/R − ½S²q' c_m and
                 // (d − c e)' = −½ S² q' (d − c e), so p' is parallel to p_m.
-                let s = frame.inv_sqrt_1p(qm);
-                let r_inv = frame.inv_distance();
+                let s = frame.inv_sqrt_1p(m.q);
                 let q_rate = len * r_inv * cm / s;
                 let c_rate = 0.5 * len * s * r_inv - 0.5 * s * s * q_rate * cm;
                 let s2_rate = -2.0 * cm * c_rate;
                 let f_rate = fm * (d_sin2 * s2_rate + d_q * q_rate);
                 let g = f_rate - 0.5 * fm * (s * s * q_rate + inv_sin2m * s2_rate);
-                let v = (buffers.dir_mid[k] - cm * e) * (0.5 * len * inv_sin_m);
+                let v = (m.dir - cm * e) * (0.5 * len * inv_sin_m);
                 (v * (fm - g / 3.0), v * (fm + g / 3.0))
             } else {
                 // Any other rule: the force law corrected to first order at each point.
@@ -223,8 +281,8 @@ impl Model {
                     let q = frame.q(x);
                     let d = frame.direction(x, q);
                     let c = d.dot(e);
-                    let ds2 = (1.0 - c * c) - sin2m;
-                    let fq = fm * (1.0 + d_sin2 * ds2 + d_q * (q - qm));
+                    let ds2 = (1.0 - c * c) - m.sin2;
+                    let fq = fm * (1.0 + d_sin2 * ds2 + d_q * (q - m.q));
                     let p = (d - c * e) * (fq * len * w * inv_sin_m * (1.0 - half_inv_sin2m * ds2));
                     fa += na * p;
                     fb += nb * p;
@@ -232,8 +290,11 @@ impl Model {
                 (fa, fb)
             };
             thrust += fa + fb;
-            force[el.node_a as usize] += fa;
-            force[el.node_b as usize] += fb;
+            // SAFETY: node numbers are < n_nodes ≤ force.len() (asserted in `forces`).
+            unsafe {
+                *node_mut(force, el.node_a) += fa;
+                *node_mut(force, el.node_b) += fb;
+            }
         }
         thrust
     }
