@@ -177,33 +177,41 @@ impl Plant {
                 &mut s.acc,
                 &mut s.buffers,
             );
-            let w = weight[stage];
-            if stage == 0 {
-                for i in 0..s.acc.len() {
-                    s.sum_vel[i] = s.stage_vel[i];
-                    s.sum_acc[i] = s.acc[i];
+            // Accumulate this stage's slopes and form the next stage's state in one sweep:
+            // the next stage's position is pos + f·(this stage's velocity), its velocity
+            // vel + f·(this stage's acceleration).
+            let (w, f) = (
+                weight[stage],
+                if stage < 3 { stage_factor[stage] } else { 0.0 },
+            );
+            let state = s.stage_pos.iter_mut().zip(s.stage_vel.iter_mut());
+            let sums = s.sum_vel.iter_mut().zip(s.sum_acc.iter_mut());
+            let start = self.pos.iter().zip(&self.vel);
+            for (((sp, sv), (sum_v, sum_a)), (a, (p0, v0))) in
+                state.zip(sums).zip(s.acc.iter().zip(start))
+            {
+                if stage == 0 {
+                    (*sum_v, *sum_a) = (*sv, *a);
+                } else {
+                    *sum_v += w * *sv;
+                    *sum_a += w * *a;
                 }
-            } else {
-                for i in 0..s.acc.len() {
-                    s.sum_vel[i] += w * s.stage_vel[i];
-                    s.sum_acc[i] += w * s.acc[i];
-                }
-            }
-            if stage < 3 {
-                let f = stage_factor[stage];
-                for i in 0..s.acc.len() {
-                    // The next stage's velocity is vel + f·acc; its position pos + f·vel of
-                    // this stage.
-                    s.stage_pos[i] = self.pos[i] + f * s.stage_vel[i];
-                    s.stage_vel[i] = self.vel[i] + f * s.acc[i];
+                if stage < 3 {
+                    *sp = *p0 + f * *sv;
+                    *sv = *v0 + f * *a;
                 }
             }
         }
         let mut check = 0.0;
-        for i in 0..s.acc.len() {
-            s.stage_pos[i] = self.pos[i] + (h / 6.0) * s.sum_vel[i];
-            s.stage_vel[i] = self.vel[i] + (h / 6.0) * s.sum_acc[i];
-            check += s.stage_pos[i].element_sum() + s.stage_vel[i].element_sum();
+        let sixth = h / 6.0;
+        let state = s.stage_pos.iter_mut().zip(s.stage_vel.iter_mut());
+        let sums = s.sum_vel.iter().zip(&s.sum_acc);
+        for (((sp, sv), (sum_v, sum_a)), (p0, v0)) in
+            state.zip(sums).zip(self.pos.iter().zip(&self.vel))
+        {
+            *sp = *p0 + sixth * *sum_v;
+            *sv = *v0 + sixth * *sum_a;
+            check += sp.element_sum() + sv.element_sum();
         }
         if !check.is_finite() {
             let node = (0..s.acc.len())
