@@ -30,8 +30,53 @@ impl Role {
     }
 }
 
+/// Under `cargo run` (which sets `CARGO` and `CARGO_MANIFEST_DIR` for the program), build the
+/// three process executables with the same cargo and profile first, so that
+/// `cargo run --release -p esail-bench -- run ...` works from a clean checkout and never starts
+/// stale processes. A no-op when they are current.
+fn build_processes_under_cargo_run(dir: &Path) -> anyhow::Result<()> {
+    let (Some(cargo), Some(manifest)) = (
+        std::env::var_os("CARGO"),
+        std::env::var_os("CARGO_MANIFEST_DIR"),
+    ) else {
+        return Ok(());
+    };
+    let profile = dir
+        .file_name()
+        .and_then(|n| n.to_str())
+        .unwrap_or("release");
+    let mut cmd = Command::new(cargo);
+    cmd.current_dir(manifest).args([
+        "build",
+        "--bins",
+        "-p",
+        "esail-plant",
+        "-p",
+        "esail-estimator",
+        "-p",
+        "esail-controllers",
+    ]);
+    match profile {
+        "debug" => {}
+        "release" => {
+            cmd.arg("--release");
+        }
+        other => {
+            cmd.args(["--profile", other]);
+        }
+    }
+    eprintln!("esail-bench: building the processes ({profile}) beside esail-bench");
+    let status = cmd
+        .status()
+        .context("running cargo build for the processes")?;
+    if !status.success() {
+        bail!("building the processes failed ({status})");
+    }
+    Ok(())
+}
+
 /// Directory holding the process executables: `$ESAIL_BIN_DIR`, else the directory of the
-/// running `esail-bench`.
+/// running `esail-bench` (built there first under `cargo run`).
 pub fn binary_dir() -> anyhow::Result<PathBuf> {
     let dir = match std::env::var_os("ESAIL_BIN_DIR") {
         Some(dir) => PathBuf::from(dir),
@@ -41,6 +86,9 @@ pub fn binary_dir() -> anyhow::Result<PathBuf> {
             .map(Path::to_path_buf)
             .context("esail-bench has no parent directory")?,
     };
+    if std::env::var_os("ESAIL_BIN_DIR").is_none() {
+        build_processes_under_cargo_run(&dir)?;
+    }
     for role in [Role::Plant, Role::Estimator, Role::Controller] {
         let path = dir.join(role.binary());
         if !path.is_file() {
