@@ -40,7 +40,7 @@ struct Args {
     /// Simulated seconds of the lockstep throughput run (default sail).
     #[arg(long, default_value_t = 3600.0)]
     lockstep_s: f64,
-    /// Run the three processes of the realtime runs SCHED_FIFO at this priority.
+    /// Run the three processes (realtime and lockstep runs) SCHED_FIFO at this priority.
     #[arg(long)]
     fifo: Option<i32>,
     /// Actuation delay of the realtime runs, control ticks (1: a command is due by the next
@@ -51,6 +51,10 @@ struct Args {
     /// that load changes on the shared machine hit both alike.
     #[arg(long, default_value_t = 4)]
     rounds: u64,
+    /// Pin the three processes (realtime and lockstep runs) to this CPU: with `--fifo`, the
+    /// fastest chain on a small VM (no wake-up crosses vCPUs).
+    #[arg(long)]
+    cpu: Option<usize>,
     /// Skip the realtime runs.
     #[arg(long)]
     no_realtime: bool,
@@ -104,9 +108,13 @@ fn realtime_run(args: &Args, echo: bool, ticks: u64, out: &mut Latencies) -> any
     let mut estimator_args = vec!["--units", args.units.as_str()];
     let mut controller_args = vec!["--law", "spin-rate"];
     let fifo = args.fifo.map(|p| p.to_string());
-    if let Some(fifo) = &fifo {
-        for list in [&mut plant_args, &mut estimator_args, &mut controller_args] {
+    let cpu = args.cpu.map(|c| c.to_string());
+    for list in [&mut plant_args, &mut estimator_args, &mut controller_args] {
+        if let Some(fifo) = &fifo {
             list.extend(["--fifo", fifo.as_str()]);
+        }
+        if let Some(cpu) = &cpu {
+            list.extend(["--cpu", cpu.as_str()]);
         }
     }
     if echo {
@@ -195,9 +203,15 @@ fn row(name: &str, loop_h: &Histogram<u64>, floor_h: &Histogram<u64>) {
 
 fn report_realtime(args: &Args, real: &Latencies, floor: &Latencies) {
     println!(
-        "\nRealtime, 10 Hz control, rtf {}, SCHED_FIFO {:?}, actuation delay {} tick(s), {} control ticks each for \
+        "\nRealtime, 10 Hz control, rtf {}, SCHED_FIFO {:?}, CPU {:?}, actuation delay {} tick(s), {} control ticks each for \
          loop and floor in {} alternating rounds; loop sail {} (latency in µs)",
-        args.rtf, args.fifo, args.actuation_delay_ticks, args.ticks, args.rounds, args.latency_sail
+        args.rtf,
+        args.fifo,
+        args.cpu,
+        args.actuation_delay_ticks,
+        args.ticks,
+        args.rounds,
+        args.latency_sail
     );
     println!(
         "{:<24} {:>9} {:>9} {:>10} {:>10} | {:>9} {:>9} {:>10} {:>10} | {:>5}",
@@ -231,7 +245,7 @@ fn lockstep_bus_run(args: &Args) -> anyhow::Result<(f64, u64)> {
         .to_string();
     let duration = args.lockstep_s.to_string();
     let mut h = Harness::new("bench-lockstep", Mode::Lockstep);
-    let plant_args = vec![
+    let mut plant_args = vec![
         "--sail",
         sail.as_str(),
         "--duration-s",
@@ -239,9 +253,21 @@ fn lockstep_bus_run(args: &Args) -> anyhow::Result<(f64, u64)> {
         "--control-hz",
         "10",
     ];
+    let mut estimator_args = vec![];
+    let mut controller_args = vec!["--law", "spin-rate"];
+    let fifo = args.fifo.map(|p| p.to_string());
+    let cpu = args.cpu.map(|c| c.to_string());
+    for list in [&mut plant_args, &mut estimator_args, &mut controller_args] {
+        if let Some(fifo) = &fifo {
+            list.extend(["--fifo", fifo.as_str()]);
+        }
+        if let Some(cpu) = &cpu {
+            list.extend(["--cpu", cpu.as_str()]);
+        }
+    }
     let mut plant = h.plant(&plant_args);
-    let mut estimator = h.estimator(&[]);
-    let mut controller = h.controller(0, &["--law", "spin-rate"]);
+    let mut estimator = h.estimator(&estimator_args);
+    let mut controller = h.controller(0, &controller_args);
     h.wait_ready(Duration::from_secs(120));
     let start = Instant::now();
     h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
@@ -264,8 +290,8 @@ fn lockstep_throughput(args: &Args) -> anyhow::Result<()> {
     in_process.run(args.lockstep_s, |_| {})?;
     let local_wall_s = start.elapsed().as_secs_f64();
     println!(
-        "\nLockstep, default sail, 10 Hz control, {} s simulated ({states} states):",
-        args.lockstep_s
+        "\nLockstep, default sail, 10 Hz control, SCHED_FIFO {:?}, CPU {:?}, {} s simulated ({states} states):",
+        args.fifo, args.cpu, args.lockstep_s
     );
     println!(
         "  three processes on the bus: {bus_wall_s:.2} s wall = {:.0}× real time",
