@@ -12,13 +12,15 @@ use std::time::Instant;
 /// Arguments of `esail-plant simulate`.
 #[derive(Debug, Args)]
 #[command(after_help = "Examples:\n  \
-    esail-plant simulate --config configs/sails/default.toml --duration-s 3600 --out out/default\n  \
-    esail-plant simulate --config configs/sails/no-aux.toml --duration-s 86400 --out out/no-aux --every-s 60\n\n\
+    esail-plant simulate --config configs/sails/default.toml --duration-s 3600 --out out/a\n  \
+    esail-plant simulate --config configs/sails/no-aux.toml --duration-s 86400 \\\n      \
+    --out out/no-aux --every-s 60\n\n\
     The sail flies with the safe input (no thrust, every tether at propulsion.voltage-v).\n\
     timeseries.csv columns: t_s, orbit_radius_m, sail_angle_deg, clock_angle_deg,\n\
     spin_rate_rad_s, coning_deg_1..N, adjacent_dev_max_deg, coplanarity_max_m,\n\
     tension_main_root_n_1..N, tension_aux_n_1..N, slack_elements, energy_internal_j,\n\
-    angular_momentum_internal_nms, thrust_n, thrust_angle_deg.")]
+    angular_momentum_internal_nms, thrust_n, thrust_angle_deg. summary.json: the config,\n\
+    duration, wall time, steps/s, the final diagnostics and the extremes of the run.")]
 pub struct SimulateArgs {
     /// Sail configuration (TOML, see configs/sails/default.toml).
     #[arg(long)]
@@ -95,14 +97,14 @@ impl Extremes {
     }
 }
 
-fn header(n: usize, aux: bool) -> String {
+/// The CSV header; the auxiliary tension columns are always there (0 without auxiliary
+/// tethers, as in the bus state) so that every file has the same schema for a given N.
+fn header(n: usize) -> String {
     let mut h = String::from("t_s,orbit_radius_m,sail_angle_deg,clock_angle_deg,spin_rate_rad_s");
     (1..=n).for_each(|i| h += &format!(",coning_deg_{i}"));
     h += ",adjacent_dev_max_deg,coplanarity_max_m";
     (1..=n).for_each(|i| h += &format!(",tension_main_root_n_{i}"));
-    if aux {
-        (1..=n).for_each(|i| h += &format!(",tension_aux_n_{i}"));
-    }
+    (1..=n).for_each(|i| h += &format!(",tension_aux_n_{i}"));
     h +=
         ",slack_elements,energy_internal_j,angular_momentum_internal_nms,thrust_n,thrust_angle_deg";
     h
@@ -121,9 +123,13 @@ fn row(d: &Diagnostics) -> String {
     d.tension_main_root_n
         .iter()
         .for_each(|t| r += &format!(",{t:.15e}"));
-    d.tension_aux_n
-        .iter()
-        .for_each(|t| r += &format!(",{t:.15e}"));
+    if d.tension_aux_n.is_empty() {
+        d.tension_main_root_n.iter().for_each(|_| r += ",0");
+    } else {
+        d.tension_aux_n
+            .iter()
+            .for_each(|t| r += &format!(",{t:.15e}"));
+    }
     r += &format!(
         ",{},{:.15e},{:.15e},{:.15e},{:.9}",
         d.slack_elements,
@@ -162,11 +168,7 @@ pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
     let total = ((args.duration_s / dt).round() as u64).max(1);
     let every = ((args.every_s / dt).round() as u64).max(1);
     let first = plant.diagnostics();
-    writeln!(
-        csv,
-        "{}",
-        header(plant.n_main(), !first.tension_aux_n.is_empty())
-    )?;
+    writeln!(csv, "{}", header(plant.n_main()))?;
     writeln!(csv, "{}", row(&first))?;
     let mut extremes = Extremes::new();
     extremes.add(&first, &first);

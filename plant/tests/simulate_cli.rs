@@ -1,0 +1,114 @@
+//! `esail-plant simulate`: the files it writes and its refusal of bad input.
+
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_esail-plant");
+
+fn sail(name: &str) -> String {
+    format!("{}/../configs/sails/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn simulate_writes_the_timeseries_and_the_summary() {
+    let out = tempfile::tempdir().unwrap();
+    let status = Command::new(BIN)
+        .args([
+            "simulate",
+            "--config",
+            &sail("small.toml"),
+            "--duration-s",
+            "20",
+            "--every-s",
+            "5",
+        ])
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let csv = std::fs::read_to_string(out.path().join("timeseries.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 1 + 5, "header and rows at 0, 5, 10, 15, 20 s");
+    let header: Vec<&str> = lines[0].split(',').collect();
+    for column in [
+        "t_s",
+        "orbit_radius_m",
+        "sail_angle_deg",
+        "clock_angle_deg",
+        "spin_rate_rad_s",
+        "coning_deg_1",
+        "coning_deg_4",
+        "adjacent_dev_max_deg",
+        "coplanarity_max_m",
+        "tension_main_root_n_4",
+        "tension_aux_n_4",
+        "slack_elements",
+        "energy_internal_j",
+        "angular_momentum_internal_nms",
+        "thrust_n",
+        "thrust_angle_deg",
+    ] {
+        assert!(header.contains(&column), "missing column {column}");
+    }
+    for line in &lines[1..] {
+        assert_eq!(line.split(',').count(), header.len());
+    }
+    assert!(lines[5].starts_with("20,"), "{}", lines[5]);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["steps"], 2000);
+    assert_eq!(summary["config"]["mesh"]["main-tethers"], 4);
+    assert!(summary["steps_per_s"].as_f64().unwrap() > 0.0);
+    let tension = summary["final"]["tension_main_root_n"][0].as_f64().unwrap();
+    assert!(tension > 0.0);
+    assert!(
+        summary["extremes"]["tension_main_root_n"][1]
+            .as_f64()
+            .unwrap()
+            >= tension
+    );
+}
+
+#[test]
+fn simulate_refuses_a_bad_config_naming_file_and_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[main-tether]\nlength-m = -5.0\n").unwrap();
+    let out = Command::new(BIN)
+        .args(["simulate", "--duration-s", "1", "--config"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.toml") && err.contains("main-tether.length-m") && err.contains("> 0"),
+        "{err}"
+    );
+}
+
+#[test]
+fn simulate_refuses_a_bad_duration() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(BIN)
+        .args([
+            "simulate",
+            "--config",
+            &sail("small.toml"),
+            "--duration-s",
+            "-3",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--duration-s"));
+}
