@@ -171,6 +171,11 @@ pub struct SmcGains {
     /// gyroscopic compensation turns the precession sideways (voltage actuation never
     /// converges). 0 disables the limit (the study's law as written). Default 0.7.
     pub rate_limit_fraction: f64,
+    /// Time constant of a first-order low-pass filter on the estimated Euler rates, s;
+    /// 0 = the rates as estimated (finite differences). The law's τ contains the gyroscopic
+    /// term h × ω, which turns rate noise δω into torque noise h δω (1e-5 rad/s ≈ 140 N·m on
+    /// the default sail). Default 0.
+    pub rate_filter_s: f64,
     /// Also control ψ (the spin phase); when false τ_z = 0 and only φ, θ are driven.
     /// Default true (the study controls all three angles).
     pub control_psi: bool,
@@ -184,6 +189,7 @@ impl Default for SmcGains {
             k2: [3e-4; 3],
             boundary_layer: 0.0,
             rate_limit_fraction: 0.7,
+            rate_filter_s: 0.0,
             control_psi: true,
         }
     }
@@ -357,6 +363,7 @@ impl LawConfig {
             ("pd.nutation-damping-nms", self.pd.nutation_damping_nms),
             ("smc.boundary-layer", self.smc.boundary_layer),
             ("smc.rate-limit-fraction", self.smc.rate_limit_fraction),
+            ("smc.rate-filter-s", self.smc.rate_filter_s),
         ];
         for (key, value) in gains {
             if !(value.is_finite() && value >= 0.0) {

@@ -148,3 +148,39 @@ fn invalid_estimate_and_counters() {
     assert_eq!(cmd.saturated, 0);
     assert_eq!(law.name(), "smc");
 }
+
+#[test]
+fn closed_loop_is_deterministic_and_tolerates_position_noise() {
+    let run = |noise: f64, seed: u64, filter_s: f64| {
+        let mut cfg = LawConfig::default();
+        cfg.smc.rate_filter_s = filter_s;
+        let law = law_by_name("smc", &cfg).unwrap();
+        let mut lp = Loop::new(&plant(), law, 2);
+        lp.estimator = esail_estimator::Estimator::new(esail_estimator::EstimatorConfig {
+            noise_std_m: noise,
+            seed,
+            ..Default::default()
+        })
+        .unwrap();
+        let out = run_attitude(&mut lp, &setpoint_deg(55.0, 90.0), 0.5 * DAY_S, 0.5);
+        (out, lp.plant.euler(), lp.plant.euler_rate())
+    };
+    let (a, ea, ra) = run(1.0, 3, 30.0);
+    let (_, eb, rb) = run(1.0, 3, 30.0);
+    assert_eq!(
+        (ea.to_array(), ra.to_array()),
+        (eb.to_array(), rb.to_array()),
+        "bit-identical"
+    );
+    // 1 m of noise on 10 km lever arms (1e-4 rad of axis noise, differentiated at 1 Hz):
+    // with a 30 s rate filter the sail settles as without noise ...
+    assert!(a.settle_time_s.is_some_and(|t| t < 0.5 * DAY_S), "{a:?}");
+    assert!(a.overshoot_deg < 0.5, "{a:?}");
+    // ... while the raw finite-difference rates (h × rate noise ≈ 2000 N·m) keep the
+    // actuators at their limits and the sail does not get there.
+    let (raw, _, _) = run(1.0, 3, 0.0);
+    assert!(
+        raw.saturated_ticks > 10_000 && raw.settle_time_s.is_none(),
+        "{raw:?}"
+    );
+}

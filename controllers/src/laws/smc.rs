@@ -20,12 +20,15 @@ use esail_estimator::frames;
 /// the (φ, θ) error entering S is limited to ‖Λ e‖ ≤ fraction · τ_avail / (I_z Ω), the
 /// precession rate the actuators can sustain, τ_avail the torque available towards the
 /// target ([`mapping::available_torque`]). The torque (sp axes) is realised by the
-/// configured actuation, scaled as a whole at a limit ([`crate::mapping`]).
+/// configured actuation, scaled as a whole at a limit ([`crate::mapping`]). With
+/// `rate-filter-s` > 0 the estimated Euler rates pass a first-order low-pass filter first.
 pub struct SlidingModeLaw {
     cfg: LawConfig,
     geom: SailGeometry,
     last_torque_sp_nm: DVec3,
     last_surface: DVec3,
+    /// Time and low-pass filtered Euler rates of the previous tick.
+    filtered_rate: Option<(f64, DVec3)>,
     saturated_ticks: u64,
 }
 
@@ -37,6 +40,7 @@ impl SlidingModeLaw {
             geom: SailGeometry::default(),
             last_torque_sp_nm: DVec3::ZERO,
             last_surface: DVec3::ZERO,
+            filtered_rate: None,
             saturated_ticks: 0,
         }
     }
@@ -160,9 +164,22 @@ impl ControlLaw for SlidingModeLaw {
     fn compute(&mut self, estimate: &Estimate, setpoint: &Setpoint, out: &mut Command) {
         begin(estimate, self.cfg.model.baseline_voltage_v, out);
         let euler = DVec3::from_array(estimate.euler_rad);
-        let rate = DVec3::from_array(estimate.euler_rate_rad_s);
+        let mut rate = DVec3::from_array(estimate.euler_rate_rad_s);
         if !self.geom.update(estimate) || !rate.is_finite() {
             return;
+        }
+        let tau_f = self.cfg.smc.rate_filter_s;
+        if tau_f > 0.0 {
+            let t = estimate.header.sim_time_s;
+            rate = match self.filtered_rate {
+                Some((t_prev, r_prev)) if t > t_prev => {
+                    let dt = t - t_prev;
+                    r_prev + (rate - r_prev) * (dt / (tau_f + dt))
+                }
+                Some((_, r_prev)) => r_prev,
+                None => rate,
+            };
+            self.filtered_rate = Some((t, rate));
         }
         let target =
             frames::euler_from_sail_clock(setpoint.sail_angle_rad, setpoint.clock_angle_rad);
@@ -184,5 +201,6 @@ impl ControlLaw for SlidingModeLaw {
 
     fn reset(&mut self) {
         self.saturated_ticks = 0;
+        self.filtered_rate = None;
     }
 }
