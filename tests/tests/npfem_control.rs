@@ -279,9 +279,9 @@ fn smc_thrust_scenario_1_converges_within_3_days() {
 /// Known to fail at present: on the NPFEM plant the loop follows the reduced-order model for
 /// about 0.15 d (α 30° → 32.8°), then the Euler rates and the torque demand grow, the
 /// voltages sit at their limits and α stalls near 33°. Tried without success: the plane-fit
-/// estimator, `control-psi = false`, `rate-limit-fraction` 0.3 and 0.5, Λ = k₂ = 1e-4, `rate-filter-s`
-/// 30 and 60 (worse: saturated from 0.05 d). The
-/// suspected cause is the sinusoidal ΔV, fixed in the spin-plane frame and so varying at Ω
+/// estimator, `control-psi = false`, `rate-limit-fraction` 0.3 and 0.5, Λ = k₂ = 1e-4, and
+/// `rate-filter-s` 30 and 60 (worse: saturated from 0.05 d). The suspected cause is the
+/// sinusoidal ΔV, fixed in the spin-plane frame and so varying at Ω
 /// along each tether, driving the tethers' coning mode (ω_c ≈ Ω) that the rigid model lacks.
 #[test]
 #[ignore = "validation run: 3 simulated days (several minutes)"]
