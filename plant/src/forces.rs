@@ -1,9 +1,11 @@
 //! The nodal forces of one evaluation (the hot loop): elastic, propulsive, gravity by
 //! quadrature (optional) and the remote-unit inputs.
 //!
-//! The loop runs in passes over struct-of-arrays buffers so that the independent work of
-//! many elements (square roots, divisions, the exponential of the `pic` law) overlaps in
-//! the processor instead of forming one long dependency chain per element.
+//! The loop runs in three passes over per-element records (elastic forces and midpoint
+//! geometry; the exponentials of the `pic` law; the force law and its quadrature) so that
+//! the independent work of many elements overlaps in the processor instead of forming one
+//! long dependency chain per element. Node access in the passes skips bounds checks after
+//! one length assertion (element node numbers are below the node count by construction).
 
 use crate::actuation::ActuatorInput;
 use crate::config::{ForceModelKind, GravityModel};
