@@ -286,3 +286,41 @@ fn timed_events_apply_at_their_simulated_time_and_stop_ends_the_run() {
         run_resources(&prefix)
     );
 }
+
+/// A run whose state service was created by a process of another payload layout: the real
+/// estimator process refuses to join it and says why.
+#[test]
+fn estimator_refuses_a_run_of_another_payload_layout() {
+    use iceoryx2::prelude::*;
+    let prefix = esail_tests::procs::unique_prefix("foreign");
+    let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
+    let name = ServiceName::new(&format!("esail/{prefix}/state")).unwrap();
+    let foreign = node
+        .service_builder(&name)
+        .publish_subscribe::<OtherLayoutState>()
+        .create()
+        .unwrap();
+    let log_dir = tempfile::tempdir().unwrap();
+    let mut estimator = esail_tests::procs::Proc::spawn(
+        "estimator",
+        &esail_tests::procs::binaries().estimator,
+        &["--prefix".to_string(), prefix.clone()],
+        log_dir.path(),
+    );
+    let status = estimator
+        .wait_timeout(Duration::from_secs(60))
+        .expect("estimator exits");
+    assert!(!status.success());
+    let log = estimator.log_text();
+    assert!(
+        log.contains("payload layout v2") && log.contains(&format!("esail/{prefix}/state")),
+        "{log}"
+    );
+    drop(foreign);
+    drop(node);
+    assert!(
+        run_resources(&prefix).is_empty(),
+        "{:?}",
+        run_resources(&prefix)
+    );
+}
