@@ -17,11 +17,7 @@ fn every_shipped_scenario_is_valid() {
         .collect();
     files.sort();
     assert!(files.len() >= 10, "{} scenarios", files.len());
-    let out = Command::new(bench_exe())
-        .arg("check")
-        .args(&files)
-        .output()
-        .unwrap();
+    let out = bench_cmd().arg("check").args(&files).output().unwrap();
     assert_eq!(
         out.status.code(),
         Some(0),
@@ -34,8 +30,7 @@ fn every_shipped_scenario_is_valid() {
 fn every_fast_scenario_passes() {
     ensure_process_binaries();
     let out_dir = tempfile::tempdir().unwrap();
-    let result = Command::new(bench_exe())
-        .current_dir(repo())
+    let result = bench_cmd()
         .args(["validate", "--out", out_dir.path().to_str().unwrap()])
         .output()
         .unwrap();

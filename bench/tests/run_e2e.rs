@@ -9,8 +9,7 @@ use std::time::{Duration, Instant};
 use support::*;
 
 fn run_bench(args: &[&str]) -> std::process::Output {
-    Command::new(bench_exe())
-        .current_dir(repo())
+    bench_cmd()
         .args(args)
         .output()
         .expect("running esail-bench")
@@ -182,8 +181,7 @@ fn ctrl_c_finalizes_the_record_and_leaves_nothing_behind() {
     let scenario = write(dir.path(), "long.toml", &text);
     let out = dir.path().join("out");
     let p = prefix("int");
-    let mut child = Command::new(bench_exe())
-        .current_dir(repo())
+    let mut child = bench_cmd()
         .args([
             "run",
             scenario.to_str().unwrap(),
@@ -240,8 +238,7 @@ fn run_and_kill_the_controller(tag: &str, extra: &str) -> (Option<i32>, serde_js
     let scenario = write(dir.path(), "crash.toml", &text);
     let out = dir.path().join("out");
     let p = prefix(tag);
-    let mut bench = Command::new(bench_exe())
-        .current_dir(repo())
+    let mut bench = bench_cmd()
         .args([
             "run",
             scenario.to_str().unwrap(),
@@ -371,4 +368,45 @@ fn attach_drives_processes_started_by_hand() {
         assert!(status.success(), "{status}");
     }
     assert_nothing_left(&p);
+}
+
+#[test]
+fn two_lockstep_runs_report_identical_physics() {
+    ensure_process_binaries();
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "sail = {:?}\nduration-s = 120\n[controller]\nlaw = \"spin-rate\"\nspin-rate-rad-s = 0.0045\n\
+         [calibration]\nenabled = false\n[[event]]\nat-s = 60\nkind = \"solar-wind\"\nspeed-km-s = 800\n",
+        small_sail()
+    );
+    let scenario = write(dir.path(), "twice.toml", &text);
+    let mut reports = Vec::new();
+    for run in ["a", "b"] {
+        let out = dir.path().join(run);
+        let p = prefix(&format!("det{run}"));
+        let result = run_bench(&[
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--prefix",
+            &p,
+        ]);
+        assert_eq!(
+            result.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&result.stderr)
+        );
+        reports.push(report(&out));
+        assert_nothing_left(&p);
+    }
+    // Everything computed from the payloads' physics is bit-identical; only timing differs.
+    for section in ["stability", "control", "estimator", "commands"] {
+        assert_eq!(
+            reports[0][section], reports[1][section],
+            "{section} differs between runs"
+        );
+    }
+    assert_eq!(reports[0]["run"]["control_ticks"], 1201.0);
 }

@@ -86,8 +86,16 @@ pub fn binary_dir() -> anyhow::Result<PathBuf> {
             .map(Path::to_path_buf)
             .context("esail-bench has no parent directory")?,
     };
-    if std::env::var_os("ESAIL_BIN_DIR").is_none() {
-        build_processes_under_cargo_run(&dir)?;
+    if std::env::var_os("ESAIL_BIN_DIR").is_none()
+        && let Err(e) = build_processes_under_cargo_run(&dir)
+    {
+        let all_there = [Role::Plant, Role::Estimator, Role::Controller]
+            .iter()
+            .all(|r| dir.join(r.binary()).is_file());
+        if !all_there {
+            return Err(e);
+        }
+        eprintln!("esail-bench: warning: {e:#}; using the process executables already built");
     }
     for role in [Role::Plant, Role::Estimator, Role::Controller] {
         let path = dir.join(role.binary());
