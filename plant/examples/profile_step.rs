@@ -1,19 +1,30 @@
-//! Step the default sail for a fixed number of steps (for profilers): `cargo run --release
-//! -p esail-plant --example profile_step -- [steps]`.
+//! Step the default sail (for profilers and quick timing on a busy machine):
+//! `cargo run --release -p esail-plant --example profile_step -- [steps] [batches]`.
+//! Prints steps/s of the fastest and of the median batch (the fastest batch is the best
+//! estimate of an idle core when other work shares the machine).
 use esail_plant::{ActuatorInput, Plant, SailConfig};
+use std::time::Instant;
 
 fn main() {
-    let steps: u64 = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(200_000);
+    let mut args = std::env::args().skip(1);
+    let steps: u64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(200_000);
+    let batches: u64 = args.next().and_then(|s| s.parse().ok()).unwrap_or(1).max(1);
     let cfg = SailConfig::default();
     let mut plant = Plant::new(&cfg).expect("default sail");
     let input = ActuatorInput::safe(&cfg);
-    let t = std::time::Instant::now();
-    for _ in 0..steps {
-        plant.step(&input).expect("finite");
-    }
-    let s = t.elapsed().as_secs_f64();
-    println!("{steps} steps in {s:.3} s: {:.0} steps/s", steps as f64 / s);
+    let mut rates: Vec<f64> = (0..batches)
+        .map(|_| {
+            let t = Instant::now();
+            for _ in 0..steps {
+                plant.step(&input).expect("finite");
+            }
+            steps as f64 / t.elapsed().as_secs_f64()
+        })
+        .collect();
+    rates.sort_by(f64::total_cmp);
+    println!(
+        "{batches} batches of {steps} steps: fastest {:.0} steps/s, median {:.0} steps/s",
+        rates[rates.len() - 1],
+        rates[rates.len() / 2]
+    );
 }

@@ -230,6 +230,16 @@ impl TidalFrame {
         w * inv_len
     }
 
+    /// ((1 + q)^(-1/2), (1 + q)^(1/2)), exact to round-off by their series for |q| < 1e-5.
+    #[inline]
+    pub fn sqrt_1p_pair(&self, q: f64) -> (f64, f64) {
+        if q.abs() < 1e-5 {
+            (1.0 + q * (-0.5 + q * 0.375), 1.0 + q * (0.5 - q * 0.125))
+        } else {
+            (far_power(q, -0.5), far_power(q, 0.5))
+        }
+    }
+
     /// (1 + q)^(-1/2), exact to round-off by its series for |q| < 1e-5.
     #[inline]
     pub fn inv_sqrt_1p(&self, q: f64) -> f64 {

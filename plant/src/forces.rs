@@ -63,6 +63,8 @@ impl ForceBuffers {
     }
 }
 
+const THIRD: f64 = 1.0 / 3.0;
+
 /// Node `i` of `v` without a bounds check.
 ///
 /// # Safety
@@ -219,6 +221,7 @@ impl Model {
         // Pass 3: force law, its derivatives and the quadrature.
         let mut thrust = DVec3::ZERO;
         let (u2_wind, scale_power) = (law.u2_wind, law.scale_power);
+        let wind_speed = u2_wind.sqrt();
         let two_point = self.quadrature.len() == 2;
         let r_inv = frame.inv_distance();
         for k in 0..n_main_el {
@@ -228,12 +231,12 @@ impl Model {
             if m.sin2 <= 1e-24 || voltage <= 0.0 {
                 continue;
             }
-            let inv_sin2m = 1.0 / m.sin2;
             let u2 = u2_wind * m.sin2;
             let scale = law.coeff.scale * pow1p(m.q, scale_power);
-            // f and ∂ln f/∂sin², ∂ln f/∂q (the factor 1/(1 + q) ≈ 1 − 1e-7 left out of the
-            // latter multiplies a 1e-8 correction).
-            let (fm, d_sin2, d_q) = if pic {
+            // f/sin (what multiplies d − c e), 1/sin², and ∂ln f/∂sin², ∂ln f/∂q (the factor
+            // 1/(1 + q) ≈ 1 − 1e-7 left out of the latter multiplies a 1e-8 correction).
+            // Written with one division and one square root per element.
+            let (f_over_sin, inv_sin2m, d_sin2, d_q) = if pic {
                 // ln f = ln scale + ln u² − ½ ln(exp(a u²/V) − 1).
                 let ex = m.exp_arg;
                 let u2_over_v = u2 * law.inv_voltage[tether];
@@ -243,20 +246,23 @@ impl Model {
                 } else {
                     exp_m1_small(arg)
                 };
-                let inv_em1 = 1.0 / em1;
-                let ratio = 0.5 * ex * inv_em1;
+                let inv = 1.0 / (m.sin2 * em1);
+                let inv_sin2m = em1 * inv;
+                let ratio = 0.5 * ex * m.sin2 * inv; // ½ eˣ / (eˣ − 1)
                 (
-                    scale * u2 * inv_em1.sqrt(),
-                    inv_sin2m - ratio * arg * inv_sin2m,
+                    scale * u2 * inv.sqrt(),
+                    inv_sin2m,
+                    inv_sin2m * (1.0 - ratio * arg),
                     scale_power - ratio * u2_over_v * PIC_EXPONENT_PER_LN_R * 0.5,
                 )
             } else {
-                let f = scale * (voltage - model.wind_potential_v).max(0.0) * u2.sqrt();
-                (f, 0.5 * inv_sin2m, scale_power)
+                // f = scale (V − V_w) U sin, so f/sin needs no root.
+                let inv_sin2m = 1.0 / m.sin2;
+                let f_over_sin = scale * (voltage - model.wind_potential_v).max(0.0) * wind_speed;
+                (f_over_sin, inv_sin2m, 0.5 * inv_sin2m, scale_power)
             };
             let el = &elements[k];
             let (e, len, cm) = (geometry[k].unit, geometry[k].length_m, m.cos);
-            let inv_sin_m = inv_sin2m.sqrt();
             let (fa, fb) = if two_point {
                 // f_dl(ξ) = f (d − c e)/sin is linear in ξ along the element to round-off
                 // (its curvature is of relative order (L_e/r)² ≈ 1e-16), and the 2-point
@@ -264,18 +270,20 @@ impl Model {
                 // (L/2)(p_m + p'/3), p_m and p' the value and ξ-derivative at the midpoint.
                 // With x(ξ) = x_m + ξ (L/2) e and d = (û + x/R) S, S = (1 + q)^(-1/2):
                 // q' = (L/R)(û + x_m/R)·e = (L/R) c_m/S, c' = (L/2)S/R − ½S²q' c_m and
-                // (d − c e)' = −½ S² q' (d − c e), so p' is parallel to p_m.
-                let s = frame.inv_sqrt_1p(m.q);
-                let q_rate = len * r_inv * cm / s;
+                // (d − c e)' = −½ S² q' (d − c e), so p' = p_m·G with G below.
+                let (s, s_inv) = frame.sqrt_1p_pair(m.q);
+                let q_rate = len * r_inv * cm * s_inv;
                 let c_rate = 0.5 * len * s * r_inv - 0.5 * s * s * q_rate * cm;
                 let s2_rate = -2.0 * cm * c_rate;
-                let f_rate = fm * (d_sin2 * s2_rate + d_q * q_rate);
-                let g = f_rate - 0.5 * fm * (s * s * q_rate + inv_sin2m * s2_rate);
-                let v = (m.dir - cm * e) * (0.5 * len * inv_sin_m);
-                (v * (fm - g / 3.0), v * (fm + g / 3.0))
+                let g =
+                    d_sin2 * s2_rate + d_q * q_rate - 0.5 * (s * s * q_rate + inv_sin2m * s2_rate);
+                let v = (m.dir - cm * e) * (0.5 * len * f_over_sin);
+                (v * (1.0 - g * THIRD), v * (1.0 + g * THIRD))
             } else {
                 // Any other rule: the force law corrected to first order at each point.
                 let (xa, xb) = (pos[el.node_a as usize], pos[el.node_b as usize]);
+                let inv_sin_m = inv_sin2m.sqrt();
+                let fm = f_over_sin / inv_sin_m;
                 let half_inv_sin2m = 0.5 * inv_sin2m;
                 let (mut fa, mut fb) = (DVec3::ZERO, DVec3::ZERO);
                 for &(na, nb, w) in &self.quadrature {
