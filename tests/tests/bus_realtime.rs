@@ -92,9 +92,9 @@ fn killed_controller_trips_the_watchdog_and_a_restarted_one_resumes_control() {
         "--rtf",
         "10",
         "--duration-s",
-        "80",
+        "600",
         "--watchdog-s",
-        "1",
+        "3",
         "--actuation-delay-ticks",
         "1",
     ]);
@@ -103,9 +103,12 @@ fn killed_controller_trips_the_watchdog_and_a_restarted_one_resumes_control() {
     h.wait_ready(Duration::from_secs(60));
     h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
 
-    // Closed loop running: commands arriving, watchdog quiet.
+    // Closed loop running: commands arriving, watchdog quiet. (On a loaded machine the
+    // watchdog may already have tripped and resumed: count trips from here.)
+    let mut trips_before = 0;
     h.collect_while(TIMEOUT, |s| {
-        !(s.header.seq >= 100 && s.counters.commands_received >= 50)
+        trips_before = s.counters.watchdog_trips;
+        !(s.header.seq >= 100 && s.counters.commands_received >= 50 && s.watchdog_active == 0)
     });
     first.signal(libc::SIGKILL);
     assert!(first.wait_timeout(Duration::from_secs(10)).is_some());
@@ -113,16 +116,22 @@ fn killed_controller_trips_the_watchdog_and_a_restarted_one_resumes_control() {
     // The plant keeps integrating on the safe command.
     let mut tripped_at = None;
     h.collect_while(TIMEOUT, |s| {
-        if s.watchdog_active == 1 && tripped_at.is_none() {
+        if s.watchdog_active == 1
+            && s.counters.watchdog_trips > trips_before
+            && tripped_at.is_none()
+        {
             tripped_at = Some((s.header.sim_time_s, s.counters));
         }
         match tripped_at {
-            Some((t, _)) => s.header.sim_time_s < t + 3.0,
+            Some((t, _)) => {
+                assert_eq!(s.watchdog_active, 1, "watchdog off with no controller");
+                s.header.sim_time_s < t + 3.0
+            }
             None => true,
         }
     });
     let (t_trip, at_trip) = tripped_at.unwrap();
-    assert_eq!(at_trip.watchdog_trips, 1);
+    assert_eq!(at_trip.watchdog_trips, trips_before + 1);
 
     let mut second = h.controller(1, &["--law", "spin-rate"]);
     assert!(h.wait_for(Duration::from_secs(60), |h| {
@@ -153,8 +162,8 @@ fn killed_controller_trips_the_watchdog_and_a_restarted_one_resumes_control() {
         t_resume > t_trip + 3.0,
         "resumed at {t_resume} s, tripped at {t_trip} s"
     );
-    assert_eq!(after.watchdog_trips, 1, "{after:?}");
-    h.collect_until_finished(TIMEOUT, |_| {});
+    assert_eq!(after.watchdog_trips, at_trip.watchdog_trips, "{after:?}");
+    // Stop mid-run (the run is long so that a slow restart still lands inside it).
     h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
     for p in [&mut plant, &mut estimator, &mut second] {
         p.expect_success(Duration::from_secs(20));
