@@ -14,6 +14,10 @@ use std::path::PathBuf;
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
 pub struct SailConfig {
+    /// Plant model: `npfem` (lumped-mass hub, default) or `rigid-hub` (physics.md §4).
+    pub model: PlantModel,
+    /// The rigid hub of `model = "rigid-hub"` (ignored by `npfem`).
+    pub hub: HubConfig,
     /// Mesh topology and discretisation.
     pub mesh: MeshConfig,
     /// Lumped masses.
@@ -149,7 +153,8 @@ impl Default for MainTetherConfig {
 #[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
 pub struct AuxTetherConfig {
     /// Undeformed length, m, > 0; default (key absent): the chord between neighbouring remote
-    /// units, 2 L sin(π/N) (5176.38 m for the defaults).
+    /// units, 2 L sin(π/N) (5176.38 m for the defaults; L + R_s in place of L with the
+    /// rigid hub).
     pub length_m: Option<f64>,
     /// Young's modulus E, Pa; default 2.5e9, > 0.
     pub youngs_modulus_pa: f64,
@@ -179,11 +184,17 @@ pub fn axial_stiffness_n(youngs_modulus_pa: f64, radius_m: f64) -> f64 {
 }
 
 impl SailConfig {
-    /// Undeformed auxiliary tether length, m: the configured one or the chord 2 L sin(π/N).
+    /// Undeformed auxiliary tether length, m: the configured one or the chord 2 L sin(π/N)
+    /// (2 (L + R_s) sin(π/N) with `model = "rigid-hub"`: the remote units then lie R_s
+    /// further out).
     pub fn aux_length_m(&self) -> f64 {
         self.aux_tether.length_m.unwrap_or_else(|| {
             let n = self.mesh.main_tethers.max(1) as f64;
-            2.0 * self.main_tether.length_m * (std::f64::consts::PI / n).sin()
+            let root_m = match self.model {
+                PlantModel::Npfem => 0.0,
+                PlantModel::RigidHub => self.hub.attachment_radius_m,
+            };
+            2.0 * (self.main_tether.length_m + root_m) * (std::f64::consts::PI / n).sin()
         })
     }
 }
@@ -281,6 +292,9 @@ pub enum ForceModelKind {
 
 mod pic_k;
 pub use pic_k::PicK;
+
+mod hub;
+pub use hub::{AttachmentType, HubConfig, PlantModel};
 
 /// Solar-wind speed profile (`[solar-wind]`). The wind is radial from the Sun.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -38,6 +38,7 @@ pub mod mesh;
 pub mod orbit;
 pub mod plant;
 pub mod propulsion;
+pub mod rigid_hub;
 pub mod sparse;
 mod state_out;
 pub mod validation;

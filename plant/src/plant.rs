@@ -88,6 +88,8 @@ pub struct Plant {
     pub(crate) scratch: Scratch,
     pub(crate) equilibrium: Option<EquilibriumReport>,
     pub(crate) recenterings: u64,
+    /// The rigid hub of `model = "rigid-hub"` (physics.md §4); `None` for the lumped hub.
+    pub(crate) rigid_hub: Option<Box<crate::rigid_hub::RigidHub>>,
 }
 
 impl Plant {
@@ -121,7 +123,7 @@ impl Plant {
         for i in 0..n_nodes {
             vel[i] = spin * axes.n.cross(pos[i]);
         }
-        Ok(Plant {
+        let mut plant = Plant {
             cfg: cfg.clone(),
             pos,
             vel,
@@ -139,12 +141,22 @@ impl Plant {
             equilibrium,
             recenterings: 0,
             model,
-        })
+            rigid_hub: None,
+        };
+        if cfg.model == crate::config::PlantModel::RigidHub {
+            crate::rigid_hub::attach(&mut plant)?;
+        }
+        Ok(plant)
     }
 
     /// One RK4 step of dt with `input` (faults applied on top). On a non-finite result the
     /// state stays that before the step and the error names the step and an element.
     pub fn step(&mut self, input: &ActuatorInput) -> Result<(), PlantError> {
+        if let Some(mut hub) = self.rigid_hub.take() {
+            let result = hub.step(self, input);
+            self.rigid_hub = Some(hub);
+            return result;
+        }
         let n_main = self.model.mesh.n_main;
         if input.n_main() != n_main || input.ru_force_n.len() != n_main {
             return Err(PlantError::InputSize {
@@ -311,11 +323,11 @@ impl Plant {
         &mut self.faults
     }
 
-    /// Whether the hub torque input acts: `false`, the NPFEM hub is a lumped mass (physics.md
-    /// 3.2; the rigid hub of section 4 would use it). The torque is still reported as applied
-    /// in the state so that the bench sees what the controller asked for.
+    /// Whether the hub torque input acts: `true` with `model = "rigid-hub"` (physics.md §4);
+    /// `false` for the NPFEM lumped-mass hub (3.2), which ignores it. The torque is still
+    /// reported as applied in the state so that the bench sees what the controller asked for.
     pub fn hub_torque_supported(&self) -> bool {
-        false
+        self.rigid_hub.is_some()
     }
 
     /// The input applied in the last step (faults included; on a failed step, that step's).
@@ -351,6 +363,12 @@ impl Plant {
     pub(crate) fn evaluate_now(&mut self) -> ForceTotals {
         let frame = TidalFrame::new(self.reference.pos_m.value());
         let wind = self.solar_wind_speed_m_s();
+        if let Some(hub) = self.rigid_hub.as_mut() {
+            let tensions = &mut self.scratch.buffers.tension_n;
+            let helio_ref = self.reference.pos_m.value();
+            let state = (self.pos.as_slice(), self.vel.as_slice(), helio_ref);
+            return hub.evaluate_at(state, wind, &self.applied, tensions).0;
+        }
         let s = &mut self.scratch;
         self.model.forces(
             &frame,

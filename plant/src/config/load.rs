@@ -155,6 +155,15 @@ impl SailConfig {
         c.positive("aux-tether.linear-density-kg-m", a.linear_density_kg_m)?;
         c.positive("aux-tether.radius-m", a.radius_m)?;
         c.non_negative("aux-tether.kelvin-voigt-s", a.kelvin_voigt_s)?;
+        let hub = &self.hub;
+        c.positive("hub.radius-m", hub.radius_m)?;
+        c.positive("hub.height-m", hub.height_m)?;
+        c.range(
+            "hub.attachment-radius-m",
+            hub.attachment_radius_m,
+            f64::MIN_POSITIVE,
+            hub.radius_m,
+        )?;
         let i = &self.initial;
         c.non_negative("initial.spin-rate-rad-s", i.spin_rate_rad_s)?;
         c.range("initial.sail-angle-deg", i.sail_angle_deg, -180.0, 180.0)?;

@@ -1,0 +1,70 @@
+//! The plant model selector and the rigid hub of the generalized rigid-flexible model
+//! (physics.md section 4): `model = "rigid-hub"` and the `[hub]` table.
+
+use serde::{Deserialize, Serialize};
+
+/// Which plant model runs (top-level key `model`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlantModel {
+    /// The NPFEM model with a lumped-mass hub (physics.md section 3, default).
+    #[default]
+    Npfem,
+    /// The NPFEM tethers on a rigid cylindrical hub with attitude dynamics (section 4).
+    RigidHub,
+}
+
+/// Where the main tethers' attachment plane lies along the hub axis.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum AttachmentType {
+    /// Type I: the end face on the +n side (downwind at zero sail angle), +height/2.
+    #[serde(rename = "I")]
+    TypeI,
+    /// Type II: the plane through the hub's centre of mass (default).
+    #[default]
+    #[serde(rename = "II")]
+    TypeII,
+    /// Type III: the end face on the −n side, −height/2.
+    #[serde(rename = "III")]
+    TypeIII,
+}
+
+impl AttachmentType {
+    /// Offset of the attachment plane from the hub centre of mass along the hub axis, m.
+    pub fn axial_offset_m(self, height_m: f64) -> f64 {
+        match self {
+            AttachmentType::TypeI => 0.5 * height_m,
+            AttachmentType::TypeII => 0.0,
+            AttachmentType::TypeIII => -0.5 * height_m,
+        }
+    }
+}
+
+/// The rigid hub (`[hub]`), used with `model = "rigid-hub"`: a solid circular cylinder.
+/// Its mass is `masses.hub-kg` (default 1000 kg) and its torque limit
+/// `actuators.max-hub-torque-nm` (default 0.01 N·m), so that each quantity has one key.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
+pub struct HubConfig {
+    /// Cylinder radius, m; default 1, > 0.
+    pub radius_m: f64,
+    /// Cylinder height (along its axis), m; default 1, > 0.
+    pub height_m: f64,
+    /// Distance of the main tether attachment points from the hub axis, R_s, m; default 1
+    /// (the rim), in (0, radius-m].
+    pub attachment_radius_m: f64,
+    /// Attachment plane: `"I"` (end face towards +n), `"II"` (through the centre of mass,
+    /// default) or `"III"` (end face towards −n).
+    pub attachment: AttachmentType,
+}
+
+impl Default for HubConfig {
+    fn default() -> Self {
+        HubConfig {
+            radius_m: 1.0,
+            height_m: 1.0,
+            attachment_radius_m: 1.0,
+            attachment: AttachmentType::TypeII,
+        }
+    }
+}

@@ -1,0 +1,149 @@
+//! Diagnostics of the rigid hub (physics.md section 4 outputs, study 3.81–3.84): hub rates in
+//! its own frame, nutation, in-plane libration of every main tether, centres of mass and of
+//! thrust, and the torques on the hub and on the sail.
+
+use crate::math::DVec3;
+use crate::plant::Plant;
+
+/// What the rigid-hub model can tell about the hub. Allocates (one Vec per measure): for
+/// logs and checks, not for the hot loop. Vectors are in S axes unless named otherwise;
+/// positions are relative to the hub centre of mass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HubDiagnostics {
+    /// Hub angular velocity in the hub frame (z along the hub axis), rad/s.
+    pub angular_velocity_hub_rad_s: DVec3,
+    /// Hub axis (unit), S axes.
+    pub hub_axis: DVec3,
+    /// Spin axis n: unit vector along the total angular momentum about the centre of mass
+    /// (tethers, remote units and the hub's rotation).
+    pub spin_axis: DVec3,
+    /// Nutation: angle between the hub axis and n, deg.
+    pub nutation_deg: f64,
+    /// In-plane libration of each main tether, deg: the signed angle, about the hub axis and
+    /// in the hub's plane normal to it, from the hub-fixed radial direction of the
+    /// attachment point to the chord attachment point → remote unit (positive with the
+    /// spin).
+    pub libration_deg: Vec<f64>,
+    /// Centre of mass of the whole sail, m.
+    pub centre_of_mass_m: DVec3,
+    /// Centre of thrust (3.81), m: the centroid of the propulsive nodal forces weighted by
+    /// their magnitudes, Σ|F_k| x_k / Σ|F_k| (the centre of mass when there is no thrust).
+    pub centre_of_thrust_m: DVec3,
+    /// Total propulsive force, N.
+    pub thrust_n: DVec3,
+    /// Propulsive disturbance torque about the centre of mass (3.83),
+    /// (centre of thrust − centre of mass) × thrust, N·m.
+    pub disturbance_torque_nm: DVec3,
+    /// The exact propulsive torque about the centre of mass, Σ (x_k − x_cm) × F_k, N·m.
+    pub propulsive_torque_cm_nm: DVec3,
+    /// Tether-tension torque on the hub about its centre of mass (3.84),
+    /// Σ R r_i × T_i ê_i over the root elements, N·m.
+    pub tether_torque_nm: DVec3,
+    /// Gravity-gradient torque on the hub (3.67), N·m.
+    pub gravity_gradient_torque_nm: DVec3,
+    /// Hub torque applied (the command after clamping), N·m.
+    pub applied_torque_nm: DVec3,
+    /// Total angular momentum about the centre of mass, hub rotation included, N·m·s.
+    pub angular_momentum_total_nms: DVec3,
+    /// Internal energy: kinetic about the centre of mass (hub rotation included) plus the
+    /// strain energy with the roots at the attachment points, J.
+    pub energy_internal_j: f64,
+}
+
+impl Plant {
+    /// The rigid hub's diagnostics at the current state; `None` for the lumped-hub model.
+    /// Re-evaluates the forces (hence `&mut`).
+    pub fn hub_diagnostics(&mut self) -> Option<HubDiagnostics> {
+        let mut hub = self.rigid_hub.take()?;
+        let n = self.model.mesh.n_nodes;
+        let wind = self.solar_wind_speed_m_s();
+        let helio_ref = self.reference.pos_m.value();
+        let view = |wind_speed_m_s: f64, plant: &mut Plant, hub: &mut super::RigidHub| {
+            let state = (plant.pos.as_slice(), plant.vel.as_slice(), helio_ref);
+            let tensions = &mut plant.scratch.buffers.tension_n;
+            hub.evaluate_at(state, wind_speed_m_s, &plant.applied, tensions)
+        };
+        let _ = view(0.0, self, &mut hub);
+        let quiet: Vec<DVec3> = hub.acc.clone();
+        let (totals, loads) = view(wind, self, &mut hub);
+        let (x0, mesh) = (self.pos[0], &self.model.mesh);
+        let inv = self.model.invariants(&self.pos, &self.vel);
+        let h_total = inv.angular_momentum_nms + hub.spin_angular_momentum_nms();
+        let spin_axis = h_total.normalize_or_zero();
+        let rot = hub.rotation();
+        let hub_axis = rot.z_axis;
+        // Propulsive nodal forces: the charged evaluation minus the uncharged one, on every
+        // node but the hub centre (whose entry holds the root forces' sum).
+        let (mut weight, mut centroid, mut torque_cm) = (0.0, DVec3::ZERO, DVec3::ZERO);
+        let cm = inv.centre_of_mass_m - x0;
+        for ((charged, uncharged), at) in hub.acc.iter().zip(&quiet).zip(&hub.pos).skip(1) {
+            let f = *charged - *uncharged;
+            let x = *at - x0;
+            weight += f.length();
+            centroid += f.length() * x;
+            torque_cm += (x - cm).cross(f);
+        }
+        let centre_of_thrust = if weight > 0.0 { centroid / weight } else { cm };
+        let mut tether_torque = DVec3::ZERO;
+        let mut libration_deg = Vec::with_capacity(mesh.n_main);
+        for t in 0..mesh.n_main {
+            let (k, att) = (mesh.main_element(t, 0), hub.pos[n + t]);
+            let el = &hub.force_model.elements[k];
+            let root_dir = (hub.pos[el.node_b as usize] - att).normalize_or_zero();
+            tether_torque += (att - x0).cross(self.scratch.buffers.tension_n[k] * root_dir);
+            let r_body = hub.body.attachment_hub_m[t];
+            let radial = (rot * DVec3::new(r_body.x, r_body.y, 0.0)).normalize_or_zero();
+            let chord = self.pos[mesh.remote_unit(t)] - att;
+            let inplane = chord - chord.dot(hub_axis) * hub_axis;
+            let angle = radial
+                .cross(inplane)
+                .dot(hub_axis)
+                .atan2(radial.dot(inplane));
+            libration_deg.push(angle.to_degrees());
+        }
+        let strain = hub.force_model.strain_energy_j(&hub.pos);
+        let diagnostics = HubDiagnostics {
+            angular_velocity_hub_rad_s: hub.omega_hub_rad_s,
+            hub_axis,
+            spin_axis,
+            nutation_deg: angle_rad(hub_axis, spin_axis).to_degrees(),
+            libration_deg,
+            centre_of_mass_m: cm,
+            centre_of_thrust_m: centre_of_thrust,
+            thrust_n: totals.thrust_n,
+            disturbance_torque_nm: (centre_of_thrust - cm).cross(totals.thrust_n),
+            propulsive_torque_cm_nm: torque_cm,
+            tether_torque_nm: tether_torque,
+            gravity_gradient_torque_nm: loads.gravity_gradient_nm,
+            applied_torque_nm: loads.applied_nm,
+            angular_momentum_total_nms: h_total,
+            energy_internal_j: inv.kinetic_j + hub.rotational_energy_j() + strain,
+        };
+        self.rigid_hub = Some(hub);
+        Some(diagnostics)
+    }
+}
+
+impl Plant {
+    /// Hub angular velocity in the hub frame (z along the hub axis), rad/s; `None` for the
+    /// lumped hub. Cheap (no force evaluation): for control loops.
+    pub fn hub_angular_velocity_rad_s(&self) -> Option<DVec3> {
+        self.rigid_hub.as_ref().map(|hub| hub.omega_hub_rad_s)
+    }
+
+    /// Hub axis (unit), S axes; `None` for the lumped hub. Cheap.
+    pub fn hub_axis(&self) -> Option<DVec3> {
+        self.rigid_hub.as_ref().map(|hub| hub.rotation().z_axis)
+    }
+
+    /// The rigid hub's parameters (inertia, attachment points, torque limit); `None` for the
+    /// lumped hub.
+    pub fn hub_body(&self) -> Option<&super::HubBody> {
+        self.rigid_hub.as_ref().map(|hub| &hub.body)
+    }
+}
+
+/// Angle between two vectors, rad, accurate for tiny angles (atan2 of |a × b| and a · b).
+fn angle_rad(a: DVec3, b: DVec3) -> f64 {
+    a.cross(b).length().atan2(a.dot(b))
+}
