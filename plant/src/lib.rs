@@ -6,6 +6,20 @@
 //!
 //! No IO except reading a config file: the `esail-plant` binary adapts it to the bus.
 //!
+//! Choices made where physics.md leaves room (each documented in its module):
+//! - positions are integrated relative to a reference Keplerian orbit whose heliocentric
+//!   state is carried in compensated (double-f64) sums and re-centred on the hub now and
+//!   then ([`orbit`], [`plant`]); gravity enters in tidal form ([`dynamics::TidalFrame`]);
+//! - gravity is by default evaluated at the nodes and interpolated over the elements
+//!   (`mesh.gravity = "nodal"`), which equals the Gauss quadrature of 3.42 to 1e-18 m/s²;
+//!   `"quadrature"` is the literal element quadrature (a test checks they agree);
+//! - the propulsive force law is evaluated once per element at its midpoint and corrected to
+//!   first order along the element (the integrand is linear to round-off), integrated
+//!   exactly for the default 2-point rule and point by point for other rules ([`forces`]);
+//! - the `equilibrium` shape is solved on one N-fold symmetric sector (dynamic relaxation,
+//!   then Newton) against the full mesh's residual with the dynamics' own mass matrix
+//!   ([`equilibrium`]).
+//!
 //! ```
 //! use esail_plant::{ActuatorInput, Plant, SailConfig};
 //! let cfg = SailConfig::from_toml_str(
