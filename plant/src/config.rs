@@ -2,7 +2,7 @@
 //!
 //! Every key is kebab-case, every default is the value of physics.md section 2 (Table 4-1 of
 //! the study) and is stated on the field. Unknown keys are refused. Loading and validation
-//! live in [`crate::config_load`]; `configs/sails/default.toml` shows every key with its
+//! live in the `load` submodule; `configs/sails/default.toml` shows every key with its
 //! default.
 
 use serde::{Deserialize, Serialize};
