@@ -136,3 +136,21 @@ pub fn apply_realtime(
     }
     report
 }
+
+/// Waits until `fd` is readable or `timeout_ns` passed, with `ppoll` (an hrtimer: exact to
+/// the timer slack, unlike a socket receive timeout, which is rounded up to kernel ticks of
+/// several ms). True when readable. Returns early on a signal.
+pub fn wait_readable(fd: i32, timeout_ns: u64) -> bool {
+    let mut pollfd = libc::pollfd {
+        fd,
+        events: libc::POLLIN,
+        revents: 0,
+    };
+    let timeout = libc::timespec {
+        tv_sec: (timeout_ns / 1_000_000_000) as libc::time_t,
+        tv_nsec: (timeout_ns % 1_000_000_000) as libc::c_long,
+    };
+    // SAFETY: one valid pollfd, a valid timespec, no signal mask change.
+    let rc = unsafe { libc::ppoll(&mut pollfd, 1, &timeout, core::ptr::null()) };
+    rc > 0 && pollfd.revents & libc::POLLIN != 0
+}

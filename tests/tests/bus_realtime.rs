@@ -177,3 +177,72 @@ fn killed_controller_trips_the_watchdog_and_a_restarted_one_resumes_control() {
         run_resources(&prefix)
     );
 }
+
+/// With no deadline missed, a realtime run applies every command at the same step as
+/// lockstep: its states equal those of the in-process loop bit for bit.
+#[test]
+fn realtime_run_without_misses_matches_the_in_process_loop() {
+    use esail_tests::in_process::{InProcessLoop, LoopConfig, physics_digest};
+    let sail_path = workspace_root().join("configs/sails/small.toml");
+    let mut config = LoopConfig::new(esail_plant::SailConfig::from_toml_file(&sail_path).unwrap());
+    config.actuation_delay_ticks = 1;
+    config.estimator.units = [0, 1, 2];
+    let mut expected = Vec::new();
+    InProcessLoop::new(&config)
+        .unwrap()
+        .run(20.0, |s| expected.push(physics_digest(s)))
+        .unwrap();
+
+    let mut h = Harness::new("rt-equal", Mode::Realtime);
+    let sail = sail_path.display().to_string();
+    let mut plant = h.plant(&[
+        "--sail",
+        &sail,
+        "--mode",
+        "realtime",
+        "--rtf",
+        "4",
+        "--duration-s",
+        "20",
+        "--actuation-delay-ticks",
+        "1",
+        "--watchdog-s",
+        "1000",
+    ]);
+    let mut estimator = h.estimator(&["--units", "1,2,3"]);
+    let mut controller = h.controller(0, &["--law", "spin-rate"]);
+    h.wait_ready(Duration::from_secs(60));
+    h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
+    let mut got = Vec::new();
+    let mut counters = PlantCounters::default();
+    h.collect_until_finished(TIMEOUT, |s| {
+        got.push((s.header.seq, physics_digest(s)));
+        counters = s.counters;
+    });
+    h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
+    for p in [&mut plant, &mut estimator, &mut controller] {
+        p.expect_success(Duration::from_secs(20));
+    }
+    assert_eq!(got.last().map(|g| g.0), Some(200));
+    if counters.deadline_misses == 0 {
+        for (seq, digest) in &got {
+            assert_eq!(
+                *digest, expected[*seq as usize],
+                "state {seq} differs from lockstep"
+            );
+        }
+    } else {
+        eprintln!(
+            "realtime run had {} deadline misses on this machine: equality with lockstep not \
+             expected",
+            counters.deadline_misses
+        );
+    }
+    let prefix = h.prefix.clone();
+    drop(h);
+    assert!(
+        run_resources(&prefix).is_empty(),
+        "{:?}",
+        run_resources(&prefix)
+    );
+}

@@ -220,16 +220,15 @@ fn wait_for_answer(
     }
 }
 
-/// Sleeps on the command event for at most `timeout_ns`. Below 10 µs it only yields: the
-/// listener's socket timeout has microsecond resolution and a zero timeout blocks forever.
+/// Sleeps on the command event for at most `timeout_ns`. With `ppoll` on the listener's
+/// descriptor: the listener's own timed wait is a socket receive timeout, rounded up to whole
+/// kernel ticks (4 ms seen here), and a zero one blocks forever.
 fn listen(ports: &Ports, timeout_ns: u64) {
-    if timeout_ns < 10_000 {
-        std::thread::yield_now();
-    } else {
-        let _ = ports
-            .command_ready
-            .timed_wait(|_| {}, Duration::from_nanos(timeout_ns));
-    }
+    use iceoryx2::prelude::FileDescriptorBased;
+    // SAFETY: the descriptor belongs to the listener, which outlives this call; it is only
+    // polled, never closed or read here.
+    let fd = unsafe { ports.command_ready.file_descriptor().native_handle() };
+    esail_bus::runtime::wait_readable(fd, timeout_ns);
 }
 
 /// After Finished (bench-driven runs): wait up to 10 s for Stop so the bench reads every
