@@ -59,7 +59,8 @@ impl Plant {
         let mesh = &self.model.mesh;
         let n = mesh.n_main;
         let hub = self.hub_position_helio_m();
-        let inv = self.model.invariants(&self.pos, &self.vel);
+        let mut inv = self.model.invariants(&self.pos, &self.vel);
+        self.include_rigid_hub(&mut inv); // no-op for the lumped hub
         let h = inv.angular_momentum_nms;
         let axis = h.normalize_or_zero();
         let c_s_o = frames::orbital_frame(hub).unwrap_or(glam::DMat3::IDENTITY);

@@ -40,7 +40,8 @@ impl Plant {
         state.hub_torque_applied_nm = self.applied.hub_torque_nm.to_array();
         state.thrust_n = totals.thrust_n.to_array();
         state.solar_wind_speed_m_s = self.solar_wind_speed_m_s();
-        let inv = self.model.invariants(&self.pos, &self.vel);
+        let mut inv = self.model.invariants(&self.pos, &self.vel);
+        self.include_rigid_hub(&mut inv); // no-op for the lumped hub
         state.spin_axis_true = inv.angular_momentum_nms.normalize_or_zero().to_array();
         state.energy_internal_j = inv.energy_j();
         state.angular_momentum_internal_nms = inv.angular_momentum_nms.to_array();

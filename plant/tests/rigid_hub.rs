@@ -131,6 +131,9 @@ fn a_very_short_attachment_agrees_with_the_lumped_hub() {
         short_gap = short_gap.max(remote_unit_gap_m(&lumped, &short));
         rim_gap = rim_gap.max(remote_unit_gap_m(&lumped, &rim));
     }
+    println!(
+        "remote units vs the lumped hub: R_s = 1 mm {short_gap:.3e} m, R_s = 1 m {rim_gap:.3e} m"
+    );
     let (a, b) = (lumped.diagnostics(), short.diagnostics());
     // R_s = 1 mm moves the remote units by about 1 mm; the rim (1 m) by about 1 m.
     assert!(
@@ -170,8 +173,10 @@ fn wobble(attachment: &str) -> (f64, f64) {
 #[test]
 fn end_face_attachments_wobble_more_than_the_centre_plane_under_propulsion() {
     let (rate_ii, nut_ii) = wobble("II");
+    println!("Type II: transverse hub rate {rate_ii:.3e} rad/s, nutation {nut_ii:.3e} deg");
     for t in ["I", "III"] {
         let (rate, nut) = wobble(t);
+        println!("Type {t}: transverse hub rate {rate:.3e} rad/s, nutation {nut:.3e} deg");
         assert!(
             rate > 1.5 * rate_ii,
             "Type {t}: {rate:e} vs Type II {rate_ii:e} rad/s"
@@ -248,5 +253,28 @@ fn shipped_rigid_hub_configs_load() {
         };
         expected.hub.attachment = attachment;
         assert_eq!(cfg, expected, "{file} holds the defaults but for the model");
+    }
+}
+
+#[test]
+fn shipped_spin_study_sails_build() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/sails");
+    for (file, length_m) in [
+        ("rigid-hub-tethers-10m.toml", 10.0),
+        ("rigid-hub-tethers-100m.toml", 100.0),
+        ("rigid-hub-tethers-1km.toml", 1000.0),
+    ] {
+        let cfg = SailConfig::from_toml_file(dir.join(file)).unwrap();
+        assert_eq!(cfg.main_tether.length_m, length_m, "{file}");
+        let mut plant = Plant::new(&cfg).unwrap();
+        let input = ActuatorInput::safe(&cfg);
+        for _ in 0..1000 {
+            plant.step(&input).unwrap();
+        }
+        let hub = plant.hub_diagnostics().unwrap();
+        assert!(
+            hub.nutation_deg < 1e-6 && transverse(hub.angular_velocity_hub_rad_s) < 1e-9,
+            "{file}"
+        );
     }
 }

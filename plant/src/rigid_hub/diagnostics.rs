@@ -147,3 +147,18 @@ impl Plant {
 fn angle_rad(a: DVec3, b: DVec3) -> f64 {
     a.cross(b).length().atan2(a.dot(b))
 }
+
+impl Plant {
+    /// With the rigid hub, complete the NPFEM invariants of the current state: the hub's
+    /// rotation added to the angular momentum and the kinetic energy, and the strain energy
+    /// taken with the roots at the attachment points. Reads the attachment points placed by
+    /// the last force evaluation, so call it after `evaluate_now`. No-op for the lumped hub;
+    /// allocation-free.
+    pub(crate) fn include_rigid_hub(&self, inv: &mut crate::invariants::Invariants) {
+        if let Some(hub) = &self.rigid_hub {
+            inv.angular_momentum_nms += hub.spin_angular_momentum_nms();
+            inv.kinetic_j += hub.rotational_energy_j();
+            inv.strain_j = hub.force_model.strain_energy_j(&hub.pos);
+        }
+    }
+}

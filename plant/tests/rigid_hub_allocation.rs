@@ -1,0 +1,60 @@
+//! The rigid-hub hot paths allocate nothing either: `Plant::step` and `Plant::write_state`
+//! with `model = "rigid-hub"` (a counting global allocator watches them), and the state
+//! they write carries the hub's share of the invariants.
+
+use esail_bus::PlantState;
+use esail_plant::config::PlantModel;
+use esail_plant::{ActuatorInput, Plant, SailConfig};
+use glam::DVec3;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+// SAFETY: forwards to the system allocator, only counting.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn rigid_hub_step_and_write_state_do_not_allocate_and_report_the_hub() {
+    let cfg = SailConfig {
+        model: PlantModel::RigidHub,
+        ..SailConfig::default()
+    };
+    let mut plant = Plant::new(&cfg).unwrap();
+    let mut input = ActuatorInput::safe(&cfg);
+    input.hub_torque_nm = DVec3::new(0.0, 0.003, 0.02); // clamped to 0.01 N·m
+    let mut state = Box::new(PlantState::zeroed());
+    plant.step(&input).unwrap(); // first call outside the window
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for _ in 0..200 {
+        plant.step(&input).unwrap();
+        plant.write_state(&mut state);
+    }
+    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    assert_eq!(after - before, 0, "allocations in the rigid-hub hot path");
+    let hub = plant.hub_diagnostics().unwrap();
+    let h = DVec3::from_array(state.angular_momentum_internal_nms);
+    assert!((h - hub.angular_momentum_total_nms).length() < 1e-9 * h.length());
+    assert!((state.energy_internal_j - hub.energy_internal_j).abs() < 1e-9 * hub.energy_internal_j);
+    assert_eq!(state.hub_torque_applied_nm, input.hub_torque_nm.to_array());
+}
