@@ -19,7 +19,9 @@ use std::time::Instant;
     timeseries.csv columns: t_s, orbit_radius_m, sail_angle_deg, clock_angle_deg,\n\
     spin_rate_rad_s, coning_deg_1..N, adjacent_dev_max_deg, coplanarity_max_m,\n\
     tension_main_root_n_1..N, tension_aux_n_1..N, slack_elements, energy_internal_j,\n\
-    angular_momentum_internal_nms, thrust_n, thrust_angle_deg. summary.json: the config,\n\
+    angular_momentum_internal_nms, thrust_n, thrust_angle_deg; with model = \"rigid-hub\"\n\
+    also hub_rate_x/y/z_rad_s (hub frame), nutation_deg, libration_deg_1..N,\n\
+    disturbance_torque_nm, tether_torque_nm (magnitudes). summary.json: the config,\n\
     duration, wall time, steps/s, the final diagnostics and the extremes of the run.")]
 pub struct SimulateArgs {
     /// Sail configuration (TOML, see configs/sails/default.toml).
@@ -168,8 +170,13 @@ pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
     let total = ((args.duration_s / dt).round() as u64).max(1);
     let every = ((args.every_s / dt).round() as u64).max(1);
     let first = plant.diagnostics();
-    writeln!(csv, "{}", header(plant.n_main()))?;
-    writeln!(csv, "{}", row(&first))?;
+    let hub_columns = if plant.hub_torque_supported() {
+        hub_header(plant.n_main())
+    } else {
+        String::new()
+    };
+    writeln!(csv, "{}{hub_columns}", header(plant.n_main()))?;
+    writeln!(csv, "{}{}", row(&first), hub_row(&mut plant))?;
     let mut extremes = Extremes::new();
     extremes.add(&first, &first);
     let bar = std::io::stderr().is_terminal().then(|| {
@@ -190,7 +197,7 @@ pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
         if k % every == 0 || k == total {
             last = plant.diagnostics();
             extremes.add(&last, &first);
-            writeln!(csv, "{}", row(&last))?;
+            writeln!(csv, "{}{}", row(&last), hub_row(&mut plant))?;
             if let Some(bar) = &bar {
                 bar.set_position(k);
                 bar.set_message(format!("{:.0} s", last.time_s));
@@ -260,4 +267,31 @@ fn diagnostics_json(d: &Diagnostics) -> serde_json::Value {
         "thrust_angle_deg": d.thrust_angle_deg,
         "solar_wind_speed_m_s": d.solar_wind_speed_m_s,
     })
+}
+
+/// The rigid hub's extra CSV columns (physics.md §4 outputs).
+fn hub_header(n: usize) -> String {
+    let mut h = String::from(",hub_rate_x_rad_s,hub_rate_y_rad_s,hub_rate_z_rad_s,nutation_deg");
+    (1..=n).for_each(|i| h += &format!(",libration_deg_{i}"));
+    h + ",disturbance_torque_nm,tether_torque_nm"
+}
+
+/// The rigid hub's extra CSV fields; empty for the lumped hub.
+fn hub_row(plant: &mut Plant) -> String {
+    let Some(h) = plant.hub_diagnostics() else {
+        return String::new();
+    };
+    let w = h.angular_velocity_hub_rad_s;
+    let mut r = format!(
+        ",{:.15e},{:.15e},{:.15e},{:.6e}",
+        w.x, w.y, w.z, h.nutation_deg
+    );
+    h.libration_deg
+        .iter()
+        .for_each(|a| r += &format!(",{a:.6e}"));
+    r + &format!(
+        ",{:.6e},{:.6e}",
+        h.disturbance_torque_nm.length(),
+        h.tether_torque_nm.length()
+    )
 }
