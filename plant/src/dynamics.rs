@@ -293,12 +293,14 @@ impl Model {
         buffers: &mut ForceBuffers,
     ) -> ForceTotals {
         let totals = self.forces(frame, pos, vel, wind_speed_m_s, input, acc, buffers);
-        self.mass_factor
-            .solve_in_place(acc, &mut buffers.solve_work);
+        let work = &mut buffers.solve_work;
         if self.gravity == GravityModel::Nodal {
-            for (a, &x) in acc.iter_mut().zip(pos) {
-                *a += frame.tidal(x).0;
-            }
+            // The nodal tidal field is added as each node's solution is stored.
+            let pos = &pos[..self.mass_factor.order()];
+            self.mass_factor
+                .solve_in_place_then(acc, work, |i, a| a + frame.tidal(pos[i]).0);
+        } else {
+            self.mass_factor.solve_in_place(acc, work);
         }
         totals
     }

@@ -103,12 +103,23 @@ pub struct NotPositiveDefinite {
 }
 
 /// LDLᵀ factor of P A Pᵀ, with P a minimum-degree permutation.
+///
+/// The strictly lower factor L is stored twice, by rows (forward substitution) and by
+/// columns (back substitution), so that both substitutions accumulate each unknown in
+/// registers and one solve makes two passes over the unknowns: gather and forward, then
+/// back substitution, scaling by D⁻¹ and scatter.
 #[derive(Debug, Clone)]
 pub struct Ldlt {
     /// `perm[k]` = original index eliminated k-th.
-    perm: Vec<usize>,
-    /// Entries of the strictly lower factor L, in column order.
-    entries: Vec<FactorEntry>,
+    perm: Vec<u32>,
+    /// Row k of L (columns < k) is `by_row[row_start[k]..row_start[k + 1]]`.
+    row_start: Vec<u32>,
+    /// Entries of L by rows: (column, value).
+    by_row: Vec<FactorEntry>,
+    /// Column k of L (rows > k) is `by_col[col_start[k]..col_start[k + 1]]`.
+    col_start: Vec<u32>,
+    /// Entries of L by columns: (row, value).
+    by_col: Vec<FactorEntry>,
     /// 1 / D_kk.
     inv_diag: Vec<f64>,
 }
@@ -135,37 +146,60 @@ impl Ldlt {
                 }
             }
         }
-        let mut ldlt = Ldlt {
-            perm,
-            entries: Vec::new(),
-            inv_diag: vec![0.0; n],
-        };
+        let mut inv_diag = vec![0.0; n];
+        // (row, column, value) of L, in column order.
+        let mut entries: Vec<(usize, usize, f64)> = Vec::new();
         for k in 0..n {
             let d = diag[k];
             if d.is_nan() || d <= 0.0 {
                 return Err(NotPositiveDefinite {
-                    row: ldlt.perm[k],
+                    row: perm[k],
                     pivot: d,
                 });
             }
-            let entries: Vec<(usize, f64)> = cols[k].iter().map(|(&i, &v)| (i, v / d)).collect();
-            for (x, &(i, li)) in entries.iter().enumerate() {
+            let column: Vec<(usize, f64)> = cols[k].iter().map(|(&i, &v)| (i, v / d)).collect();
+            for (x, &(i, li)) in column.iter().enumerate() {
                 diag[i] -= li * d * li;
-                for &(j, lj) in &entries[..x] {
+                for &(j, lj) in &column[..x] {
                     // i > j: update entry (i, j) in column j.
                     *cols[j].entry(i).or_insert(0.0) -= li * d * lj;
                 }
             }
-            for (i, l) in entries {
-                ldlt.entries.push(FactorEntry {
-                    row: i as u32,
-                    col: k as u32,
-                    val: l,
-                });
+            for (i, l) in column {
+                entries.push((i, k, l));
             }
-            ldlt.inv_diag[k] = 1.0 / d;
+            inv_diag[k] = 1.0 / d;
         }
-        Ok(ldlt)
+        let index = |i: usize| u32::try_from(i).expect("matrix order fits in u32");
+        let compressed = |key: &dyn Fn(&(usize, usize, f64)) -> (usize, usize)| {
+            let mut sorted = entries.clone();
+            sorted.sort_by_key(key);
+            let mut start = vec![0u32; n + 1];
+            for e in &sorted {
+                start[key(e).0 + 1] += 1;
+            }
+            for k in 0..n {
+                start[k + 1] += start[k];
+            }
+            let stored = sorted
+                .iter()
+                .map(|e| FactorEntry {
+                    index: index(key(e).1),
+                    val: e.2,
+                })
+                .collect::<Vec<_>>();
+            (start, stored)
+        };
+        let (row_start, by_row) = compressed(&|e| (e.0, e.1));
+        let (col_start, by_col) = compressed(&|e| (e.1, e.0));
+        Ok(Ldlt {
+            perm: perm.into_iter().map(index).collect(),
+            row_start,
+            by_row,
+            col_start,
+            by_col,
+            inv_diag,
+        })
     }
 
     /// Matrix order.
@@ -175,53 +209,73 @@ impl Ldlt {
 
     /// Stored non-zeros of the strictly lower factor.
     pub fn factor_nonzeros(&self) -> usize {
-        self.entries.len()
+        self.by_row.len()
     }
 
     /// Solve A x = b for the three axes at once: `b` is overwritten by x. `work` must have
     /// the matrix order; no allocation.
     pub fn solve_in_place(&self, b: &mut [DVec3], work: &mut [DVec3]) {
+        self.solve_in_place_then(b, work, |_, x| x);
+    }
+
+    /// Solve A x = b as [`Ldlt::solve_in_place`], storing `finish(i, x_i)` in `b[i]`
+    /// (for example x plus a nodal field, without another pass over the nodes).
+    #[inline]
+    pub fn solve_in_place_then(
+        &self,
+        b: &mut [DVec3],
+        work: &mut [DVec3],
+        mut finish: impl FnMut(usize, DVec3) -> DVec3,
+    ) {
         let n = self.order();
         assert!(
             b.len() >= n && work.len() >= n,
             "vectors shorter than the matrix order"
         );
-        let work = &mut work[..n];
-        for (w, &p) in work.iter_mut().zip(&self.perm) {
-            *w = b[p];
-        }
-        // Forward substitution with the unit lower factor: entries in column order, so that
-        // work[col] is final when its column's entries are applied.
-        for entry in &self.entries {
-            // SAFETY: `factor` stores only indices < n, and `work` has length n.
+        let (b, work) = (&mut b[..n], &mut work[..n]);
+        // SAFETY (all unchecked accesses below): `factor` builds `perm` as a permutation of
+        // 0..n, `row_start`/`col_start` of length n + 1, non-decreasing, ending at the
+        // lengths of `by_row`/`by_col`, and stores only entry indices < n; `inv_diag` has
+        // length n; `b` and `work` were cut to length n above.
+        // Forward substitution y = L⁻¹ P b by rows: row k uses y_j of columns j < k only.
+        for k in 0..n {
             unsafe {
-                let y = *work.get_unchecked(entry.col as usize);
-                *work.get_unchecked_mut(entry.row as usize) -= entry.val * y;
+                let mut y = *b.get_unchecked(*self.perm.get_unchecked(k) as usize);
+                let (s, e) = (
+                    *self.row_start.get_unchecked(k) as usize,
+                    *self.row_start.get_unchecked(k + 1) as usize,
+                );
+                for entry in self.by_row.get_unchecked(s..e) {
+                    y -= entry.val * *work.get_unchecked(entry.index as usize);
+                }
+                *work.get_unchecked_mut(k) = y;
             }
         }
-        for (w, &d) in work.iter_mut().zip(&self.inv_diag) {
-            *w *= d;
-        }
-        // Back substitution with Lᵀ: entries in reverse column order, so that every work[row]
-        // (row > col) is final when it is used.
-        for entry in self.entries.iter().rev() {
-            // SAFETY: as above.
+        // Back substitution x = L⁻ᵀ D⁻¹ y by columns, last first: column k uses x_i of rows
+        // i > k only, all final. Then x_k goes to its original place.
+        for k in (0..n).rev() {
             unsafe {
-                let x = *work.get_unchecked(entry.row as usize);
-                *work.get_unchecked_mut(entry.col as usize) -= entry.val * x;
+                let mut x = *work.get_unchecked(k) * *self.inv_diag.get_unchecked(k);
+                let (s, e) = (
+                    *self.col_start.get_unchecked(k) as usize,
+                    *self.col_start.get_unchecked(k + 1) as usize,
+                );
+                for entry in self.by_col.get_unchecked(s..e) {
+                    x -= entry.val * *work.get_unchecked(entry.index as usize);
+                }
+                *work.get_unchecked_mut(k) = x;
+                let p = *self.perm.get_unchecked(k) as usize;
+                *b.get_unchecked_mut(p) = finish(p, x);
             }
-        }
-        for (w, &p) in work.iter().zip(&self.perm) {
-            b[p] = *w;
         }
     }
 }
 
-/// One stored entry of the strictly lower factor (permuted indices, row > col).
+/// One stored entry of the strictly lower factor (permuted indices): the column of a row's
+/// entry, or the row of a column's entry.
 #[derive(Debug, Clone, Copy)]
 struct FactorEntry {
-    row: u32,
-    col: u32,
+    index: u32,
     val: f64,
 }
 
