@@ -193,14 +193,20 @@ fn spin_control_study_four_tether_lengths_for_10_h() {
     cases.push((10_000.0, HUB_AND_UNITS, "hub + units, 10/10"));
     for (length_m, gains, label) in cases {
         let samples = run(&sail(length_m), gains, hours * 3600.0, 600.0);
-        let within = samples
+        // Settled: from the first sample after which every sample stays within 2 %.
+        let tolerance = 0.02 * (DESIRED_RAD_S - START_RAD_S);
+        let outside = samples
             .iter()
-            .find(|s| (DESIRED_RAD_S - s.1).abs() < 0.02 * (DESIRED_RAD_S - START_RAD_S))
-            .map(|s| s.0);
+            .rposition(|s| (DESIRED_RAD_S - s.1).abs() >= tolerance);
+        let within = match outside {
+            None => Some(0.0),
+            Some(i) if i + 1 < samples.len() => Some(samples[i + 1].0),
+            Some(_) => None,
+        };
         let &(_, sail_rate, hub_rate) = samples.last().unwrap();
         println!(
             "L = {length_m:>6} m, {label:<18}: sail {sail_rate:.7} rad/s, hub {hub_rate:.7} rad/s \
-             after {hours} h; within 2 % of 0.0045 from t = {within:?} s"
+             after {hours} h; settled within 2 % of 0.0045 from t = {within:?} s"
         );
         reached.push((length_m, label, within));
     }
