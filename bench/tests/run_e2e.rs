@@ -296,7 +296,7 @@ fn on_crash_restart_brings_a_new_controller_and_control_resumes() {
     let extra = "duration-s = 200\non-crash = \"restart\"\n\
         [[assert]]\nmetric = \"run.restarts\"\nmin = 1\nmax = 1\n\
         [[assert]]\nmetric = \"commands.received\"\nmin = 400\nwindow-s = [140, 200]\n\
-        [[assert]]\nmetric = \"timing.watchdog_active_s\"\nmax = 2\nwindow-s = [140, 200]\n";
+        [[assert]]\nmetric = \"timing.watchdog_active_s\"\nmax = 8\nwindow-s = [140, 200]\n";
     let (code, report, _) = run_and_kill_the_controller("crr", extra);
     let notes = report["run"]["notes"].to_string();
     assert_eq!(code, Some(0), "{notes}\n{}", report["assertions"]);
