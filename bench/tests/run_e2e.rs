@@ -380,18 +380,29 @@ fn two_lockstep_runs_report_identical_physics() {
         small_sail()
     );
     let scenario = write(dir.path(), "twice.toml", &text);
+    // Both runs use the same copies of the executables (the shared target directory may be
+    // rebuilt between them while other crates are edited).
+    let bin = dir.path().join("bin");
+    std::fs::create_dir(&bin).unwrap();
+    for exe in ["esail-plant", "esail-estimator", "esail-controller"] {
+        std::fs::copy(bench_exe().parent().unwrap().join(exe), bin.join(exe)).unwrap();
+    }
     let mut reports = Vec::new();
     for run in ["a", "b"] {
         let out = dir.path().join(run);
         let p = prefix(&format!("det{run}"));
-        let result = run_bench(&[
-            "run",
-            scenario.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--prefix",
-            &p,
-        ]);
+        let result = bench_cmd()
+            .env("ESAIL_BIN_DIR", &bin)
+            .args([
+                "run",
+                scenario.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--prefix",
+                &p,
+            ])
+            .output()
+            .unwrap();
         assert_eq!(
             result.status.code(),
             Some(0),
