@@ -112,37 +112,11 @@ impl Model {
         );
         let midpoint = &mut buffers.midpoint[..n_main_el];
         let tether_of = &self.tether_of[..n_main_el];
-        // Pass 1: elastic forces of every element; on the main tethers also the geometry of
-        // the force law at each element's midpoint.
-        for k in 0..n_el {
-            let el = &self.elements[k];
-            // SAFETY: node numbers are < n_nodes ≤ the slices' lengths (asserted above).
-            let (xa, xb) = unsafe { (node(pos, el.node_a), node(pos, el.node_b)) };
-            let d = xb - xa;
-            let len = d.length();
-            let e = d * (1.0 / len);
-            let strain = (len - el.rest_length_m) * el.inv_rest_length;
-            let mut t = 0.0;
-            if strain > 0.0 {
-                t = el.axial_stiffness_n * strain;
-                if self.damped {
-                    // SAFETY: as above.
-                    let dv = unsafe { node(vel, el.node_b) - node(vel, el.node_a) };
-                    t = (t + el.damping_n_s * e.dot(dv) * el.inv_rest_length).max(0.0);
-                }
-            }
-            totals.slack_elements += u32::from(t == 0.0);
-            tension[k] = t;
-            geometry[k] = ElementGeometry {
-                unit: e,
-                length_m: len,
-            };
-            // SAFETY: as above.
-            unsafe {
-                *node_mut(force, el.node_a) += t * e;
-                *node_mut(force, el.node_b) -= t * e;
-            }
-            if charged && k < n_main_el {
+        // Pass 1: elastic forces of every element; on the main tethers (elements
+        // 0..n_main_el) also the geometry of the force law at each element's midpoint.
+        if charged {
+            for k in 0..n_main_el {
+                let (xa, xb, e) = self.elastic_element(k, pos, vel, force, tension, geometry);
                 let xm = 0.5 * (xa + xb);
                 let q = frame.q(xm);
                 let dir = frame.direction(xm, q);
@@ -161,7 +135,15 @@ impl Model {
                     exp_arg,
                 };
             }
+        } else {
+            for k in 0..n_main_el {
+                self.elastic_element(k, pos, vel, force, tension, geometry);
+            }
         }
+        for k in n_main_el..n_el {
+            self.elastic_element(k, pos, vel, force, tension, geometry);
+        }
+        totals.slack_elements = tension.iter().map(|&t| u32::from(t == 0.0)).sum();
         if charged {
             totals.thrust_n = self.propulsion(frame, &law, pos, input, force, buffers);
         }
@@ -187,6 +169,48 @@ impl Model {
             force[mesh.remote_unit(t)] += input.ru_force_n[t];
         }
         totals
+    }
+
+    /// Elastic force of element k onto its nodes, its tension and geometry into the
+    /// buffers; returns its end positions and unit vector. The caller asserts that `pos`,
+    /// `vel` and `force` have the node count.
+    #[inline(always)]
+    fn elastic_element(
+        &self,
+        k: usize,
+        pos: &[DVec3],
+        vel: &[DVec3],
+        force: &mut [DVec3],
+        tension: &mut [f64],
+        geometry: &mut [ElementGeometry],
+    ) -> (DVec3, DVec3, DVec3) {
+        let el = &self.elements[k];
+        // SAFETY: node numbers are < n_nodes ≤ the slices' lengths (asserted by the caller).
+        let (xa, xb) = unsafe { (node(pos, el.node_a), node(pos, el.node_b)) };
+        let d = xb - xa;
+        let len = d.length();
+        let e = d * (1.0 / len);
+        let strain = (len - el.rest_length_m) * el.inv_rest_length;
+        let mut t = 0.0;
+        if strain > 0.0 {
+            t = el.axial_stiffness_n * strain;
+            if self.damped {
+                // SAFETY: as above.
+                let dv = unsafe { node(vel, el.node_b) - node(vel, el.node_a) };
+                t = (t + el.damping_n_s * e.dot(dv) * el.inv_rest_length).max(0.0);
+            }
+        }
+        tension[k] = t;
+        geometry[k] = ElementGeometry {
+            unit: e,
+            length_m: len,
+        };
+        // SAFETY: as above.
+        unsafe {
+            *node_mut(force, el.node_a) += t * e;
+            *node_mut(force, el.node_b) -= t * e;
+        }
+        (xa, xb, e)
     }
 
     /// Propulsive forces on the main tether elements (3.43), from the midpoint geometry of
