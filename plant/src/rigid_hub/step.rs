@@ -86,13 +86,16 @@ impl RigidHub {
         let unit = DQuat::from_vec4(q).normalize();
         let helio_hub = helio_ref_m + self.pos[0];
         let (_, loads) = self.evaluate(n, frame, helio_hub, wind_speed_m_s, input, unit, omega_hub);
-        model
-            .mass_factor
-            .solve_in_place(&mut self.acc, &mut self.buffers.solve_work);
+        let work = &mut self.buffers.solve_work;
         if model.gravity == crate::config::GravityModel::Nodal {
-            for (a, &x) in self.acc[..n].iter_mut().zip(&self.pos[..n]) {
-                *a += frame.tidal(x).0;
-            }
+            // The nodal tidal field is added as each node's solution is stored (as the NPFEM
+            // model does).
+            let pos = &self.pos[..n];
+            model
+                .mass_factor
+                .solve_in_place_then(&mut self.acc, work, |i, a| a + frame.tidal(pos[i]).0);
+        } else {
+            model.mass_factor.solve_in_place(&mut self.acc, work);
         }
         let torque_s = loads.tether_torque_nm + loads.gravity_gradient_nm + loads.applied_nm;
         let torque_hub = unit.inverse() * torque_s;
