@@ -297,8 +297,11 @@ impl Model {
         if self.gravity == GravityModel::Nodal {
             // The nodal tidal field is added as each node's solution is stored.
             let pos = &pos[..self.mass_factor.order()];
-            self.mass_factor
-                .solve_in_place_then(acc, work, |i, a| a + frame.tidal(pos[i]).0);
+            self.mass_factor.solve_in_place_then(acc, work, |i, a| {
+                // SAFETY: `solve_in_place_then` passes only node indices below the matrix
+                // order, the length of `pos` (the slice above panics if it is shorter).
+                a + frame.tidal(unsafe { *pos.get_unchecked(i) }).0
+            });
         } else {
             self.mass_factor.solve_in_place(acc, work);
         }

@@ -219,7 +219,8 @@ impl Ldlt {
     }
 
     /// Solve A x = b as [`Ldlt::solve_in_place`], storing `finish(i, x_i)` in `b[i]`
-    /// (for example x plus a nodal field, without another pass over the nodes).
+    /// (for example x plus a nodal field, without another pass over the nodes). `finish`
+    /// is called once for every i below the matrix order and never with a larger i.
     #[inline]
     pub fn solve_in_place_then(
         &self,
