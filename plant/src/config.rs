@@ -14,7 +14,8 @@ use std::path::PathBuf;
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
 pub struct SailConfig {
-    /// Plant model: `npfem` (lumped-mass hub, default) or `rigid-hub` (physics.md §4).
+    /// Plant model: `npfem` (lumped-mass hub, default), `rigid-hub` (physics.md §4) or
+    /// `reduced` (the rigid disc of §5, plant process only: see [`PlantModel::Reduced`]).
     pub model: PlantModel,
     /// The rigid hub of `model = "rigid-hub"` (ignored by `npfem`).
     pub hub: HubConfig,
@@ -191,7 +192,7 @@ impl SailConfig {
         self.aux_tether.length_m.unwrap_or_else(|| {
             let n = self.mesh.main_tethers.max(1) as f64;
             let root_m = match self.model {
-                PlantModel::Npfem => 0.0,
+                PlantModel::Npfem | PlantModel::Reduced => 0.0,
                 PlantModel::RigidHub => self.hub.attachment_radius_m,
             };
             2.0 * (self.main_tether.length_m + root_m) * (std::f64::consts::PI / n).sin()

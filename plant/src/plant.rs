@@ -96,6 +96,17 @@ impl Plant {
     /// Build the mesh, factor the mass matrix and place the sail in its initial state.
     pub fn new(cfg: &SailConfig) -> Result<Plant, PlantError> {
         cfg.check("<sail config>")?;
+        if cfg.model == crate::config::PlantModel::Reduced {
+            return Err(ConfigError::Invalid {
+                file: "<sail config>".into(),
+                key: "model",
+                value: "\"reduced\"".into(),
+                expected: "\"npfem\" or \"rigid-hub\": the reduced model runs only in the \
+                           plant process (esail-plant run)"
+                    .into(),
+            }
+            .into());
+        }
         let model = Model::new(cfg)?;
         let n_nodes = model.mesh.n_nodes;
         let spin = cfg.initial.spin_rate_rad_s;

@@ -74,6 +74,8 @@ pub struct ReducedPlant {
     voltage_v: [f64; MAX_MAIN_TETHERS],
     hub_torque_nm: DVec3,
     external_torque_sp_nm: DVec3,
+    /// `model.solar-wind-speed-m-s` as configured (the override replaces it in `cfg`).
+    configured_wind_m_s: f64,
     commands_received: u64,
     commands_rejected: u64,
     values_clamped: u64,
@@ -137,6 +139,7 @@ impl ReducedPlant {
             voltage_v: [cfg.model.baseline_voltage_v; MAX_MAIN_TETHERS],
             hub_torque_nm: DVec3::ZERO,
             external_torque_sp_nm: DVec3::ZERO,
+            configured_wind_m_s: cfg.model.solar_wind_speed_m_s,
             commands_received: 0,
             commands_rejected: 0,
             values_clamped: 0,
@@ -226,6 +229,28 @@ impl ReducedPlant {
         }
         self.hub_torque_nm = t;
         true
+    }
+
+    /// Sets the inputs in force from now on, already validated and clamped by the caller (the
+    /// plant process's `validate_command`): remote-unit forces, S axes, N; tether voltages,
+    /// V; hub torque, S axes, N·m. They act through the same torque as [`Self::apply`]'s:
+    /// τ = Σ b_i × F_i + the `simplified` voltage torque + the hub torque. Tethers beyond the
+    /// sail's N are ignored; missing ones get no force and the baseline voltage.
+    pub fn set_input(&mut self, ru_force_s_n: &[DVec3], voltage_v: &[f64], hub_torque_s_nm: DVec3) {
+        for i in 0..self.cfg.model.n_main {
+            self.force_n[i] = ru_force_s_n.get(i).copied().unwrap_or(DVec3::ZERO);
+            self.voltage_v[i] = voltage_v
+                .get(i)
+                .copied()
+                .unwrap_or(self.cfg.model.baseline_voltage_v);
+        }
+        self.hub_torque_nm = hub_torque_s_nm;
+    }
+
+    /// Solar wind speed of the voltage force from now on, m/s (`None`: the configured
+    /// `model.solar-wind-speed-m-s`).
+    pub fn set_solar_wind_speed(&mut self, speed_m_s: Option<f64>) {
+        self.cfg.model.solar_wind_speed_m_s = speed_m_s.unwrap_or(self.configured_wind_m_s);
     }
 
     /// Hub position (heliocentric, m) and velocity (m/s) at time `t`: circular orbit in the

@@ -5,11 +5,15 @@
 use esail_bus::events::TimedEvents;
 use esail_bus::schedule::{DelayLine, TickSchedule, Watchdog, WatchdogTransition};
 use esail_bus::{BenchControl, Command, CommandTiming, ControlKind, PlantCounters, PlantState};
-use esail_plant::{ActuationLimits, ActuatorInput, Plant, SailConfig, validate_command};
+use esail_plant::{ActuationLimits, ActuatorInput, SailConfig, validate_command};
+
+#[path = "run_model.rs"]
+mod model;
+use model::PlantKind;
 
 /// The model with its inputs, or nothing in echo mode.
 pub struct Model {
-    pub plant: Plant,
+    pub plant: PlantKind,
     pub limits: ActuationLimits,
     pub safe: ActuatorInput,
     pub active: ActuatorInput,
@@ -54,7 +58,7 @@ impl Ledger {
     ) -> anyhow::Result<Ledger> {
         let model = match (config, echo) {
             (Some(cfg), false) => Some(Model {
-                plant: Plant::new(cfg)?,
+                plant: PlantKind::new(cfg)?,
                 limits: ActuationLimits::from_config(cfg),
                 safe: ActuatorInput::safe(cfg),
                 active: ActuatorInput::safe(cfg),
