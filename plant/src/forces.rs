@@ -257,10 +257,10 @@ impl Model {
             }
             let u2 = u2_wind * m.sin2;
             let scale = law.coeff.scale * pow1p(m.q, scale_power);
-            // f/sin (what multiplies d − c e), 1/sin², and ∂ln f/∂sin², ∂ln f/∂q (the factor
-            // 1/(1 + q) ≈ 1 − 1e-7 left out of the latter multiplies a 1e-8 correction).
-            // Written with one division and one square root per element.
-            let (f_over_sin, inv_sin2m, d_sin2, d_q) = if pic {
+            // f/sin (what multiplies d − c e), 1/sin², and sin² ∂ln f/∂sin², ∂ln f/∂q (the
+            // factor 1/(1 + q) ≈ 1 − 1e-7 left out of the latter multiplies a 1e-8
+            // correction). Written with one division and one square root per element.
+            let (f_over_sin, inv_sin2m, sin2_d_sin2, d_q) = if pic {
                 // ln f = ln scale + ln u² − ½ ln(exp(a u²/V) − 1).
                 let ex = m.exp_arg;
                 let u2_over_v = u2 * law.inv_voltage[tether];
@@ -276,14 +276,14 @@ impl Model {
                 (
                     scale * u2 * inv.sqrt(),
                     inv_sin2m,
-                    inv_sin2m * (1.0 - ratio * arg),
+                    1.0 - ratio * arg,
                     scale_power - ratio * u2_over_v * PIC_EXPONENT_PER_LN_R * 0.5,
                 )
             } else {
                 // f = scale (V − V_w) U sin, so f/sin needs no root.
                 let inv_sin2m = 1.0 / m.sin2;
                 let f_over_sin = scale * (voltage - model.wind_potential_v).max(0.0) * wind_speed;
-                (f_over_sin, inv_sin2m, 0.5 * inv_sin2m, scale_power)
+                (f_over_sin, inv_sin2m, 0.5, scale_power)
             };
             let el = &elements[k];
             let (e, len, cm) = (geometry[k].unit, geometry[k].length_m, m.cos);
@@ -294,13 +294,13 @@ impl Model {
                 // (L/2)(p_m + p'/3), p_m and p' the value and ξ-derivative at the midpoint.
                 // With x(ξ) = x_m + ξ (L/2) e and d = (û + x/R) S, S = (1 + q)^(-1/2):
                 // q' = (L/R)(û + x_m/R)·e = (L/R) c_m/S, c' = (L/2)S/R − ½S²q' c_m and
-                // (d − c e)' = −½ S² q' (d − c e), so p' = p_m·G with G below.
+                // (d − c e)' = −½ S² q' (d − c e), so p' = p_m·G with
+                // G = ∂ln f/∂sin² (sin²)' + ∂ln f/∂q q' − ½ (S² q' + (sin²)'/sin²).
+                // As S/S⁻¹ = 1 and sin² = 1 − c_m², c' = ½ (L/R) S sin² and (sin²)' =
+                // −(L/R) S c_m sin², so the last bracket vanishes and
+                // G = (L/R) c_m (∂ln f/∂q S⁻¹ − S sin² ∂ln f/∂sin²).
                 let (s, s_inv) = frame.sqrt_1p_pair(m.q);
-                let q_rate = len * r_inv * cm * s_inv;
-                let c_rate = 0.5 * len * s * r_inv - 0.5 * s * s * q_rate * cm;
-                let s2_rate = -2.0 * cm * c_rate;
-                let g =
-                    d_sin2 * s2_rate + d_q * q_rate - 0.5 * (s * s * q_rate + inv_sin2m * s2_rate);
+                let g = len * r_inv * cm * (d_q * s_inv - s * sin2_d_sin2);
                 let v = (m.dir - cm * e) * (0.5 * len * f_over_sin);
                 (v * (1.0 - g * THIRD), v * (1.0 + g * THIRD))
             } else {
@@ -309,6 +309,7 @@ impl Model {
                 let inv_sin_m = inv_sin2m.sqrt();
                 let fm = f_over_sin / inv_sin_m;
                 let half_inv_sin2m = 0.5 * inv_sin2m;
+                let d_sin2 = inv_sin2m * sin2_d_sin2;
                 let (mut fa, mut fb) = (DVec3::ZERO, DVec3::ZERO);
                 for &(na, nb, w) in &self.quadrature {
                     let x = na * xa + nb * xb;
