@@ -1,0 +1,268 @@
+//! The reduced-order model as the plant process's model (`model = "reduced"`,
+//! configs/sails/reduced.toml): the sliding-mode law with remote-unit thrust, run through the
+//! bus in lockstep, drives the sail angle from 30° towards 55° (scenario 1 of physics.md §7)
+//! exactly as the same law on `ReducedPlant` in one process with the bus's tick semantics —
+//! the comparison the study makes between its reduced and NPFEM models (Figures 7-17/7-18)
+//! needs the reduced model behind the same bus as the NPFEM one.
+
+use esail_bus::connect::{Mode, run_resources};
+use esail_bus::schedule::{DelayLine, TickSchedule};
+use esail_bus::{
+    Command, ControlKind, Estimate, Header, Phase, PlantState, ProcessKind, SourceRef,
+};
+use esail_controllers::config::{Limits, SailModel};
+use esail_controllers::reduced::{ReducedPlant, ReducedPlantConfig};
+use esail_controllers::{LawConfig, Setpoint, law_by_name};
+use esail_estimator::{Estimator, EstimatorConfig, frames};
+use esail_plant::{ActuationLimits, ActuatorInput, SailConfig, validate_command};
+use esail_tests::harness::Harness;
+use esail_tests::in_process::physics_digest;
+use esail_tests::procs::workspace_root;
+use std::time::Duration;
+
+/// Simulated duration, s: 18 000 control ticks at 10 Hz, one plant step each.
+const DURATION_S: f64 = 1800.0;
+const TIMEOUT: Duration = Duration::from_secs(300);
+
+fn sail_path() -> String {
+    workspace_root()
+        .join("configs/sails/reduced.toml")
+        .display()
+        .to_string()
+}
+
+/// The reduced plant the sail file describes, built here from the documented mapping
+/// (`esail_plant::config::PlantModel::Reduced`), independently of the plant process.
+fn reduced_config(sail: &SailConfig) -> ReducedPlantConfig {
+    let model = SailModel {
+        n_main: sail.mesh.main_tethers,
+        tether_length_m: sail.main_tether.length_m,
+        remote_unit_mass_kg: sail.masses.remote_unit_kg,
+        aux_tether_mass_kg: sail.aux_length_m() * sail.aux_tether.linear_density_kg_m,
+        tether_density_kg_m: sail.main_tether.linear_density_kg_m,
+        spin_rate_rad_s: sail.initial.spin_rate_rad_s,
+        mu_sun_m3_s2: esail_plant::math::MU_SUN_M3_S2,
+        solar_wind_speed_m_s: sail.solar_wind.speed_m_s,
+        // `propulsion.model = "none"`: no voltage force.
+        electron_density_1au_m3: 0.0,
+        wind_potential_v: sail.propulsion.wind_potential_v,
+        baseline_voltage_v: sail.propulsion.voltage_v,
+    };
+    ReducedPlantConfig {
+        model,
+        limits: Limits {
+            ru_force_n: sail.actuators.max_thrust_n,
+            hub_torque_nm: sail.actuators.max_hub_torque_nm,
+            voltage_min_v: sail.actuators.min_voltage_v,
+            voltage_max_v: sail.actuators.max_voltage_v,
+        },
+        initial_sail_angle_deg: sail.initial.sail_angle_deg,
+        initial_clock_angle_deg: sail.initial.clock_angle_deg,
+        initial_psi_deg: None,
+        orbit_radius_m: sail.initial.orbit_radius_au * esail_plant::math::AU_M,
+        dt_s: sail.integrator.dt_s,
+    }
+}
+
+fn setpoint() -> Setpoint {
+    Setpoint {
+        sail_angle_rad: 55f64.to_radians(),
+        clock_angle_rad: 90f64.to_radians(),
+        ..Setpoint::default()
+    }
+}
+
+/// What the test keeps of each state (a whole `PlantState` is tens of kB).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Summary {
+    digest: u64,
+    sail_angle_deg: f64,
+    force_applied: bool,
+    nodes_are_ru_plus_hub: bool,
+}
+
+fn summary(s: &PlantState) -> Summary {
+    Summary {
+        digest: physics_digest(s),
+        sail_angle_deg: sail_angle_deg(s),
+        force_applied: s.ru_force_applied_n[..s.n_main as usize]
+            .iter()
+            .any(|f| f.iter().any(|x| *x != 0.0)),
+        nodes_are_ru_plus_hub: s.n_nodes == s.n_main + 1,
+    }
+}
+
+/// True sail angle of a state (its angular momentum axis in the orbital frame), deg.
+fn sail_angle_deg(s: &PlantState) -> f64 {
+    let n = glam::DVec3::from_array(s.spin_axis_true);
+    let c_s_o = frames::orbital_frame(glam::DVec3::from_array(s.hub_pos_helio_m)).unwrap();
+    frames::sail_clock_from_axis(c_s_o.transpose() * n)
+        .0
+        .to_degrees()
+}
+
+/// Plant → estimator → SMC → plant in one process, with the lockstep tick semantics of the
+/// plant process (tests/src/in_process.rs): command of state k in force from tick k.
+fn in_process_run(sail: &SailConfig) -> Vec<Summary> {
+    let mut plant = ReducedPlant::new(&reduced_config(sail)).unwrap();
+    let schedule = TickSchedule::new(plant.dt_s(), 10.0, 0).unwrap();
+    let limits = ActuationLimits::from_config(sail);
+    let safe = ActuatorInput::safe(sail);
+    let (mut active, mut scratch) = (safe.clone(), safe.clone());
+    let mut active_seq = u64::MAX;
+    let mut line = DelayLine::<Command>::with_capacity(8);
+    let mut estimator = Estimator::new(EstimatorConfig::default()).unwrap();
+    let mut law = law_by_name("smc", &LawConfig::default()).unwrap();
+    let (mut state, mut estimate, mut command) = (
+        Box::new(PlantState::zeroed()),
+        Box::new(Estimate::zeroed()),
+        Box::new(Command::zeroed()),
+    );
+    let ticks = schedule.control_ticks_in(DURATION_S, plant.dt_s());
+    let steps = schedule.steps_per_control_tick();
+    let mut states = Vec::new();
+    for tick in 0..=ticks {
+        if let Some(c) = line.pop_due(tick) {
+            let _ = validate_command(&c, &limits, &mut active);
+            active_seq = c.source.state_seq;
+        }
+        plant.write_state(&mut state);
+        state.header = Header {
+            run_id: 0,
+            seq: tick,
+            sim_time_s: plant.time_s(),
+            step: tick * steps,
+            publish_time_ns: 0,
+        };
+        state.active_command_state_seq = active_seq;
+        states.push(summary(&state));
+        if tick == ticks {
+            break;
+        }
+        estimator.update(&state, &mut estimate);
+        estimate.header = Header {
+            seq: tick,
+            ..state.header
+        };
+        estimate.source = SourceRef {
+            state_seq: tick,
+            ..SourceRef::ZERO
+        };
+        law.compute(&estimate, &setpoint(), &mut command);
+        command.header = Header {
+            seq: tick,
+            ..state.header
+        };
+        command.source = estimate.source;
+        if validate_command(&command, &limits, &mut scratch)
+            .rejected
+            .is_none()
+        {
+            line.push(schedule.activation_tick(tick), *command);
+        }
+        if let Some(c) = line.pop_due(tick) {
+            let _ = validate_command(&c, &limits, &mut active);
+            active_seq = c.source.state_seq;
+        }
+        let input = if active_seq == u64::MAX {
+            &safe
+        } else {
+            &active
+        };
+        for _ in 0..steps {
+            plant.set_input(&input.ru_force_n, &input.voltage_v, input.hub_torque_nm);
+            plant.step();
+        }
+    }
+    states
+}
+
+/// The same loop through the three processes on the bus.
+fn bus_run() -> Vec<Summary> {
+    let mut h = Harness::new("reduced-smc", Mode::Lockstep);
+    let duration = DURATION_S.to_string();
+    let sail = sail_path();
+    let mut plant = h.plant(&["--sail", &sail, "--duration-s", &duration]);
+    let mut estimator = h.estimator(&[]);
+    let mut controller = h.controller(
+        0,
+        &[
+            "--law",
+            "smc",
+            "--sail-angle-deg",
+            "55",
+            "--clock-angle-deg",
+            "90",
+        ],
+    );
+    h.wait_ready(Duration::from_secs(60));
+    h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
+    let mut states = Vec::new();
+    h.collect_until_finished(TIMEOUT, |s| states.push(summary(s)));
+    assert_eq!(
+        h.phase(ProcessKind::Plant),
+        Some(Phase::Finished),
+        "{}",
+        plant.log_text()
+    );
+    h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
+    for p in [&mut plant, &mut estimator, &mut controller] {
+        p.expect_success(Duration::from_secs(20));
+    }
+    let prefix = h.prefix.clone();
+    drop(h);
+    let left = run_resources(&prefix);
+    assert!(left.is_empty(), "run left resources behind: {left:?}");
+    states
+}
+
+#[test]
+fn smc_on_the_reduced_plant_process_turns_the_sail_as_the_in_process_reduced_loop() {
+    let sail = SailConfig::from_toml_file(sail_path()).unwrap();
+    let expected = in_process_run(&sail);
+    let got = bus_run();
+    assert_eq!(got.len(), 18_001, "one state per control tick, 0..=18000");
+    assert_eq!(got.len(), expected.len());
+
+    // The bus changes no semantics: the same trajectory, bit for bit, as in process.
+    let first_mismatch = got
+        .iter()
+        .zip(&expected)
+        .position(|(a, b)| a.digest != b.digest);
+    assert_eq!(
+        first_mismatch, None,
+        "bus and in-process reduced loops diverge at this tick"
+    );
+    // The loop really closed and turns the sail the right way: from 30° towards 55°, with
+    // remote-unit thrust on the rigid disc (N + 1 nodes: hub and remote units).
+    assert!(
+        got.iter().all(|s| s.nodes_are_ru_plus_hub),
+        "the reduced model's nodes"
+    );
+    assert!(
+        got.iter().any(|s| s.force_applied),
+        "no command force was ever applied"
+    );
+    let (a0, a1) = (got[0].sail_angle_deg, got.last().unwrap().sail_angle_deg);
+    assert!((a0 - 30.0).abs() < 1e-6, "initial sail angle {a0}°");
+    // Thrust-limited: no faster than the largest transverse torque, every remote unit at
+    // full force at full lever, N·L·F_max, precessing the spin axis at τ/(I_z Ω) (physics.md §5).
+    let model = reduced_config(&sail).model;
+    let tau_max_nm = model.n_main as f64 * model.tether_length_m * sail.actuators.max_thrust_n;
+    let bound_deg = (tau_max_nm / (model.axial_inertia_kg_m2() * model.spin_rate_rad_s))
+        .to_degrees()
+        * DURATION_S;
+    assert!(
+        a1 > a0 + 0.05 && a1 - a0 < bound_deg,
+        "sail angle {a0}° -> {a1}° in {DURATION_S} s (thrust-limited bound +{bound_deg}°)"
+    );
+
+    // The figures (equal, the trajectories being identical).
+    let rate =
+        |s: &[Summary]| (s.last().unwrap().sail_angle_deg - s[0].sail_angle_deg) / DURATION_S;
+    eprintln!(
+        "sail angle {a0:.4}° -> {a1:.4}° in {DURATION_S} s: {:.4e} °/s on the bus, {:.4e} °/s in process",
+        rate(&got),
+        rate(&expected)
+    );
+}
