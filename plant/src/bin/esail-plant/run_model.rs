@@ -147,3 +147,103 @@ pub fn reduced_config(cfg: &SailConfig) -> ReducedPlantConfig {
         dt_s: cfg.integrator.dt_s,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    fn reduced_sail(extra: &str) -> SailConfig {
+        let text = format!(
+            "model = \"reduced\"\n[initial]\nsail-angle-deg = 30.0\nclock-angle-deg = 90.0\n\
+             [propulsion]\nmodel = \"none\"\n[integrator]\ndt-s = 0.1\n{extra}"
+        );
+        SailConfig::from_toml_str(&text, "run_model.rs").unwrap()
+    }
+
+    fn input_with_force(cfg: &SailConfig, force_n: DVec3) -> ActuatorInput {
+        let mut input = ActuatorInput::safe(cfg);
+        input.ru_force_n.iter_mut().for_each(|f| *f = force_n);
+        input
+    }
+
+    #[test]
+    fn the_library_plant_refuses_the_reduced_model_with_a_clear_error() {
+        let err = Plant::new(&reduced_sail("")).err().expect("refused");
+        let text = err.to_string();
+        assert!(
+            text.contains("model") && text.contains("esail-plant run"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn reduced_model_takes_the_sail_file_geometry_and_initial_attitude() {
+        let cfg = reduced_sail("[mesh]\nmain-tethers = 8\n");
+        let mut plant = PlantKind::new(&cfg).unwrap();
+        assert!(matches!(plant, PlantKind::Reduced(_)));
+        assert_eq!(plant.dt_s(), 0.1);
+        let mut state = Box::new(PlantState::zeroed());
+        plant.write_state(&mut state);
+        assert_eq!((state.n_main, state.n_nodes), (8, 9));
+        for b in &state.ru_pos_rel_hub_m[..8] {
+            let l = DVec3::from_array(*b).length();
+            assert!((l - cfg.main_tether.length_m).abs() < 1e-6, "lever {l} m");
+        }
+        let c_s_o =
+            esail_estimator::frames::orbital_frame(DVec3::from_array(state.hub_pos_helio_m))
+                .unwrap();
+        let axis = c_s_o.transpose() * DVec3::from_array(state.spin_axis_true);
+        let (a, d) = esail_estimator::frames::sail_clock_from_axis(axis);
+        assert!((a.to_degrees() - 30.0).abs() < 1e-9, "sail angle {a}");
+        assert!((d.to_degrees() - 90.0).abs() < 1e-9, "clock angle {d}");
+        // The orbit radius of the file (1 au by default).
+        let r = DVec3::from_array(state.hub_pos_helio_m).length();
+        assert!((r / AU_M - 1.0).abs() < 1e-12, "orbit {r} m");
+    }
+
+    #[test]
+    fn failed_thrusters_give_no_force_and_stuck_voltages_hold() {
+        let cfg = reduced_sail("");
+        let mut plant = PlantKind::new(&cfg).unwrap();
+        plant.faults_mut().thruster_failed[3] = true;
+        plant.faults_mut().voltage_stuck_v[5] = Some(7_000.0);
+        let input = input_with_force(&cfg, DVec3::new(0.0, 0.0, 0.005));
+        plant.step(&input).unwrap();
+        let mut state = Box::new(PlantState::zeroed());
+        plant.write_state(&mut state);
+        assert_eq!(state.ru_force_applied_n[3], [0.0; 3]);
+        assert_eq!(state.ru_force_applied_n[4], [0.0, 0.0, 0.005]);
+        assert_eq!(state.voltage_applied_v[5], 7_000.0);
+        assert_eq!(state.voltage_applied_v[4], cfg.propulsion.voltage_v);
+        plant.faults_mut().clear();
+        plant.step(&input).unwrap();
+        plant.write_state(&mut state);
+        assert_eq!(state.ru_force_applied_n[3], [0.0, 0.0, 0.005]);
+    }
+
+    #[test]
+    fn solar_wind_override_sets_and_clears_the_speed() {
+        let cfg = reduced_sail("");
+        let mut plant = PlantKind::new(&cfg).unwrap();
+        let mut state = Box::new(PlantState::zeroed());
+        plant.set_solar_wind_override(Some(650e3));
+        plant.write_state(&mut state);
+        assert_eq!(state.solar_wind_speed_m_s, 650e3);
+        plant.set_solar_wind_override(None);
+        plant.write_state(&mut state);
+        assert_eq!(state.solar_wind_speed_m_s, cfg.solar_wind.speed_m_s);
+    }
+
+    #[test]
+    fn a_bad_reduced_setting_is_an_error_naming_the_model() {
+        // Euler rates are singular at θ = ±90°: the reduced plant refuses that attitude.
+        let cfg = SailConfig::from_toml_str(
+            "model = \"reduced\"\n[initial]\nsail-angle-deg = 90.0\nclock-angle-deg = 0.0\n",
+            "run_model.rs",
+        )
+        .unwrap();
+        let err = PlantKind::new(&cfg).err().expect("refused").to_string();
+        assert!(err.contains("reduced"), "{err}");
+    }
+}
