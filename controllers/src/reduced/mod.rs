@@ -3,6 +3,8 @@
 
 mod model;
 mod plant;
+#[cfg(test)]
+mod set_input_tests;
 
 pub use model::ReducedModel;
 pub use plant::{ReducedPlant, ReducedPlantConfig, ReducedPlantError};
