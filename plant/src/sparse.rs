@@ -246,8 +246,15 @@ impl Ldlt {
                     *self.row_start.get_unchecked(k) as usize,
                     *self.row_start.get_unchecked(k + 1) as usize,
                 );
-                for entry in self.by_row.get_unchecked(s..e) {
-                    y -= entry.val * *work.get_unchecked(entry.index as usize);
+                match self.by_row.get_unchecked(s..e) {
+                    // Most rows (chain nodes): none or one entry.
+                    [] => {}
+                    [only] => y -= only.val * *work.get_unchecked(only.index as usize),
+                    row => {
+                        for entry in row {
+                            y -= entry.val * *work.get_unchecked(entry.index as usize);
+                        }
+                    }
                 }
                 *work.get_unchecked_mut(k) = y;
             }
@@ -261,8 +268,15 @@ impl Ldlt {
                     *self.col_start.get_unchecked(k) as usize,
                     *self.col_start.get_unchecked(k + 1) as usize,
                 );
-                for entry in self.by_col.get_unchecked(s..e) {
-                    x -= entry.val * *work.get_unchecked(entry.index as usize);
+                let column = self.by_col.get_unchecked(s..e);
+                if let [first, second] = column {
+                    // Most columns (a chain node's two neighbours): no loop.
+                    x -= first.val * *work.get_unchecked(first.index as usize)
+                        + second.val * *work.get_unchecked(second.index as usize);
+                } else {
+                    for entry in column {
+                        x -= entry.val * *work.get_unchecked(entry.index as usize);
+                    }
                 }
                 *work.get_unchecked_mut(k) = x;
                 let p = *self.perm.get_unchecked(k) as usize;
