@@ -22,7 +22,12 @@ use std::time::Duration;
 
 /// Simulated duration, s: 18 000 control ticks at 10 Hz, one plant step each.
 const DURATION_S: f64 = 1800.0;
-const TIMEOUT: Duration = Duration::from_secs(300);
+const DAY_S: f64 = 86_400.0;
+
+/// Wall-time allowance of a lockstep run (a failure bound, not a performance assertion).
+fn timeout_for(duration_s: f64) -> Duration {
+    Duration::from_secs_f64(120.0 + duration_s / 100.0)
+}
 
 fn sail_path() -> String {
     workspace_root()
@@ -103,7 +108,7 @@ fn sail_angle_deg(s: &PlantState) -> f64 {
 
 /// Plant → estimator → SMC → plant in one process, with the lockstep tick semantics of the
 /// plant process (tests/src/in_process.rs): command of state k in force from tick k.
-fn in_process_run(sail: &SailConfig) -> Vec<Summary> {
+fn in_process_run(sail: &SailConfig, duration_s: f64) -> Vec<Summary> {
     let mut plant = ReducedPlant::new(&reduced_config(sail)).unwrap();
     let schedule = TickSchedule::new(plant.dt_s(), 10.0, 0).unwrap();
     let limits = ActuationLimits::from_config(sail);
@@ -118,7 +123,7 @@ fn in_process_run(sail: &SailConfig) -> Vec<Summary> {
         Box::new(Estimate::zeroed()),
         Box::new(Command::zeroed()),
     );
-    let ticks = schedule.control_ticks_in(DURATION_S, plant.dt_s());
+    let ticks = schedule.control_ticks_in(duration_s, plant.dt_s());
     let steps = schedule.steps_per_control_tick();
     let mut states = Vec::new();
     for tick in 0..=ticks {
@@ -178,9 +183,9 @@ fn in_process_run(sail: &SailConfig) -> Vec<Summary> {
 }
 
 /// The same loop through the three processes on the bus.
-fn bus_run() -> Vec<Summary> {
-    let mut h = Harness::new("reduced-smc", Mode::Lockstep);
-    let duration = DURATION_S.to_string();
+fn bus_run(tag: &str, duration_s: f64) -> Vec<Summary> {
+    let mut h = Harness::new(tag, Mode::Lockstep);
+    let duration = duration_s.to_string();
     let sail = sail_path();
     let mut plant = h.plant(&["--sail", &sail, "--duration-s", &duration]);
     let mut estimator = h.estimator(&[]);
@@ -198,7 +203,7 @@ fn bus_run() -> Vec<Summary> {
     h.wait_ready(Duration::from_secs(60));
     h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
     let mut states = Vec::new();
-    h.collect_until_finished(TIMEOUT, |s| states.push(summary(s)));
+    h.collect_until_finished(timeout_for(duration_s), |s| states.push(summary(s)));
     assert_eq!(
         h.phase(ProcessKind::Plant),
         Some(Phase::Finished),
@@ -219,8 +224,8 @@ fn bus_run() -> Vec<Summary> {
 #[test]
 fn smc_on_the_reduced_plant_process_turns_the_sail_as_the_in_process_reduced_loop() {
     let sail = SailConfig::from_toml_file(sail_path()).unwrap();
-    let expected = in_process_run(&sail);
-    let got = bus_run();
+    let expected = in_process_run(&sail, DURATION_S);
+    let got = bus_run("reduced-smc", DURATION_S);
     assert_eq!(got.len(), 18_001, "one state per control tick, 0..=18000");
     assert_eq!(got.len(), expected.len());
 
@@ -265,4 +270,35 @@ fn smc_on_the_reduced_plant_process_turns_the_sail_as_the_in_process_reduced_loo
         rate(&got),
         rate(&expected)
     );
+}
+
+/// The validation run: scenario 1 to its end through the bus, 0.5 simulated days (432 000
+/// control ticks, about a minute of wall time):
+/// `cargo test --release -p esail-tests --test reduced_on_bus -- --ignored --nocapture`.
+/// The sail angle reaches 55 ± 0.5° within 0.5 days without more than 0.5° overshoot
+/// (issue 4's criterion for the reduced-order closed loop).
+#[test]
+#[ignore = "validation run, about a minute"]
+fn smc_on_the_reduced_plant_process_reaches_55_degrees_within_half_a_day() {
+    let got = bus_run("reduced-smc-long", 0.5 * DAY_S);
+    let dt_tick_s = 0.1;
+    let peak = got
+        .iter()
+        .map(|s| s.sail_angle_deg)
+        .fold(f64::MIN, f64::max);
+    let settled_from = got
+        .iter()
+        .rposition(|s| (s.sail_angle_deg - 55.0).abs() > 0.5)
+        .map_or(0, |i| i + 1);
+    let last = got.last().unwrap().sail_angle_deg;
+    eprintln!(
+        "reduced plant on the bus, SMC thrust: final {last:.3}°, peak {peak:.3}°, within 0.5° from \
+         t = {:.0} s",
+        settled_from as f64 * dt_tick_s
+    );
+    assert!(
+        settled_from < got.len(),
+        "never within 0.5° of 55° (final {last}°)"
+    );
+    assert!(peak < 55.5, "overshoot: peak {peak}°");
 }
