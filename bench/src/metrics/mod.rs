@@ -79,6 +79,15 @@ struct RecentTruth {
 
 const TRUTH_RING: usize = 64;
 
+/// What is judged of an estimate against the truth of its state.
+#[derive(Debug, Clone, Copy)]
+struct EstimateFacts {
+    state_seq: u64,
+    axis: DVec3,
+    sail_angle_deg: f64,
+    spin_rate_rad_s: f64,
+}
+
 /// The metrics of one window of a run.
 #[derive(Debug, Clone)]
 pub struct Metrics {
@@ -93,6 +102,10 @@ pub struct Metrics {
     ticks: u64,
     watchdog_ticks: u64,
     truth_ring: Box<[Option<RecentTruth>; TRUTH_RING]>,
+    newest_state_seq: Option<u64>,
+    /// Estimates received before their state (the bench reads the streams one after the
+    /// other, so an estimate can overtake its state): judged when the state comes.
+    pending: Vec<EstimateFacts>,
     estimates: u64,
     estimates_valid: u64,
     axis_error_max_deg: f64,
@@ -114,6 +127,8 @@ impl Metrics {
             ticks: 0,
             watchdog_ticks: 0,
             truth_ring: Box::new([None; TRUTH_RING]),
+            newest_state_seq: None,
+            pending: Vec::with_capacity(TRUTH_RING),
             estimates: 0,
             estimates_valid: 0,
             axis_error_max_deg: 0.0,
@@ -153,12 +168,38 @@ impl Metrics {
         self.counters_last = Some(s.counters);
         self.ticks += 1;
         self.watchdog_ticks += u64::from(s.watchdog_active != 0);
-        self.truth_ring[(s.header.seq % TRUTH_RING as u64) as usize] = Some(RecentTruth {
+        let recent = RecentTruth {
             seq: s.header.seq,
             axis: truth.spin_axis,
             sail_angle_deg: truth.sail_angle_deg,
             spin_rate_rad_s: truth.spin_rate_rad_s,
-        });
+        };
+        self.truth_ring[(s.header.seq % TRUTH_RING as u64) as usize] = Some(recent);
+        self.newest_state_seq = Some(s.header.seq);
+        let seq = s.header.seq;
+        let mut i = 0;
+        while i < self.pending.len() {
+            let p = self.pending[i];
+            if p.state_seq == seq {
+                self.judge(&p, &recent);
+            }
+            if p.state_seq <= seq {
+                // Judged, or its state was lost (realtime): either way done.
+                self.pending.swap_remove(i);
+            } else {
+                i += 1;
+            }
+        }
+    }
+
+    fn judge(&mut self, e: &EstimateFacts, t: &RecentTruth) {
+        self.axis_error_max_deg = self
+            .axis_error_max_deg
+            .max(angle_between_deg(e.axis, t.axis));
+        let sail_err = (e.sail_angle_deg - t.sail_angle_deg).abs();
+        self.est_sail_error_max_deg = self.est_sail_error_max_deg.max(sail_err);
+        let spin_err = (e.spin_rate_rad_s - t.spin_rate_rad_s).abs();
+        self.est_spin_error_max = self.est_spin_error_max.max(spin_err);
     }
 
     /// An estimate.
@@ -172,14 +213,19 @@ impl Metrics {
             return;
         }
         self.estimates_valid += 1;
-        let slot = self.truth_ring[(e.source.state_seq % TRUTH_RING as u64) as usize];
-        if let Some(t) = slot.filter(|t| t.seq == e.source.state_seq) {
-            let axis = DVec3::from_array(e.spin_axis).normalize_or_zero();
-            self.axis_error_max_deg = self.axis_error_max_deg.max(angle_between_deg(axis, t.axis));
-            let sail_err = (e.sail_angle_rad.to_degrees() - t.sail_angle_deg).abs();
-            self.est_sail_error_max_deg = self.est_sail_error_max_deg.max(sail_err);
-            let spin_err = (e.spin_rate_rad_s - t.spin_rate_rad_s).abs();
-            self.est_spin_error_max = self.est_spin_error_max.max(spin_err);
+        let facts = EstimateFacts {
+            state_seq: e.source.state_seq,
+            axis: DVec3::from_array(e.spin_axis).normalize_or_zero(),
+            sail_angle_deg: e.sail_angle_rad.to_degrees(),
+            spin_rate_rad_s: e.spin_rate_rad_s,
+        };
+        let slot = self.truth_ring[(facts.state_seq % TRUTH_RING as u64) as usize];
+        if let Some(t) = slot.filter(|t| t.seq == facts.state_seq) {
+            self.judge(&facts, &t);
+        } else if self.newest_state_seq.is_none_or(|n| facts.state_seq > n)
+            && self.pending.len() < TRUTH_RING
+        {
+            self.pending.push(facts);
         }
     }
 

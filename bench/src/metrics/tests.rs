@@ -163,3 +163,21 @@ fn energy_and_momentum_drift_are_relative_to_the_first_state() {
     assert!((get(&v, "stability.energy_drift_rel") - 2e-3).abs() < 1e-12);
     assert!((get(&v, "stability.momentum_drift_rel") - 2e-3).abs() < 1e-12);
 }
+
+#[test]
+fn an_estimate_that_overtakes_its_state_is_judged_when_the_state_comes() {
+    let mut m = Metrics::new(params(), None);
+    let mut e = Estimate::zeroed();
+    e.valid = 1;
+    e.source.state_seq = 0;
+    let a = 32f64.to_radians();
+    e.spin_axis = [a.cos(), a.sin(), 0.0];
+    e.sail_angle_rad = a;
+    e.spin_rate_rad_s = 0.004;
+    m.on_estimate(&e);
+    assert_eq!(m.values()["estimator.axis_error_max_deg"], Some(0.0));
+    m.on_state(&state_at(0.0, 30.0));
+    let v = m.values();
+    assert!((get(&v, "estimator.axis_error_max_deg") - 2.0).abs() < 1e-9);
+    assert!((get(&v, "estimator.sail_angle_error_max_deg") - 2.0).abs() < 1e-9);
+}

@@ -47,6 +47,9 @@ pub struct Session<'a> {
     /// Last simulated time seen, s.
     pub sim_time_s: f64,
     states_seen: u64,
+    last_state_seq: Option<u64>,
+    last_estimate_state_seq: Option<u64>,
+    last_command_state_seq: Option<u64>,
     next_process_event: usize,
     awaiting: Vec<AwaitingRestart>,
     resend_pending: bool,
@@ -82,6 +85,9 @@ impl<'a> Session<'a> {
             notes: Vec::new(),
             sim_time_s: 0.0,
             states_seen: 0,
+            last_state_seq: None,
+            last_estimate_state_seq: None,
+            last_command_state_seq: None,
             next_process_event: 0,
             awaiting: Vec::new(),
             resend_pending: false,
@@ -138,9 +144,11 @@ impl<'a> Session<'a> {
             }
             self.states_seen += 1;
             self.sim_time_s = s.header.sim_time_s;
+            self.last_state_seq = Some(s.header.seq);
             self.last_state_at = Instant::now();
         }
         while let Some(sample) = ports.estimates.receive()? {
+            self.last_estimate_state_seq = Some(sample.source.state_seq);
             for m in &mut self.metrics {
                 m.on_estimate(&sample);
             }
@@ -149,6 +157,7 @@ impl<'a> Session<'a> {
             }
         }
         while let Some(sample) = ports.commands.receive()? {
+            self.last_command_state_seq = Some(sample.source.state_seq);
             for m in &mut self.metrics {
                 m.on_command(&sample);
             }
@@ -204,6 +213,27 @@ impl<'a> Session<'a> {
         ports.send_kind(ControlKind::Start)?;
         self.event("timeline-resent", "to the restarted process".into(), false);
         Ok(())
+    }
+
+    /// After the plant's last state, the estimator and controller still answer it: wait for
+    /// those answers (up to 2 s) so that every run records and judges the same samples.
+    fn drain_the_last_answers(
+        &mut self,
+        ports: &BenchPorts,
+        phases: &mut Phases,
+    ) -> anyhow::Result<()> {
+        let end = Instant::now() + Duration::from_secs(2);
+        loop {
+            self.drain(ports, phases)?;
+            let last = self.last_state_seq;
+            let answered = |seq: Option<u64>| last.is_none() || seq >= last;
+            if (answered(self.last_estimate_state_seq) && answered(self.last_command_state_seq))
+                || Instant::now() > end
+            {
+                return Ok(());
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
     }
 
     /// Perform the process events whose time has come.
@@ -263,7 +293,7 @@ impl<'a> Session<'a> {
                 return Ok(Ending::Interrupted(termination_signal()));
             }
             if phases.plant == Some(Phase::Finished) {
-                self.drain(ports, phases)?;
+                self.drain_the_last_answers(ports, phases)?;
                 return Ok(Ending::Completed);
             }
             for crash in children.poll_crashes() {
