@@ -65,6 +65,26 @@ fn bounds(series: &[Series], log_y: bool) -> ((f64, f64), (f64, f64)) {
     (x, y)
 }
 
+/// A y tick label with enough digits to tell ticks `span` apart (plotters' default prints
+/// 0.004 for every tick of a spin rate that moves by 1e-5 rad/s).
+fn tick_label(v: f64, span: f64) -> String {
+    let step = span.abs() / 10.0;
+    if v != 0.0 && (v.abs() >= 1e5 || v.abs() < 1e-3 && step < 1e-4) {
+        let digits = ((v.abs() / step.max(f64::MIN_POSITIVE))
+            .log10()
+            .ceil()
+            .max(1.0) as usize)
+            .min(10);
+        return format!("{v:.digits$e}");
+    }
+    let decimals = if step > 0.0 {
+        (-step.log10().floor()).max(0.0) as usize
+    } else {
+        0
+    };
+    format!("{v:.decimals$}", decimals = decimals.min(12))
+}
+
 /// Lines against a linear x axis and a linear (or logarithmic) y axis.
 fn line_plot(
     plot: &'static str,
@@ -93,6 +113,7 @@ fn line_plot(
                     .configure_mesh()
                     .x_desc(x_desc)
                     .y_desc(y_desc)
+                    .y_label_formatter(&|v| tick_label(*v, y1 - y0))
                     .draw()
                     .map_err(&e)?;
                 for (i, (label, pts)) in series.iter().enumerate() {

@@ -315,7 +315,9 @@ impl<'a> Session<'a> {
                     && crash.status.success()
                     && self.sim_time_s >= duration - 1.0 / self.scenario.control_hz
                 {
-                    self.drain(ports, phases)?;
+                    // The plant's exit can be seen before its Finished status: the last
+                    // answers still count, or two runs would judge different samples.
+                    self.drain_the_last_answers(ports, phases)?;
                     return Ok(Ending::Completed);
                 } else {
                     return Ok(Ending::Failed(what));
