@@ -23,7 +23,16 @@ use std::time::{Duration, Instant};
 
 /// Closed-loop latency and throughput benchmark of the esail bus.
 #[derive(Debug, Parser)]
-#[command(version, about)]
+#[command(
+    version,
+    about = "Closed-loop latency and hops of the bus beside its raw iceoryx2 floor (realtime), \
+             and lockstep closed-loop throughput",
+    after_help = "Examples:\n  \
+    esail-loop-bench                          # 100,000 ticks each, loop and echo floor\n  \
+    esail-loop-bench --ticks 20000 --rtf 50\n  \
+    esail-loop-bench --fifo 80 --cpu 1        # SCHED_FIFO, all three on one vCPU\n  \
+    esail-loop-bench --no-realtime            # lockstep throughput only"
+)]
 struct Args {
     /// Control ticks measured in each realtime run (loop and floor).
     #[arg(long, default_value_t = 100_000)]
