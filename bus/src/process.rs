@@ -73,7 +73,44 @@ impl StatusReport {
     }
 }
 
+/// The header of a sample that answers `upstream` (an estimate answering a state, a command
+/// answering an estimate): same run, simulated time and step, its own `seq`, stamped now.
+pub fn answer_header(upstream: &Header, seq: u64) -> Header {
+    Header {
+        run_id: upstream.run_id,
+        seq,
+        sim_time_s: upstream.sim_time_s,
+        step: upstream.step,
+        publish_time_ns: monotonic_ns(),
+    }
+}
+
+impl StatusReport {
+    /// Records that `handled` samples are answered, the last one of `upstream`, with
+    /// `dropped` lost upstream. Returns true on the first one (Ready → Running), when the
+    /// caller should publish the status at once.
+    pub fn answered(&mut self, upstream: &Header, handled: u64, dropped: u64) -> bool {
+        self.handled = handled;
+        self.dropped = dropped;
+        self.sim_time_s = upstream.sim_time_s;
+        self.step = upstream.step;
+        let first = self.phase == Phase::Ready;
+        if first {
+            self.phase = Phase::Running;
+        }
+        first
+    }
+}
+
 impl Heartbeat {
+    /// Publishes the final status of a process whose loop ended with `ok` (Finished) or an
+    /// error (Failed, error code 1).
+    pub fn finish(&mut self, report: &mut StatusReport, ok: bool) {
+        report.phase = if ok { Phase::Finished } else { Phase::Failed };
+        report.error_code = u32::from(!ok);
+        self.publish(report);
+    }
+
     /// A heartbeat of `process` on the run's status stream.
     pub fn new(bus: &Bus, process: ProcessKind) -> Result<Self, ConnectError> {
         Ok(Heartbeat {

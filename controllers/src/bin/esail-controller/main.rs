@@ -6,11 +6,9 @@ use anyhow::Context;
 use clap::Parser;
 use esail_bus::connect::{Bus, Join, Role, Stream};
 use esail_bus::events::TimedEvents;
-use esail_bus::process::{GapCounter, Heartbeat, StatusReport, loan_in_place};
+use esail_bus::process::{GapCounter, Heartbeat, StatusReport, answer_header, loan_in_place};
 use esail_bus::runtime::{install_termination_handler, monotonic_ns, termination_requested};
-use esail_bus::{
-    BenchControl, Command, ControlKind, Estimate, Header, Phase, ProcessKind, SourceRef,
-};
+use esail_bus::{BenchControl, Command, ControlKind, Estimate, Phase, ProcessKind, SourceRef};
 use esail_controllers::{ControlLaw, LawConfig, Setpoint, law_by_name};
 use iceoryx2::prelude::*;
 use std::path::PathBuf;
@@ -199,22 +197,11 @@ fn run(args: Args) -> anyhow::Result<()> {
             if !delay.is_zero() {
                 std::thread::sleep(delay);
             }
-            out.header = Header {
-                run_id: estimate.header.run_id,
-                seq,
-                sim_time_s: estimate.header.sim_time_s,
-                step: estimate.header.step,
-                publish_time_ns: monotonic_ns(),
-            };
+            out.header = answer_header(&estimate.header, seq);
             sample.send()?;
             command_ready.notify()?;
             seq += 1;
-            report.handled = seq;
-            report.dropped = gaps.lost;
-            report.sim_time_s = estimate.header.sim_time_s;
-            report.step = estimate.header.step;
-            if report.phase == Phase::Ready {
-                report.phase = Phase::Running;
+            if report.answered(&estimate.header, seq, gaps.lost) {
                 heartbeat.publish(&report);
             }
         }
@@ -226,13 +213,7 @@ fn run(args: Args) -> anyhow::Result<()> {
         }
         heartbeat.tick(&report);
     };
-    report.phase = if outcome.is_ok() {
-        Phase::Finished
-    } else {
-        Phase::Failed
-    };
-    report.error_code = outcome.is_err() as u32;
-    heartbeat.publish(&report);
+    heartbeat.finish(&mut report, outcome.is_ok());
     eprintln!(
         "esail-controller: {} commands, {} estimates lost",
         report.handled, report.dropped

@@ -5,11 +5,9 @@
 use anyhow::Context;
 use clap::Parser;
 use esail_bus::connect::{Bus, Join, Role, Stream};
-use esail_bus::process::{GapCounter, Heartbeat, StatusReport, loan_in_place};
+use esail_bus::process::{GapCounter, Heartbeat, StatusReport, answer_header, loan_in_place};
 use esail_bus::runtime::{install_termination_handler, monotonic_ns, termination_requested};
-use esail_bus::{
-    BenchControl, ControlKind, Estimate, Header, Phase, PlantState, ProcessKind, SourceRef,
-};
+use esail_bus::{BenchControl, ControlKind, Estimate, Phase, PlantState, ProcessKind, SourceRef};
 use esail_estimator::{Estimator, EstimatorConfig, Method};
 use iceoryx2::prelude::*;
 use std::time::Duration;
@@ -172,22 +170,11 @@ fn run(args: Args) -> anyhow::Result<()> {
             if !delay.is_zero() {
                 std::thread::sleep(delay);
             }
-            out.header = Header {
-                run_id: state.header.run_id,
-                seq,
-                sim_time_s: state.header.sim_time_s,
-                step: state.header.step,
-                publish_time_ns: monotonic_ns(),
-            };
+            out.header = answer_header(&state.header, seq);
             sample.send()?;
             estimate_ready.notify()?;
             seq += 1;
-            report.handled = seq;
-            report.dropped = gaps.lost;
-            report.sim_time_s = state.header.sim_time_s;
-            report.step = state.header.step;
-            if report.phase == Phase::Ready {
-                report.phase = Phase::Running;
+            if report.answered(&state.header, seq, gaps.lost) {
                 heartbeat.publish(&report);
             }
         }
@@ -200,13 +187,7 @@ fn run(args: Args) -> anyhow::Result<()> {
         }
         heartbeat.tick(&report);
     };
-    report.phase = if outcome.is_ok() {
-        Phase::Finished
-    } else {
-        Phase::Failed
-    };
-    report.error_code = outcome.is_err() as u32;
-    heartbeat.publish(&report);
+    heartbeat.finish(&mut report, outcome.is_ok());
     eprintln!(
         "esail-estimator: {} estimates, {} states lost",
         report.handled, report.dropped
