@@ -223,7 +223,7 @@ impl TidalFrame {
     pub fn direction(&self, x: DVec3, q: f64) -> DVec3 {
         let w = self.unit + x * self.inv_distance;
         let inv_len = if q.abs() < 1e-5 {
-            1.0 + q * (-0.5 + q * 0.375)
+            inv_sqrt_1p_series(q)
         } else {
             far_power(q, -0.5)
         };
@@ -234,7 +234,7 @@ impl TidalFrame {
     #[inline]
     pub fn sqrt_1p_pair(&self, q: f64) -> (f64, f64) {
         if q.abs() < 1e-5 {
-            (1.0 + q * (-0.5 + q * 0.375), 1.0 + q * (0.5 - q * 0.125))
+            (inv_sqrt_1p_series(q), sqrt_1p_series(q))
         } else {
             (far_power(q, -0.5), far_power(q, 0.5))
         }
@@ -244,10 +244,15 @@ impl TidalFrame {
     #[inline]
     pub fn inv_sqrt_1p(&self, q: f64) -> f64 {
         if q.abs() < 1e-5 {
-            1.0 + q * (-0.5 + q * 0.375)
+            inv_sqrt_1p_series(q)
         } else {
             far_power(q, -0.5)
         }
+    }
+
+    /// R / |R|.
+    pub fn unit(&self) -> DVec3 {
+        self.unit
     }
 
     /// 1 / |R|, 1/m.
@@ -259,6 +264,19 @@ impl TidalFrame {
     pub fn distance_m(&self) -> f64 {
         self.distance_m
     }
+}
+
+/// (1 + q)^(-1/2) by its series, exact to round-off for |q| < 1e-5 (the common case, shared
+/// by the branchy and the batched force paths so that both round identically).
+#[inline(always)]
+pub(crate) fn inv_sqrt_1p_series(q: f64) -> f64 {
+    1.0 + q * (-0.5 + q * 0.375)
+}
+
+/// (1 + q)^(1/2) by its series, exact to round-off for |q| < 1e-5.
+#[inline(always)]
+pub(crate) fn sqrt_1p_series(q: f64) -> f64 {
+    1.0 + q * (0.5 - q * 0.125)
 }
 
 /// (1 + q)^p for the rare points far from the reference (|q| ≥ 1e-5). Kept out of line so

@@ -13,41 +13,23 @@ use crate::dynamics::{ForceTotals, Model, TidalFrame};
 use crate::math::DVec3;
 use crate::propulsion::{ForceCoefficients, PIC_EXPONENT_PER_LN_R, ln1p, pow1p, scale_exponent};
 
+mod lanes;
+
+use lanes::{Lanes3, LawConstants, MainLanes};
+
 /// Work space of the force evaluation, allocated once per plant.
 #[derive(Debug, Clone)]
 pub struct ForceBuffers {
     /// Tension of each element after the last evaluation, N.
     pub tension_n: Vec<f64>,
-    /// Geometry of each element.
-    geometry: Vec<ElementGeometry>,
-    /// Force-law state at the midpoint of each main tether element.
-    midpoint: Vec<Midpoint>,
+    /// Unit vector a → b of each element.
+    unit: Lanes3,
+    /// Current length of each element, m.
+    length_m: Vec<f64>,
+    /// Force-law state of each main tether element.
+    main: MainLanes,
     /// Work space of the mass solve.
     pub(crate) solve_work: Vec<DVec3>,
-}
-
-/// Unit vector a → b and current length (m) of an element.
-#[derive(Debug, Clone, Copy, Default)]
-struct ElementGeometry {
-    unit: DVec3,
-    length_m: f64,
-}
-
-/// The force law's inputs at the midpoint of a main tether element.
-#[derive(Debug, Clone, Copy, Default)]
-struct Midpoint {
-    /// Unit vector Sun → midpoint.
-    dir: DVec3,
-    /// Cosine between the element and the wind.
-    cos: f64,
-    /// 1 − cos².
-    sin2: f64,
-    /// q of the midpoint.
-    q: f64,
-    /// `pic` exponent per unit u⊥²/V at the midpoint's distance.
-    exponent: f64,
-    /// The `pic` law's exponential (its argument until pass 2).
-    exp_arg: f64,
 }
 
 impl ForceBuffers {
@@ -56,8 +38,9 @@ impl ForceBuffers {
         let (n_el, n_main_el) = (model.mesh.n_elements(), model.mesh.n_main_elements());
         ForceBuffers {
             tension_n: vec![0.0; n_el],
-            geometry: vec![ElementGeometry::default(); n_el],
-            midpoint: vec![Midpoint::default(); n_main_el],
+            unit: Lanes3::new(n_el),
+            length_m: vec![0.0; n_el],
+            main: MainLanes::new(n_main_el),
             solve_work: vec![DVec3::ZERO; model.mesh.n_nodes],
         }
     }
@@ -106,42 +89,37 @@ impl Model {
         let law = PropulsionLaw::new(self, frame, wind_speed_m_s, input);
         let n_el = self.elements.len();
         let n_main_el = mesh.n_main_elements();
-        let (tension, geometry) = (
-            &mut buffers.tension_n[..n_el],
-            &mut buffers.geometry[..n_el],
-        );
-        let midpoint = &mut buffers.midpoint[..n_main_el];
-        let tether_of = &self.tether_of[..n_main_el];
+        let tension = &mut buffers.tension_n[..n_el];
+        let mut geometry = GeometryOut {
+            x: &mut buffers.unit.x[..n_el],
+            y: &mut buffers.unit.y[..n_el],
+            z: &mut buffers.unit.z[..n_el],
+            length_m: &mut buffers.length_m[..n_el],
+        };
         // Pass 1: elastic forces of every element; on the main tethers (elements
-        // 0..n_main_el) also the geometry of the force law at each element's midpoint.
+        // 0..n_main_el) also each element's midpoint and tether voltage for the force law.
         if charged {
+            let main = &mut buffers.main;
+            let (mx, my, mz) = (
+                &mut main.mid.x[..n_main_el],
+                &mut main.mid.y[..n_main_el],
+                &mut main.mid.z[..n_main_el],
+            );
+            let inv_voltage = &mut main.inv_voltage[..n_main_el];
+            let tether_of = &self.tether_of[..n_main_el];
             for k in 0..n_main_el {
-                let (xa, xb, e) = self.elastic_element(k, pos, vel, force, tension, geometry);
+                let (xa, xb) = self.elastic_element(k, pos, vel, force, tension, &mut geometry);
                 let xm = 0.5 * (xa + xb);
-                let q = frame.q(xm);
-                let dir = frame.direction(xm, q);
-                let cos = dir.dot(e);
-                let sin2 = 1.0 - cos * cos;
-                let exponent =
-                    law.coeff.exponent_per_u2_over_v + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p(q);
-                let exp_arg =
-                    exponent * law.u2_wind * sin2 * law.inv_voltage[tether_of[k] as usize];
-                midpoint[k] = Midpoint {
-                    dir,
-                    cos,
-                    sin2,
-                    q,
-                    exponent,
-                    exp_arg,
-                };
+                (mx[k], my[k], mz[k]) = (xm.x, xm.y, xm.z);
+                inv_voltage[k] = law.inv_voltage[tether_of[k] as usize];
             }
         } else {
             for k in 0..n_main_el {
-                self.elastic_element(k, pos, vel, force, tension, geometry);
+                self.elastic_element(k, pos, vel, force, tension, &mut geometry);
             }
         }
         for k in n_main_el..n_el {
-            self.elastic_element(k, pos, vel, force, tension, geometry);
+            self.elastic_element(k, pos, vel, force, tension, &mut geometry);
         }
         totals.slack_elements = tension.iter().map(|&t| u32::from(t == 0.0)).sum();
         if charged {
@@ -172,8 +150,8 @@ impl Model {
     }
 
     /// Elastic force of element k onto its nodes, its tension and geometry into the
-    /// buffers; returns its end positions and unit vector. The caller asserts that `pos`,
-    /// `vel` and `force` have the node count.
+    /// buffers; returns its end positions. The caller asserts that `pos`, `vel` and `force`
+    /// have the node count.
     #[inline(always)]
     fn elastic_element(
         &self,
@@ -182,8 +160,8 @@ impl Model {
         vel: &[DVec3],
         force: &mut [DVec3],
         tension: &mut [f64],
-        geometry: &mut [ElementGeometry],
-    ) -> (DVec3, DVec3, DVec3) {
+        geometry: &mut GeometryOut,
+    ) -> (DVec3, DVec3) {
         let el = &self.elements[k];
         // SAFETY: node numbers are < n_nodes ≤ the slices' lengths (asserted by the caller).
         let (xa, xb) = unsafe { (node(pos, el.node_a), node(pos, el.node_b)) };
@@ -201,25 +179,24 @@ impl Model {
             }
         }
         tension[k] = t;
-        geometry[k] = ElementGeometry {
-            unit: e,
-            length_m: len,
-        };
+        (geometry.x[k], geometry.y[k], geometry.z[k]) = (e.x, e.y, e.z);
+        geometry.length_m[k] = len;
         // SAFETY: as above.
         unsafe {
             *node_mut(force, el.node_a) += t * e;
             *node_mut(force, el.node_b) -= t * e;
         }
-        (xa, xb, e)
+        (xa, xb)
     }
 
-    /// Propulsive forces on the main tether elements (3.43), from the midpoint geometry of
-    /// pass 1; returns the total, N.
+    /// Propulsive forces on the main tether elements (3.43), from the midpoints of pass 1;
+    /// returns the total, N.
     ///
     /// The force law is evaluated once per element at its midpoint, with its
     /// log-derivatives, and corrected to first order along the element: the wind direction
     /// and the distance change by ~1e-8 across an element, so the neglected second order is
-    /// below round-off.
+    /// below round-off. The common case runs in the lanes of [`lanes`]; the rest element by
+    /// element here, with the same result to the bit where both apply.
     fn propulsion(
         &self,
         frame: &TidalFrame,
@@ -229,102 +206,45 @@ impl Model {
         force: &mut [DVec3],
         buffers: &mut ForceBuffers,
     ) -> DVec3 {
-        let n_main_el = self.mesh.n_main_elements();
-        let model = &self.force_model;
-        let pic = model.kind == ForceModelKind::Pic;
-        let midpoint = &mut buffers.midpoint[..n_main_el];
-        let geometry = &buffers.geometry[..n_main_el];
-        let tether_of = &self.tether_of[..n_main_el];
-        let elements = &self.elements[..n_main_el];
-        // Pass 2: the exponentials, independent of each other.
-        if pic {
-            for m in midpoint.iter_mut() {
-                m.exp_arg = m.exp_arg.exp();
+        let n = self.mesh.n_main_elements();
+        let pic = self.force_model.kind == ForceModelKind::Pic;
+        let constants = LawConstants {
+            exponent_per_u2_over_v: law.coeff.exponent_per_u2_over_v,
+            scale: law.coeff.scale,
+            scale_power: law.scale_power,
+            u2_wind: law.u2_wind,
+        };
+        let (unit, main) = (&buffers.unit, &mut buffers.main);
+        if !lanes::midpoints_near(frame, &constants, unit, main, n) {
+            for k in 0..n {
+                midpoint_any(frame, law, unit, main, k);
             }
         }
-        // Pass 3: force law, its derivatives and the quadrature.
-        let mut thrust = DVec3::ZERO;
-        let (u2_wind, scale_power) = (law.u2_wind, law.scale_power);
-        let wind_speed = u2_wind.sqrt();
-        let two_point = self.quadrature.len() == 2;
-        let r_inv = frame.inv_distance();
-        for k in 0..n_main_el {
-            let m = midpoint[k];
-            let tether = tether_of[k] as usize;
-            let voltage = input.voltage_v[tether];
-            if m.sin2 <= 1e-24 || voltage <= 0.0 {
-                continue;
+        // The exponentials, independent of each other.
+        if pic {
+            for x in &mut main.exp[..n] {
+                *x = x.exp();
             }
-            let u2 = u2_wind * m.sin2;
-            let scale = law.coeff.scale * pow1p(m.q, scale_power);
-            // f/sin (what multiplies d − c e), 1/sin², and sin² ∂ln f/∂sin², ∂ln f/∂q (the
-            // factor 1/(1 + q) ≈ 1 − 1e-7 left out of the latter multiplies a 1e-8
-            // correction). Written with one division and one square root per element.
-            let (f_over_sin, inv_sin2m, sin2_d_sin2, d_q) = if pic {
-                // ln f = ln scale + ln u² − ½ ln(exp(a u²/V) − 1).
-                let ex = m.exp_arg;
-                let u2_over_v = u2 * law.inv_voltage[tether];
-                let arg = m.exponent * u2_over_v;
-                let em1 = if arg > 0.25 {
-                    ex - 1.0
-                } else {
-                    exp_m1_small(arg)
-                };
-                let inv = 1.0 / (m.sin2 * em1);
-                let inv_sin2m = em1 * inv;
-                let ratio = 0.5 * ex * m.sin2 * inv; // ½ eˣ / (eˣ − 1)
-                (
-                    scale * u2 * inv.sqrt(),
-                    inv_sin2m,
-                    1.0 - ratio * arg,
-                    scale_power - ratio * u2_over_v * PIC_EXPONENT_PER_LN_R * 0.5,
-                )
+        }
+        let two_point_pic = pic && self.quadrature.len() == 2;
+        // Whether the lanes hold every element's forces (else element by element).
+        let usual = two_point_pic
+            && lanes::pic_two_point(frame, &constants, unit, &buffers.length_m, main, n);
+        let buffers = &*buffers;
+        let main = &buffers.main;
+        let elements = &self.elements[..n];
+        let mut thrust = DVec3::ZERO;
+        for k in 0..n {
+            let forces = if usual || (two_point_pic && lane_applies(law, main, k)) {
+                (main.force_a.get(k), main.force_b.get(k))
+            } else if let Some(f) = self.element_propulsion(frame, law, pos, input, buffers, k) {
+                f
             } else {
-                // f = scale (V − V_w) U sin, so f/sin needs no root.
-                let inv_sin2m = 1.0 / m.sin2;
-                let f_over_sin = scale * (voltage - model.wind_potential_v).max(0.0) * wind_speed;
-                (f_over_sin, inv_sin2m, 0.5, scale_power)
+                continue;
             };
-            let el = &elements[k];
-            let (e, len, cm) = (geometry[k].unit, geometry[k].length_m, m.cos);
-            let (fa, fb) = if two_point {
-                // f_dl(ξ) = f (d − c e)/sin is linear in ξ along the element to round-off
-                // (its curvature is of relative order (L_e/r)² ≈ 1e-16), and the 2-point
-                // rule integrates N·f_dl exactly: ∫N_a f_dl = (L/2)(p_m − p'/3), ∫N_b f_dl =
-                // (L/2)(p_m + p'/3), p_m and p' the value and ξ-derivative at the midpoint.
-                // With x(ξ) = x_m + ξ (L/2) e and d = (û + x/R) S, S = (1 + q)^(-1/2):
-                // q' = (L/R)(û + x_m/R)·e = (L/R) c_m/S, c' = (L/2)S/R − ½S²q' c_m and
-                // (d − c e)' = −½ S² q' (d − c e), so p' = p_m·G with
-                // G = ∂ln f/∂sin² (sin²)' + ∂ln f/∂q q' − ½ (S² q' + (sin²)'/sin²).
-                // As S/S⁻¹ = 1 and sin² = 1 − c_m², c' = ½ (L/R) S sin² and (sin²)' =
-                // −(L/R) S c_m sin², so the last bracket vanishes and
-                // G = (L/R) c_m (∂ln f/∂q S⁻¹ − S sin² ∂ln f/∂sin²).
-                let (s, s_inv) = frame.sqrt_1p_pair(m.q);
-                let g = len * r_inv * cm * (d_q * s_inv - s * sin2_d_sin2);
-                let v = (m.dir - cm * e) * (0.5 * len * f_over_sin);
-                (v * (1.0 - g * THIRD), v * (1.0 + g * THIRD))
-            } else {
-                // Any other rule: the force law corrected to first order at each point.
-                let (xa, xb) = (pos[el.node_a as usize], pos[el.node_b as usize]);
-                let inv_sin_m = inv_sin2m.sqrt();
-                let fm = f_over_sin / inv_sin_m;
-                let half_inv_sin2m = 0.5 * inv_sin2m;
-                let d_sin2 = inv_sin2m * sin2_d_sin2;
-                let (mut fa, mut fb) = (DVec3::ZERO, DVec3::ZERO);
-                for &(na, nb, w) in &self.quadrature {
-                    let x = na * xa + nb * xb;
-                    let q = frame.q(x);
-                    let d = frame.direction(x, q);
-                    let c = d.dot(e);
-                    let ds2 = (1.0 - c * c) - m.sin2;
-                    let fq = fm * (1.0 + d_sin2 * ds2 + d_q * (q - m.q));
-                    let p = (d - c * e) * (fq * len * w * inv_sin_m * (1.0 - half_inv_sin2m * ds2));
-                    fa += na * p;
-                    fb += nb * p;
-                }
-                (fa, fb)
-            };
+            let (fa, fb) = forces;
             thrust += fa + fb;
+            let el = &elements[k];
             // SAFETY: node numbers are < n_nodes ≤ force.len() (asserted in `forces`).
             unsafe {
                 *node_mut(force, el.node_a) += fa;
@@ -333,6 +253,136 @@ impl Model {
         }
         thrust
     }
+
+    /// Nodal forces (a, b), N, of the propulsion on main element k, or `None` when it has
+    /// none (parallel to the wind, or its tether at V ≤ 0).
+    #[inline(never)]
+    fn element_propulsion(
+        &self,
+        frame: &TidalFrame,
+        law: &PropulsionLaw,
+        pos: &[DVec3],
+        input: &ActuatorInput,
+        buffers: &ForceBuffers,
+        k: usize,
+    ) -> Option<(DVec3, DVec3)> {
+        let model = &self.force_model;
+        let pic = model.kind == ForceModelKind::Pic;
+        let main = &buffers.main;
+        let (dir, cm, sin2, q) = (main.dir.get(k), main.cos[k], main.sin2[k], main.q[k]);
+        let tether = self.tether_of[k] as usize;
+        let voltage = input.voltage_v[tether];
+        if sin2 <= 1e-24 || voltage <= 0.0 {
+            return None;
+        }
+        let (u2_wind, scale_power) = (law.u2_wind, law.scale_power);
+        let u2 = u2_wind * sin2;
+        let scale = law.coeff.scale * pow1p(q, scale_power);
+        // f/sin (what multiplies d − c e), 1/sin², and sin² ∂ln f/∂sin², ∂ln f/∂q (the
+        // factor 1/(1 + q) ≈ 1 − 1e-7 left out of the latter multiplies a 1e-8
+        // correction). Written with one division and one square root per element.
+        let (f_over_sin, inv_sin2m, sin2_d_sin2, d_q) = if pic {
+            // ln f = ln scale + ln u² − ½ ln(exp(a u²/V) − 1).
+            let ex = main.exp[k];
+            let u2_over_v = u2 * law.inv_voltage[tether];
+            let arg = main.exponent[k] * u2_over_v;
+            let em1 = if arg > 0.25 {
+                ex - 1.0
+            } else {
+                exp_m1_small(arg)
+            };
+            let inv = 1.0 / (sin2 * em1);
+            let inv_sin2m = em1 * inv;
+            let ratio = 0.5 * ex * sin2 * inv; // ½ eˣ / (eˣ − 1)
+            (
+                scale * u2 * inv.sqrt(),
+                inv_sin2m,
+                1.0 - ratio * arg,
+                scale_power - ratio * u2_over_v * PIC_EXPONENT_PER_LN_R * 0.5,
+            )
+        } else {
+            // f = scale (V − V_w) U sin, so f/sin needs no root.
+            let inv_sin2m = 1.0 / sin2;
+            let f_over_sin = scale * (voltage - model.wind_potential_v).max(0.0) * u2_wind.sqrt();
+            (f_over_sin, inv_sin2m, 0.5, scale_power)
+        };
+        let el = &self.elements[k];
+        let (e, len) = (buffers.unit.get(k), buffers.length_m[k]);
+        if self.quadrature.len() == 2 {
+            // f_dl(ξ) = f (d − c e)/sin is linear in ξ along the element to round-off (its
+            // curvature is of relative order (L_e/r)² ≈ 1e-16), and the 2-point rule
+            // integrates N·f_dl exactly: ∫N_a f_dl = (L/2)(p_m − p'/3), ∫N_b f_dl =
+            // (L/2)(p_m + p'/3), p_m and p' the value and ξ-derivative at the midpoint.
+            // With x(ξ) = x_m + ξ (L/2) e and d = (û + x/R) S, S = (1 + q)^(-1/2):
+            // q' = (L/R)(û + x_m/R)·e = (L/R) c_m/S, c' = (L/2)S/R − ½S²q' c_m and
+            // (d − c e)' = −½ S² q' (d − c e), so p' = p_m·G with
+            // G = ∂ln f/∂sin² (sin²)' + ∂ln f/∂q q' − ½ (S² q' + (sin²)'/sin²).
+            // As S/S⁻¹ = 1 and sin² = 1 − c_m², c' = ½ (L/R) S sin² and (sin²)' =
+            // −(L/R) S c_m sin², so the last bracket vanishes and
+            // G = (L/R) c_m (∂ln f/∂q S⁻¹ − S sin² ∂ln f/∂sin²).
+            let (s, s_inv) = frame.sqrt_1p_pair(q);
+            let g = len * frame.inv_distance() * cm * (d_q * s_inv - s * sin2_d_sin2);
+            let v = (dir - cm * e) * (0.5 * len * f_over_sin);
+            return Some((v * (1.0 - g * THIRD), v * (1.0 + g * THIRD)));
+        }
+        // Any other rule: the force law corrected to first order at each point.
+        let (xa, xb) = (pos[el.node_a as usize], pos[el.node_b as usize]);
+        let inv_sin_m = inv_sin2m.sqrt();
+        let fm = f_over_sin / inv_sin_m;
+        let half_inv_sin2m = 0.5 * inv_sin2m;
+        let d_sin2 = inv_sin2m * sin2_d_sin2;
+        let (mut fa, mut fb) = (DVec3::ZERO, DVec3::ZERO);
+        for &(na, nb, w) in &self.quadrature {
+            let x = na * xa + nb * xb;
+            let q_x = frame.q(x);
+            let d = frame.direction(x, q_x);
+            let c = d.dot(e);
+            let ds2 = (1.0 - c * c) - sin2;
+            let fq = fm * (1.0 + d_sin2 * ds2 + d_q * (q_x - q));
+            let p = (d - c * e) * (fq * len * w * inv_sin_m * (1.0 - half_inv_sin2m * ds2));
+            fa += na * p;
+            fb += nb * p;
+        }
+        Some((fa, fb))
+    }
+}
+
+/// The end of the lanes: the unit vector and length of each element.
+struct GeometryOut<'a> {
+    x: &'a mut [f64],
+    y: &'a mut [f64],
+    z: &'a mut [f64],
+    length_m: &'a mut [f64],
+}
+
+/// Midpoint geometry of main element k for any distance from the reference (what
+/// [`lanes::midpoints_near`] computes for the near ones).
+#[cold]
+fn midpoint_any(
+    frame: &TidalFrame,
+    law: &PropulsionLaw,
+    unit: &Lanes3,
+    main: &mut MainLanes,
+    k: usize,
+) {
+    let (xm, e) = (main.mid.get(k), unit.get(k));
+    let q = frame.q(xm);
+    let dir = frame.direction(xm, q);
+    let cos = dir.dot(e);
+    let sin2 = 1.0 - cos * cos;
+    let exponent = law.coeff.exponent_per_u2_over_v + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p(q);
+    main.dir.set(k, dir);
+    (main.cos[k], main.sin2[k], main.q[k], main.exponent[k]) = (cos, sin2, q, exponent);
+    main.exp[k] = exponent * law.u2_wind * sin2 * main.inv_voltage[k];
+}
+
+/// Whether the lanes' result of main element k is right (it is in the common case of
+/// [`lanes::pic_two_point`]).
+#[inline(always)]
+fn lane_applies(law: &PropulsionLaw, main: &MainLanes, k: usize) -> bool {
+    let (sin2, iv, q) = (main.sin2[k], main.inv_voltage[k], main.q[k]);
+    let arg = main.exponent[k] * (law.u2_wind * sin2 * iv);
+    sin2 > 1e-24 && iv > 0.0 && arg > 0.25 && q.abs() < 1e-5
 }
 
 /// Per-evaluation constants of the propulsive force law.

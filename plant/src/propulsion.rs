@@ -138,7 +138,7 @@ pub(crate) const PIC_EXPONENT_PER_LN_R: f64 = PROTON_MASS_KG / ELEMENTARY_CHARGE
 #[inline]
 pub(crate) fn pow1p(q: f64, p: f64) -> f64 {
     if q.abs() < 1e-5 {
-        1.0 + q * p * (1.0 + q * (p - 1.0) * 0.5)
+        pow1p_series(q, p)
     } else {
         crate::dynamics::far_power(q, p)
     }
@@ -148,10 +148,23 @@ pub(crate) fn pow1p(q: f64, p: f64) -> f64 {
 #[inline]
 pub(crate) fn ln1p(q: f64) -> f64 {
     if q.abs() < 1e-5 {
-        q * (1.0 - q * (0.5 - q / 3.0))
+        ln1p_series(q)
     } else {
         far_ln1p(q)
     }
+}
+
+/// (1 + q)^p by its series (exact to round-off for |q| < 1e-5), shared by the branchy and
+/// the batched force paths so that both round identically.
+#[inline(always)]
+pub(crate) fn pow1p_series(q: f64, p: f64) -> f64 {
+    1.0 + q * p * (1.0 + q * (p - 1.0) * 0.5)
+}
+
+/// ln(1 + q) by its series (exact to round-off for |q| < 1e-5).
+#[inline(always)]
+pub(crate) fn ln1p_series(q: f64) -> f64 {
+    q * (1.0 - q * (0.5 - q / 3.0))
 }
 
 #[cold]
