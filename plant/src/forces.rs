@@ -222,9 +222,7 @@ impl Model {
         }
         // The exponentials, independent of each other.
         if pic {
-            for x in &mut main.exp[..n] {
-                *x = x.exp();
-            }
+            lanes::exp_in_place(&mut main.exp[..n]);
         }
         let two_point_pic = pic && self.quadrature.len() == 2;
         // Whether the lanes hold every element's forces (else element by element).

@@ -21,3 +21,58 @@ pub fn rotate_about(v: DVec3, axis: DVec3, angle_rad: f64) -> DVec3 {
     let (s, c) = angle_rad.sin_cos();
     v * c + axis.cross(v) * s + axis * axis.dot(v) * (1.0 - c)
 }
+
+/// eˣ without a branch or a call, so that a loop of it vectorizes, for |x| < 700 (the caller
+/// checks the range; outside it the value is wrong). The argument reduction and the rational
+/// approximation of fdlibm's `e_exp.c` (x = k ln2 + r, |r| ≤ ½ ln2, error < 1 ulp), with k
+/// rounded by the 1.5·2⁵² shift instead of a conversion.
+#[inline(always)]
+pub fn exp_in_range(x: f64) -> f64 {
+    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    const INV_LN2: f64 = 1.442_695_040_888_963_387_00;
+    const P1: f64 = 1.666_666_666_666_660_190_37e-1;
+    const P2: f64 = -2.777_777_777_701_559_338_42e-3;
+    const P3: f64 = 6.613_756_321_437_934_361_17e-5;
+    const P4: f64 = -1.653_390_220_546_525_153_90e-6;
+    const P5: f64 = 4.138_136_797_057_238_460_39e-8;
+    // Adding 1.5·2⁵² rounds to an integer (to nearest even) and leaves k in the low bits.
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    let shifted = x * INV_LN2 + SHIFT;
+    let k = shifted - SHIFT;
+    let k_bits = shifted.to_bits().wrapping_sub(SHIFT.to_bits());
+    let hi = x - k * LN2_HI;
+    let lo = k * LN2_LO;
+    let r = hi - lo;
+    let t = r * r;
+    let c = r - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))));
+    let y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi);
+    // 2^k for |k| < 1022, from its exponent bits.
+    y * f64::from_bits(k_bits.wrapping_add(1023) << 52)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::exp_in_range;
+
+    /// Distance in units in the last place between two positive finite values.
+    fn ulps(a: f64, b: f64) -> u64 {
+        a.to_bits().abs_diff(b.to_bits())
+    }
+
+    #[test]
+    fn exp_in_range_is_within_one_ulp_of_the_library_exp() {
+        let mut worst = 0;
+        // Dense over the force law's arguments, sparse over the whole range.
+        let dense = (0..200_000).map(|i| 0.25 + i as f64 * 5e-5);
+        let wide = (-70_000..70_000).map(|i| i as f64 * 0.01 + 0.003_7);
+        for x in dense.chain(wide) {
+            let (got, want) = (exp_in_range(x), x.exp());
+            worst = worst.max(ulps(got, want));
+            assert!(ulps(got, want) <= 1, "exp({x}) = {got:e}, library {want:e}");
+        }
+        assert_eq!(exp_in_range(0.0), 1.0);
+        assert!(ulps(exp_in_range(1.0), std::f64::consts::E) <= 1);
+        println!("largest difference from the library exp: {worst} ulp");
+    }
+}

@@ -9,7 +9,7 @@
 //! there (the loops report whether any is).
 
 use crate::dynamics::{TidalFrame, inv_sqrt_1p_series, sqrt_1p_series};
-use crate::math::DVec3;
+use crate::math::{DVec3, exp_in_range};
 use crate::propulsion::{PIC_EXPONENT_PER_LN_R, ln1p_series, pow1p_series};
 
 /// Three coordinates of one vector per element.
@@ -210,4 +210,19 @@ pub(super) fn pic_two_point(
         (bx[k], by[k], bz[k]) = (vx * wb, vy * wb, vz * wb);
     }
     usual
+}
+
+/// eˣ of every value in place: in lanes when all are in the range of [`exp_in_range`], else
+/// by the library.
+#[inline(never)]
+pub(super) fn exp_in_place(values: &mut [f64]) {
+    if values.iter().fold(true, |all, x| all & (x.abs() < 700.0)) {
+        for x in values {
+            *x = exp_in_range(*x);
+        }
+    } else {
+        for x in values {
+            *x = x.exp();
+        }
+    }
 }
