@@ -66,7 +66,7 @@ impl SourceRef {
 /// `#[repr(C)]` with fixed arrays: ~100 KiB written in place in shared memory; only the first
 /// `n_main` / `n_nodes` entries are meaningful.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.PlantState.v2")]
+#[type_name("esail.PlantState.v3")]
 #[repr(C)]
 pub struct PlantState {
     /// Header; `seq` counts published states.
@@ -99,6 +99,23 @@ pub struct PlantState {
     pub ru_force_applied_n: [Vec3; MAX_MAIN_TETHERS],
     /// Hub torque applied in that step, N·m (S axes; ignored by the lumped-mass hub).
     pub hub_torque_applied_nm: Vec3,
+    /// 1 when the plant has a rigid hub with attitude (`model = "rigid-hub"`, physics.md §4)
+    /// and the `hub_*`, `nutation_rad` and `libration_rad` fields are meaningful; 0 for the
+    /// lumped-mass hub and the reduced model (the fields are then 0).
+    pub rigid_hub: u32,
+    /// Padding, always 0.
+    pub reserved_hub: u32,
+    /// Hub axis (unit, the cylinder's symmetry axis), S axes.
+    pub hub_axis: Vec3,
+    /// Hub angular velocity in the hub's own frame (z along the hub axis), rad/s: what a
+    /// gyro on the hub reads. Its z component is the hub's spin rate.
+    pub hub_angular_velocity_hub_rad_s: Vec3,
+    /// Nutation: angle between the hub axis and the true spin axis `spin_axis_true`, rad.
+    pub nutation_rad: f64,
+    /// In-plane libration of each main tether, rad: the signed angle about the hub axis from
+    /// the hub-fixed radial direction of its attachment point to the chord attachment point →
+    /// remote unit (positive with the spin).
+    pub libration_rad: [f64; MAX_MAIN_TETHERS],
     /// Total propulsive (solar-wind) force on the sail, N.
     pub thrust_n: Vec3,
     /// Solar-wind speed at this time, m/s.
@@ -184,7 +201,7 @@ pub struct PlantCounters {
 
 /// The geometric spin-vector estimate computed from one plant state.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.Estimate.v2")]
+#[type_name("esail.Estimate.v3")]
 #[repr(C)]
 pub struct Estimate {
     /// Header; `sim_time_s` and `step` are those of the source state.
@@ -222,6 +239,18 @@ pub struct Estimate {
     pub hub_pos_helio_m: Vec3,
     /// Hub velocity, heliocentric, m/s.
     pub hub_vel_helio_m_s: Vec3,
+    /// 1 when the plant has a rigid hub and the hub fields below are meaningful (the hub's
+    /// gyro and attitude, passed through from [`PlantState`]); 0 otherwise (fields 0).
+    pub hub_rate_valid: u32,
+    /// Padding, always 0.
+    pub reserved_hub: u32,
+    /// Hub axis (unit), S axes.
+    pub hub_axis: Vec3,
+    /// Hub angular velocity in the hub frame (z along the hub axis), rad/s.
+    pub hub_angular_velocity_hub_rad_s: Vec3,
+    /// Nutation: angle between the hub axis and the estimated spin axis `spin_axis`, rad
+    /// (0 when `valid` or `hub_rate_valid` is 0).
+    pub nutation_rad: f64,
 }
 
 /// Bits of [`Command::actuators`]: which actuators the command drives. An actuator whose bit
@@ -237,7 +266,7 @@ pub mod actuators {
 
 /// The controller's command, computed from one estimate.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.Command.v2")]
+#[type_name("esail.Command.v3")]
 #[repr(C)]
 pub struct Command {
     /// Header; `sim_time_s` and `step` are those of the source state.
@@ -297,7 +326,7 @@ pub enum ControlKind {
 
 /// A message from the bench to the processes: start, stop, scenario events, setpoints.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.BenchControl.v2")]
+#[type_name("esail.BenchControl.v3")]
 #[repr(C)]
 pub struct BenchControl {
     /// Header; `sim_time_s` is when the event takes effect.
@@ -346,7 +375,7 @@ pub enum Phase {
 
 /// Heartbeat and status of one process.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.Status.v2")]
+#[type_name("esail.Status.v3")]
 #[repr(C)]
 pub struct Status {
     /// Header; `sim_time_s` is the last simulated time the process handled.

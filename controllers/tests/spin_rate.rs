@@ -84,7 +84,7 @@ fn saturates_at_the_force_limit_and_counts() {
 }
 
 #[test]
-fn hub_torque_term_when_a_hub_rate_is_known() {
+fn hub_torque_term_when_the_estimate_carries_a_hub_rate() {
     let lp = first_estimate();
     let mut law = SpinRateLaw::new(&LawConfig::default());
     let mut cmd = Box::new(Command::zeroed());
@@ -94,14 +94,30 @@ fn hub_torque_term_when_a_hub_rate_is_known() {
         0,
         "lumped hub: no hub torque"
     );
-    law.set_hub_rate(Some((DVec3::Z, 0.0044)));
-    law.compute(&lp.estimate, &setpoint(0.0045), &mut cmd);
+    let mut estimate = lp.estimate;
+    estimate.hub_rate_valid = 1;
+    let tilted = DVec3::new(0.0, 0.6, 0.8);
+    estimate.hub_axis = tilted.to_array();
+    estimate.hub_angular_velocity_hub_rad_s = [1e-5, -2e-5, 0.0044];
+    law.compute(&estimate, &setpoint(0.0045), &mut cmd);
     assert_eq!(cmd.actuators, actuators::THRUST | actuators::HUB_TORQUE);
-    assert!((cmd.hub_torque_nm[2] - 10.0 * 1e-4).abs() < 1e-15);
-    law.set_hub_rate(Some((DVec3::Z, 0.0)));
-    law.compute(&lp.estimate, &setpoint(0.0045), &mut cmd);
-    assert_eq!(cmd.hub_torque_nm, [0.0, 0.0, 0.01], "saturated at 0.01 N·m");
+    let torque = DVec3::from_array(cmd.hub_torque_nm);
+    assert!(
+        (torque - tilted * (10.0 * 1e-4)).length() < 1e-15,
+        "k_c (Ω_des − Ω_hub) about the hub axis, transverse rates ignored: {torque}"
+    );
+    estimate.hub_angular_velocity_hub_rad_s = [0.0; 3];
+    law.compute(&estimate, &setpoint(0.0045), &mut cmd);
+    let torque = DVec3::from_array(cmd.hub_torque_nm);
+    assert!(
+        (torque - tilted * 0.01).length() < 1e-15,
+        "saturated at 0.01 N·m"
+    );
     assert_eq!(cmd.saturated, 1);
+    // A corrupt hub reading disables the hub term; the thrust term still acts.
+    estimate.hub_angular_velocity_hub_rad_s = [0.0, 0.0, f64::NAN];
+    law.compute(&estimate, &setpoint(0.0045), &mut cmd);
+    assert_eq!(cmd.actuators, actuators::THRUST);
 }
 
 #[test]

@@ -86,6 +86,7 @@ impl Estimator {
                 [0.0; 3]
             };
         }
+        copy_hub(state, out);
         let t = state.header.sim_time_s;
         match self.attitude(state, count) {
             Some((axis_s, c_s_o)) => {
@@ -122,6 +123,9 @@ impl Estimator {
                     out.coning_rad[i] = 0.0;
                     out.adjacent_angle_rad[i] = 0.0;
                     out.coplanarity_m[i] = 0.0;
+                }
+                if out.hub_rate_valid == 1 {
+                    out.nutation_rad = angle_rad(DVec3::from_array(out.hub_axis), axis_s);
                 }
                 copy_attitude(out, &mut self.last_valid);
             }
@@ -186,6 +190,32 @@ impl Estimator {
         }
         Some((axis, c_s_o))
     }
+}
+
+/// Passes the rigid hub's gyro and attitude through from the state (a hub sensor, not a
+/// geometric estimate); the nutation is set once the spin axis is known.
+fn copy_hub(state: &PlantState, out: &mut Estimate) {
+    let valid = state.rigid_hub == 1
+        && state.hub_axis.iter().all(|c| c.is_finite())
+        && state
+            .hub_angular_velocity_hub_rad_s
+            .iter()
+            .all(|c| c.is_finite());
+    out.hub_rate_valid = valid as u32;
+    out.reserved_hub = 0;
+    out.nutation_rad = 0.0;
+    if valid {
+        out.hub_axis = state.hub_axis;
+        out.hub_angular_velocity_hub_rad_s = state.hub_angular_velocity_hub_rad_s;
+    } else {
+        out.hub_axis = [0.0; 3];
+        out.hub_angular_velocity_hub_rad_s = [0.0; 3];
+    }
+}
+
+/// Angle between two vectors, rad, accurate for tiny angles (atan2 of |a × b| and a · b).
+fn angle_rad(a: DVec3, b: DVec3) -> f64 {
+    a.cross(b).length().atan2(a.dot(b))
 }
 
 /// Copies every field an estimate carries about the sail (not header, source, positions).

@@ -42,7 +42,9 @@ impl Plant {
         state.solar_wind_speed_m_s = self.solar_wind_speed_m_s();
         let mut inv = self.model.invariants(&self.pos, &self.vel);
         self.include_rigid_hub(&mut inv); // no-op for the lumped hub
-        state.spin_axis_true = inv.angular_momentum_nms.normalize_or_zero().to_array();
+        let spin_axis = inv.angular_momentum_nms.normalize_or_zero();
+        state.spin_axis_true = spin_axis.to_array();
+        self.write_hub_state(spin_axis, state);
         state.energy_internal_j = inv.energy_j();
         state.angular_momentum_internal_nms = inv.angular_momentum_nms.to_array();
         state.slack_elements = totals.slack_elements;

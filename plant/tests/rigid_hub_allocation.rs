@@ -57,4 +57,28 @@ fn rigid_hub_step_and_write_state_do_not_allocate_and_report_the_hub() {
     assert!((h - hub.angular_momentum_total_nms).length() < 1e-9 * h.length());
     assert!((state.energy_internal_j - hub.energy_internal_j).abs() < 1e-9 * hub.energy_internal_j);
     assert_eq!(state.hub_torque_applied_nm, input.hub_torque_nm.to_array());
+    // The bus fields of the hub are those of the diagnostics.
+    assert_eq!(state.rigid_hub, 1);
+    assert_eq!(state.hub_axis, hub.hub_axis.to_array());
+    assert_eq!(
+        state.hub_angular_velocity_hub_rad_s,
+        hub.angular_velocity_hub_rad_s.to_array()
+    );
+    assert!(hub.nutation_deg > 0.0, "the tilting torque nutates the hub");
+    assert!((state.nutation_rad.to_degrees() - hub.nutation_deg).abs() < 1e-9 * hub.nutation_deg);
+    for (t, libration_deg) in hub.libration_deg.iter().enumerate() {
+        assert!((state.libration_rad[t].to_degrees() - libration_deg).abs() < 1e-12);
+    }
+    assert!(
+        state.libration_rad[hub.libration_deg.len()..]
+            .iter()
+            .all(|&l| l == 0.0)
+    );
+    // A lumped hub reports none, even in a sample that held a rigid hub's state.
+    let mut lumped = Plant::new(&SailConfig::default()).unwrap();
+    lumped.write_state(&mut state);
+    assert_eq!(state.rigid_hub, 0);
+    assert_eq!(state.hub_angular_velocity_hub_rad_s, [0.0; 3]);
+    assert_eq!(state.nutation_rad, 0.0);
+    assert!(state.libration_rad.iter().all(|&l| l == 0.0));
 }

@@ -191,7 +191,8 @@ fn second_controller_and_other_payload_layout_are_refused() {
     );
     let text = err.to_string();
     assert!(
-        text.contains("payload layout v2") && text.contains("the run uses another"),
+        text.contains(&format!("payload layout v{}", esail_bus::LAYOUT_VERSION))
+            && text.contains("the run uses another"),
         "{text}"
     );
 
@@ -313,7 +314,8 @@ fn estimator_refuses_a_run_of_another_payload_layout() {
     assert!(!status.success());
     let log = estimator.log_text();
     assert!(
-        log.contains("payload layout v2") && log.contains(&format!("esail/{prefix}/state")),
+        log.contains(&format!("payload layout v{}", esail_bus::LAYOUT_VERSION))
+            && log.contains(&format!("esail/{prefix}/state")),
         "{log}"
     );
     drop(foreign);

@@ -9,6 +9,13 @@ use glam::DVec3;
 /// Sail angles below this make the clock angle meaningless: no clock error is computed, degrees.
 const CLOCK_UNDEFINED_BELOW_DEG: f64 = 0.5;
 
+/// The spin rate has settled when it stays within this fraction of the spin-rate step
+/// (|Ω setpoint − Ω| when the setpoint came into force) of the setpoint.
+const SPIN_SETTLE_FRACTION: f64 = 0.02;
+
+/// Smallest spin-rate settling band, rad/s (a setpoint equal to the rate in force).
+const SPIN_SETTLE_BAND_MIN_RAD_S: f64 = 1e-7;
+
 /// Parameters of the control metrics.
 #[derive(Debug, Clone)]
 pub struct ControlParams {
@@ -45,6 +52,8 @@ pub struct ControlMetrics {
     clock_error_last: Option<f64>,
     clock_error_max: Option<f64>,
     spin_error_last: Option<f64>,
+    spin_band_rad_s: f64,
+    spin_settled_since: Option<f64>,
     step_from: Option<f64>,
     step_direction: f64,
     settled_since: Option<f64>,
@@ -68,6 +77,10 @@ impl ControlMetrics {
             self.step_direction = (sp.sail_angle_deg - alpha).signum();
             self.settled_since = None;
             self.overshoot_deg = 0.0;
+            self.spin_band_rad_s = (SPIN_SETTLE_FRACTION
+                * (sp.spin_rate_rad_s - t.spin_rate_rad_s).abs())
+            .max(SPIN_SETTLE_BAND_MIN_RAD_S);
+            self.spin_settled_since = None;
         }
         self.states += 1;
         self.first.get_or_insert((time, alpha));
@@ -82,7 +95,13 @@ impl ControlMetrics {
             self.clock_error_max =
                 Some(self.clock_error_max.map_or(clock_err, |m| m.max(clock_err)));
         }
-        self.spin_error_last = Some((t.spin_rate_rad_s - sp.spin_rate_rad_s).abs());
+        let spin_err = (t.spin_rate_rad_s - sp.spin_rate_rad_s).abs();
+        self.spin_error_last = Some(spin_err);
+        if spin_err <= self.spin_band_rad_s {
+            self.spin_settled_since.get_or_insert(time);
+        } else {
+            self.spin_settled_since = None;
+        }
         if err.abs() <= p.settle_band_deg {
             self.settled_since.get_or_insert(time);
         } else {
@@ -144,6 +163,12 @@ impl ControlMetrics {
             ("control.clock_angle_error_max_deg", self.clock_error_max),
             ("control.spin_rate_error_rad_s", self.spin_error_last),
             ("control.settling_time_s", settling),
+            (
+                "control.spin_rate_settling_time_s",
+                self.spin_settled_since
+                    .zip(self.step_from)
+                    .map(|(since, from)| (since - from).max(0.0)),
+            ),
             (
                 "control.overshoot_deg",
                 seen.then_some(self.overshoot_deg.max(0.0)),

@@ -17,6 +17,7 @@
 
 pub mod control;
 pub mod histogram;
+pub mod hub;
 pub mod stability;
 pub mod timing;
 pub mod truth;
@@ -25,6 +26,7 @@ use crate::scenario::SetpointDeg;
 use control::{ControlMetrics, ControlParams};
 use esail_bus::{Command, Estimate, PlantCounters, PlantState};
 use glam::DVec3;
+use hub::HubMetrics;
 use stability::StabilityMetrics;
 use std::collections::BTreeMap;
 use timing::TimingMetrics;
@@ -97,6 +99,7 @@ pub struct Metrics {
     pub timing: TimingMetrics,
     stability: StabilityMetrics,
     control: ControlMetrics,
+    hub: HubMetrics,
     counters_before: PlantCounters,
     counters_last: Option<PlantCounters>,
     ticks: u64,
@@ -122,6 +125,7 @@ impl Metrics {
             window_s,
             stability: StabilityMetrics::default(),
             control: ControlMetrics::default(),
+            hub: HubMetrics::default(),
             counters_before: PlantCounters::default(),
             counters_last: None,
             ticks: 0,
@@ -165,6 +169,7 @@ impl Metrics {
         let truth = Truth::of(s);
         self.stability.on_state(s, &truth, self.params.has_aux);
         self.control.on_state(&self.params.control, s, &truth);
+        self.hub.on_state(&self.params.control, s);
         self.counters_last = Some(s.counters);
         self.ticks += 1;
         self.watchdog_ticks += u64::from(s.watchdog_active != 0);
@@ -317,6 +322,9 @@ impl Metrics {
             put(k, x);
         }
         for (k, x) in self.control.values(&self.params.control) {
+            put(k, x);
+        }
+        for (k, x) in self.hub.values() {
             put(k, x);
         }
         v

@@ -24,6 +24,11 @@ pub struct HistoryPoint {
     pub clock_setpoint_deg: f64,
     /// True spin rate, rad/s.
     pub spin_rate_rad_s: f64,
+    /// Setpoint spin rate, rad/s.
+    pub spin_setpoint_rad_s: f64,
+    /// The rigid hub's spin rate about its axis, rad/s, and its nutation, degrees (`None`
+    /// without a rigid hub).
+    pub hub: Option<(f64, f64)>,
     /// Coning angle per tether, degrees.
     pub coning_deg: Vec<f64>,
     /// Root tension per main tether, N.
@@ -68,6 +73,13 @@ impl History {
             clock_angle_deg: t.clock_angle_deg,
             clock_setpoint_deg: setpoint.clock_angle_deg,
             spin_rate_rad_s: t.spin_rate_rad_s,
+            spin_setpoint_rad_s: setpoint.spin_rate_rad_s,
+            hub: (s.rigid_hub == 1).then(|| {
+                (
+                    s.hub_angular_velocity_hub_rad_s[2],
+                    s.nutation_rad.to_degrees(),
+                )
+            }),
             coning_deg: t.coning_deg[..n].to_vec(),
             tension_main_n: s.tension_main_root_n[..n].to_vec(),
             voltage_kv: s.voltage_applied_v[..n].iter().map(|v| v / 1e3).collect(),

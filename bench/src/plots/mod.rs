@@ -272,6 +272,19 @@ pub fn render_all(
             false,
         )?,
     ));
+    let has_hub = history.points.iter().any(|p| p.hub.is_some());
+    let mut spin_series = vec![
+        ("true".into(), series(|p| p.spin_rate_rad_s)),
+        ("setpoint".into(), series(|p| p.spin_setpoint_rad_s)),
+    ];
+    if has_hub {
+        let hub = history
+            .points
+            .iter()
+            .filter_map(|p| p.hub.map(|h| (p.t_s, h.0)))
+            .collect();
+        spin_series.push(("hub".into(), hub));
+    }
     out.push((
         "spin_rate.svg",
         line_plot(
@@ -279,10 +292,28 @@ pub fn render_all(
             "Spin rate Ω",
             t,
             "rad/s",
-            &[("true".into(), series(|p| p.spin_rate_rad_s))],
+            &spin_series,
             false,
         )?,
     ));
+    if has_hub {
+        let nutation = history
+            .points
+            .iter()
+            .filter_map(|p| p.hub.map(|h| (p.t_s, h.1)))
+            .collect();
+        out.push((
+            "hub_nutation.svg",
+            line_plot(
+                "hub_nutation.svg",
+                "Nutation of the rigid hub (hub axis against the spin axis)",
+                t,
+                "degrees",
+                &[("nutation".into(), nutation)],
+                false,
+            )?,
+        ));
+    }
     out.push((
         "coning.svg",
         line_plot(
@@ -386,5 +417,30 @@ mod tests {
         assert!(sail.contains("<polyline"), "no line drawn");
         let lateness = &plots[0].1;
         assert!(lateness.contains("floor"));
+        assert!(
+            !names.contains(&"hub_nutation.svg"),
+            "no rigid hub, no hub plot"
+        );
+        // With a rigid hub: its rate joins the spin-rate plot and its nutation gets a plot.
+        let mut s = synthetic_state(12, 1e4, DVec3::X, 0.004, 0.0, DVec3::new(1.5e11, 0.0, 0.0));
+        s.rigid_hub = 1;
+        s.hub_angular_velocity_hub_rad_s = [0.0, 0.0, 0.0042];
+        s.nutation_rad = 0.001;
+        for k in 50..60 {
+            s.header.sim_time_s = k as f64;
+            h.offer(&s, &Truth::of(&s), &sp);
+        }
+        let plots = render_all(&h, &timing, None, Some(&floor)).unwrap();
+        let spin = &plots.iter().find(|p| p.0 == "spin_rate.svg").unwrap().1;
+        let labels: Vec<&str> = spin
+            .split("</text>")
+            .filter_map(|t| t.rsplit('>').next())
+            .map(str::trim)
+            .collect();
+        assert!(
+            labels.contains(&"hub") && labels.contains(&"setpoint"),
+            "legend: {labels:?}"
+        );
+        assert!(plots.iter().any(|p| p.0 == "hub_nutation.svg"));
     }
 }

@@ -54,6 +54,23 @@ pub struct StateRecord {
     pub slack_elements: u32,
     /// Watchdog active (0/1).
     pub watchdog_active: u32,
+    /// Applied hub torque, N·m.
+    pub hub_torque_applied_nm: Vec3,
+    /// The rigid hub's attitude and rates (`None` without a rigid hub).
+    pub hub: Option<HubRecord>,
+}
+
+/// What the recorder keeps of a rigid hub.
+#[derive(Debug, Clone, Copy)]
+pub struct HubRecord {
+    /// Hub axis, S axes.
+    pub axis: Vec3,
+    /// Angular velocity in the hub frame, rad/s.
+    pub angular_velocity_hub_rad_s: Vec3,
+    /// Nutation, degrees.
+    pub nutation_deg: f64,
+    /// In-plane libration per main tether, degrees.
+    pub libration_deg: [f64; MAX_MAIN_TETHERS],
 }
 
 impl StateRecord {
@@ -82,6 +99,13 @@ impl StateRecord {
             energy_internal_j: s.energy_internal_j,
             slack_elements: s.slack_elements,
             watchdog_active: s.watchdog_active,
+            hub_torque_applied_nm: s.hub_torque_applied_nm,
+            hub: (s.rigid_hub == 1).then(|| HubRecord {
+                axis: s.hub_axis,
+                angular_velocity_hub_rad_s: s.hub_angular_velocity_hub_rad_s,
+                nutation_deg: s.nutation_rad.to_degrees(),
+                libration_deg: s.libration_rad.map(f64::to_degrees),
+            }),
         }
     }
 }
@@ -257,6 +281,13 @@ fn state_json(s: &StateRecord) -> Value {
         "energy_internal_j": s.energy_internal_j,
         "slack_elements": s.slack_elements,
         "watchdog_active": s.watchdog_active != 0,
+        "hub_torque_applied_nm": s.hub_torque_applied_nm,
+        "hub": s.hub.map(|h| json!({
+            "axis": h.axis,
+            "angular_velocity_hub_rad_s": h.angular_velocity_hub_rad_s,
+            "nutation_deg": h.nutation_deg,
+            "libration_deg": &h.libration_deg[..n],
+        })),
     })
 }
 
@@ -272,6 +303,8 @@ fn estimate_json(e: &Estimate) -> Value {
         "euler_rate_rad_s": e.euler_rate_rad_s,
         "coning_deg": e.coning_rad[..n].iter().map(|c| c.to_degrees()).collect::<Vec<_>>(),
         "coplanarity_m": &e.coplanarity_m[..n],
+        "hub_spin_rate_rad_s": (e.hub_rate_valid == 1).then_some(e.hub_angular_velocity_hub_rad_s[2]),
+        "nutation_deg": e.nutation_rad.to_degrees(),
     })
 }
 
@@ -319,7 +352,11 @@ pub fn schemas() -> [(&'static str, Value); 6] {
                 "tension_main_root_n": nums(), "tension_aux_n": nums(),
                 "voltage_applied_v": nums(), "ru_force_applied_n": vec3s(), "thrust_n": vec3(),
                 "solar_wind_speed_m_s": num(), "energy_internal_j": num(),
-                "slack_elements": num(), "watchdog_active": {"type": "boolean"}}),
+                "slack_elements": num(), "watchdog_active": {"type": "boolean"},
+                "hub_torque_applied_nm": vec3(),
+                "hub": opt(json!({"type": "object", "properties": {
+                    "axis": vec3(), "angular_velocity_hub_rad_s": vec3(),
+                    "nutation_deg": num(), "libration_deg": nums()}}))}),
             ),
         ),
         (
@@ -329,7 +366,8 @@ pub fn schemas() -> [(&'static str, Value); 6] {
                 json!({"seq": num(), "t_s": num(), "state_seq": num(),
                 "valid": {"type": "boolean"}, "spin_axis": vec3(), "sail_angle_deg": num(),
                 "clock_angle_deg": num(), "spin_rate_rad_s": num(), "euler_deg": vec3(),
-                "euler_rate_rad_s": vec3(), "coning_deg": nums(), "coplanarity_m": nums()}),
+                "euler_rate_rad_s": vec3(), "coning_deg": nums(), "coplanarity_m": nums(),
+                "hub_spin_rate_rad_s": opt(num()), "nutation_deg": num()}),
             ),
         ),
         (

@@ -8,12 +8,12 @@ use crate::{ControlLaw, Setpoint};
 use esail_bus::{Command, Estimate, actuators};
 
 /// Tangential remote-unit forces F_i = k_t (Ω_des − Ω) (n × b_i)/‖n × b_i‖, each saturated
-/// at the force limit, and — when a hub rate is known ([`SpinRateLaw::set_hub_rate`]) — the
-/// hub torque k_c (Ω_des − Ω_hub) about the hub axis, saturated at the hub-torque limit.
+/// at the force limit, and — when the estimate carries the rigid hub's rate
+/// (`hub_rate_valid`, physics.md §4) — the hub torque k_c (Ω_des − Ω_hub) about the hub axis,
+/// saturated at the hub-torque limit (study section 6.4.2). With k_t = 0 the hub acts alone.
 pub struct SpinRateLaw {
     cfg: LawConfig,
     geom: SailGeometry,
-    hub_rate: Option<(DVec3, f64)>,
     saturated_ticks: u64,
 }
 
@@ -23,16 +23,20 @@ impl SpinRateLaw {
         SpinRateLaw {
             cfg: cfg.clone(),
             geom: SailGeometry::default(),
-            hub_rate: None,
             saturated_ticks: 0,
         }
     }
+}
 
-    /// The rigid hub's axis (unit, S axes) and its spin rate about it (rad/s), which
-    /// enable the hub-torque term; `None` (the default, and the lumped-mass hub) disables it.
-    pub fn set_hub_rate(&mut self, hub: Option<(DVec3, f64)>) {
-        self.hub_rate = hub;
+/// The rigid hub's axis (unit, S axes) and its spin rate about it (rad/s) from the estimate,
+/// or `None` for a lumped hub or a non-finite reading.
+fn hub_rate(estimate: &Estimate) -> Option<(DVec3, f64)> {
+    if estimate.hub_rate_valid != 1 {
+        return None;
     }
+    let axis = DVec3::from_array(estimate.hub_axis);
+    let rate = estimate.hub_angular_velocity_hub_rad_s[2];
+    (axis.is_finite() && rate.is_finite() && axis.length_squared() > 0.5).then_some((axis, rate))
 }
 
 impl ControlLaw for SpinRateLaw {
@@ -57,7 +61,7 @@ impl ControlLaw for SpinRateLaw {
             out.ru_force_n[i] = (self.geom.tangential(i) * magnitude).to_array();
         }
         out.actuators |= actuators::THRUST;
-        if let Some((axis, rate)) = self.hub_rate {
+        if let Some((axis, rate)) = hub_rate(estimate) {
             let mut torque = self.cfg.spin_rate.k_c * (setpoint.spin_rate_rad_s - rate);
             if torque.abs() > self.cfg.limits.hub_torque_nm {
                 torque = self.cfg.limits.hub_torque_nm.copysign(torque);

@@ -375,6 +375,13 @@ impl ReducedPlant {
             };
         }
         state.hub_torque_applied_nm = self.hub_torque_nm.to_array();
+        // A rigid disc: no hub attitude of its own (the hub torque acts on the whole disc).
+        state.rigid_hub = 0;
+        state.reserved_hub = 0;
+        state.hub_axis = [0.0; 3];
+        state.hub_angular_velocity_hub_rad_s = [0.0; 3];
+        state.nutation_rad = 0.0;
+        state.libration_rad = [0.0; MAX_MAIN_TETHERS];
         state.thrust_n = thrust.to_array();
         state.solar_wind_speed_m_s = self.cfg.model.solar_wind_speed_m_s;
         let w = self.model.body_rate(self.euler, self.rate);

@@ -91,15 +91,7 @@ impl Plant {
             let el = &hub.force_model.elements[k];
             let root_dir = (hub.pos[el.node_b as usize] - att).normalize_or_zero();
             tether_torque += (att - x0).cross(self.scratch.buffers.tension_n[k] * root_dir);
-            let r_body = hub.body.attachment_hub_m[t];
-            let radial = (rot * DVec3::new(r_body.x, r_body.y, 0.0)).normalize_or_zero();
-            let chord = self.pos[mesh.remote_unit(t)] - att;
-            let inplane = chord - chord.dot(hub_axis) * hub_axis;
-            let angle = radial
-                .cross(inplane)
-                .dot(hub_axis)
-                .atan2(radial.dot(inplane));
-            libration_deg.push(angle.to_degrees());
+            libration_deg.push(libration_rad(&hub, rot, &self.pos, mesh, t).to_degrees());
         }
         let strain = hub.force_model.strain_energy_j(&hub.pos);
         let diagnostics = HubDiagnostics {
@@ -140,6 +132,55 @@ impl Plant {
     /// lumped hub.
     pub fn hub_body(&self) -> Option<&super::HubBody> {
         self.rigid_hub.as_ref().map(|hub| &hub.body)
+    }
+}
+
+/// In-plane libration of main tether `t`, rad: the signed angle about the hub axis from the
+/// hub-fixed radial direction of its attachment point to the chord attachment point → remote
+/// unit. Reads the attachment points placed by the last force evaluation.
+fn libration_rad(
+    hub: &super::RigidHub,
+    rot: glam::DMat3,
+    pos: &[DVec3],
+    mesh: &crate::mesh::Mesh,
+    t: usize,
+) -> f64 {
+    let hub_axis = rot.z_axis;
+    let att = hub.pos[mesh.n_nodes + t];
+    let r_body = hub.body.attachment_hub_m[t];
+    let radial = (rot * DVec3::new(r_body.x, r_body.y, 0.0)).normalize_or_zero();
+    let chord = pos[mesh.remote_unit(t)] - att;
+    let inplane = chord - chord.dot(hub_axis) * hub_axis;
+    radial
+        .cross(inplane)
+        .dot(hub_axis)
+        .atan2(radial.dot(inplane))
+}
+
+impl Plant {
+    /// Fill the rigid-hub fields of the bus state (`rigid_hub`, `hub_axis`,
+    /// `hub_angular_velocity_hub_rad_s`, `nutation_rad` about `spin_axis`, `libration_rad`);
+    /// zeros for the lumped hub. Allocation-free; call after `evaluate_now` (it reads the
+    /// attachment points that evaluation placed).
+    pub(crate) fn write_hub_state(&self, spin_axis: DVec3, state: &mut esail_bus::PlantState) {
+        state.reserved_hub = 0;
+        state.libration_rad = [0.0; esail_bus::MAX_MAIN_TETHERS];
+        let Some(hub) = &self.rigid_hub else {
+            state.rigid_hub = 0;
+            state.hub_axis = [0.0; 3];
+            state.hub_angular_velocity_hub_rad_s = [0.0; 3];
+            state.nutation_rad = 0.0;
+            return;
+        };
+        let rot = hub.rotation();
+        state.rigid_hub = 1;
+        state.hub_axis = rot.z_axis.to_array();
+        state.hub_angular_velocity_hub_rad_s = hub.omega_hub_rad_s.to_array();
+        state.nutation_rad = angle_rad(rot.z_axis, spin_axis);
+        let mesh = &self.model.mesh;
+        for t in 0..mesh.n_main.min(esail_bus::MAX_MAIN_TETHERS) {
+            state.libration_rad[t] = libration_rad(hub, rot, &self.pos, mesh, t);
+        }
     }
 }
 
