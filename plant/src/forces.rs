@@ -14,8 +14,9 @@ use crate::math::DVec3;
 use crate::propulsion::{ForceCoefficients, PIC_EXPONENT_PER_LN_R, ln1p, pow1p, scale_exponent};
 
 mod lanes;
+mod pair;
 
-use lanes::{Lanes3, LawConstants, MainLanes};
+use lanes::{ElementOut, Lanes3, LawConstants, MainLanes};
 
 /// Work space of the force evaluation, allocated once per plant.
 #[derive(Debug, Clone)]
@@ -40,7 +41,10 @@ impl ForceBuffers {
             tension_n: vec![0.0; n_el],
             unit: Lanes3::new(n_el),
             length_m: vec![0.0; n_el],
-            main: MainLanes::new(n_main_el),
+            main: MainLanes::new(
+                (model.elements[..n_main_el].iter())
+                    .map(|el| (el.rest_length_m, el.axial_stiffness_n, el.damping_n_s)),
+            ),
             solve_work: vec![DVec3::ZERO; model.mesh.n_nodes],
         }
     }
@@ -96,35 +100,57 @@ impl Model {
             z: &mut buffers.unit.z[..n_el],
             length_m: &mut buffers.length_m[..n_el],
         };
-        // Pass 1: elastic forces of every element; on the main tethers (elements
-        // 0..n_main_el) also each element's midpoint and tether voltage for the force law.
-        if charged {
-            let main = &mut buffers.main;
-            let (mx, my, mz) = (
-                &mut main.mid.x[..n_main_el],
-                &mut main.mid.y[..n_main_el],
-                &mut main.mid.z[..n_main_el],
-            );
-            let inv_voltage = &mut main.inv_voltage[..n_main_el];
-            let tether_of = &self.tether_of[..n_main_el];
-            for k in 0..n_main_el {
-                let (xa, xb) = self.elastic_element(k, pos, vel, force, tension, &mut geometry);
-                let xm = 0.5 * (xa + xb);
-                (mx[k], my[k], mz[k]) = (xm.x, xm.y, xm.z);
-                inv_voltage[k] = law.inv_voltage[tether_of[k] as usize];
-            }
-        } else {
-            for k in 0..n_main_el {
+        if charged && self.force_model.kind == ForceModelKind::Pic && self.quadrature.len() == 2 {
+            // The common case: the main elements in lanes, elastic and propulsive forces
+            // together; the auxiliary ones element by element.
+            self.gather_main(&law, pos, vel, &mut buffers.main);
+            for k in n_main_el..n_el {
                 self.elastic_element(k, pos, vel, force, tension, &mut geometry);
             }
+            let out = ElementOut {
+                tension_n: &mut tension[..n_main_el],
+                unit: [geometry.x, geometry.y, geometry.z],
+                length_m: geometry.length_m,
+            };
+            let constants = law.constants();
+            let main = &mut buffers.main;
+            let usual = if self.damped {
+                lanes::main_elements::<true>(frame, &constants, main, out, n_main_el)
+            } else {
+                lanes::main_elements::<false>(frame, &constants, main, out, n_main_el)
+            };
+            if !usual {
+                self.main_elements_one_by_one(frame, &law, pos, input, buffers);
+            }
+            totals.thrust_n = self.add_main_forces(force, &buffers.main);
+        } else {
+            // Pass 1: elastic forces of every element; on the main tethers (elements
+            // 0..n_main_el) also each element's midpoint and tether voltage for the force
+            // law. Then the propulsion element by element.
+            if charged {
+                let main = &mut buffers.main;
+                let [mx, my, mz] = main.mid.cut_mut(n_main_el);
+                let inv_voltage = &mut main.inv_voltage[..n_main_el];
+                let tether_of = &self.tether_of[..n_main_el];
+                for k in 0..n_main_el {
+                    let (xa, xb) = self.elastic_element(k, pos, vel, force, tension, &mut geometry);
+                    let xm = 0.5 * (xa + xb);
+                    (mx[k], my[k], mz[k]) = (xm.x, xm.y, xm.z);
+                    inv_voltage[k] = law.inv_voltage[tether_of[k] as usize];
+                }
+            } else {
+                for k in 0..n_main_el {
+                    self.elastic_element(k, pos, vel, force, tension, &mut geometry);
+                }
+            }
+            for k in n_main_el..n_el {
+                self.elastic_element(k, pos, vel, force, tension, &mut geometry);
+            }
+            if charged {
+                totals.thrust_n = self.propulsion(frame, &law, pos, input, force, buffers);
+            }
         }
-        for k in n_main_el..n_el {
-            self.elastic_element(k, pos, vel, force, tension, &mut geometry);
-        }
-        totals.slack_elements = tension.iter().map(|&t| u32::from(t == 0.0)).sum();
-        if charged {
-            totals.thrust_n = self.propulsion(frame, &law, pos, input, force, buffers);
-        }
+        totals.slack_elements = buffers.tension_n.iter().map(|&t| u32::from(t == 0.0)).sum();
         if self.gravity == GravityModel::Quadrature {
             for (k, el) in self.elements.iter().enumerate() {
                 let (a, b) = (el.node_a as usize, el.node_b as usize);
@@ -207,46 +233,102 @@ impl Model {
         buffers: &mut ForceBuffers,
     ) -> DVec3 {
         let n = self.mesh.n_main_elements();
-        let pic = self.force_model.kind == ForceModelKind::Pic;
-        let constants = LawConstants {
-            exponent_per_u2_over_v: law.coeff.exponent_per_u2_over_v,
-            scale: law.coeff.scale,
-            scale_power: law.scale_power,
-            u2_wind: law.u2_wind,
-        };
         let (unit, main) = (&buffers.unit, &mut buffers.main);
-        if !lanes::midpoints_near(frame, &constants, unit, main, n) {
+        if !lanes::midpoints_near(frame, &law.constants(), unit, main, n) {
             for k in 0..n {
                 midpoint_any(frame, law, unit, main, k);
             }
         }
         // The exponentials, independent of each other.
-        if pic {
+        if self.force_model.kind == ForceModelKind::Pic {
             lanes::exp_in_place(&mut main.exp[..n]);
         }
-        let two_point_pic = pic && self.quadrature.len() == 2;
-        // Whether the lanes hold every element's forces (else element by element).
-        let usual = two_point_pic
-            && lanes::pic_two_point(frame, &constants, unit, &buffers.length_m, main, n);
-        let buffers = &*buffers;
-        let main = &buffers.main;
         let elements = &self.elements[..n];
         let mut thrust = DVec3::ZERO;
-        for k in 0..n {
-            let forces = if usual || (two_point_pic && lane_applies(law, main, k)) {
-                (main.force_a.get(k), main.force_b.get(k))
-            } else if let Some(f) = self.element_propulsion(frame, law, pos, input, buffers, k) {
-                f
-            } else {
+        for (k, el) in elements.iter().enumerate() {
+            if let Some((fa, fb)) = self.element_propulsion(frame, law, pos, input, buffers, k) {
+                thrust += fa + fb;
+                // SAFETY: node numbers are < n_nodes ≤ force.len() (asserted in `forces`).
+                unsafe {
+                    *node_mut(force, el.node_a) += fa;
+                    *node_mut(force, el.node_b) += fb;
+                }
+            }
+        }
+        thrust
+    }
+
+    /// Span, midpoint, span rate (damped sails) and tether 1/V of every main element into
+    /// the lanes. The caller asserts that `pos` and `vel` have the node count.
+    fn gather_main(&self, law: &PropulsionLaw, pos: &[DVec3], vel: &[DVec3], main: &mut MainLanes) {
+        let n = self.mesh.n_main_elements();
+        let elements = &self.elements[..n];
+        let tether_of = &self.tether_of[..n];
+        let [sx, sy, sz] = main.span.cut_mut(n);
+        let [mx, my, mz] = main.mid.cut_mut(n);
+        let inv_voltage = &mut main.inv_voltage[..n];
+        for (k, el) in elements.iter().enumerate() {
+            // SAFETY: node numbers are < n_nodes ≤ pos.len() (asserted in `forces`).
+            let (xa, xb) = unsafe { (node(pos, el.node_a), node(pos, el.node_b)) };
+            let (d, xm) = (xb - xa, 0.5 * (xa + xb));
+            (sx[k], sy[k], sz[k]) = (d.x, d.y, d.z);
+            (mx[k], my[k], mz[k]) = (xm.x, xm.y, xm.z);
+            inv_voltage[k] = law.inv_voltage[tether_of[k] as usize];
+        }
+        if self.damped {
+            let [rx, ry, rz] = main.span_rate.cut_mut(n);
+            for (k, el) in elements.iter().enumerate() {
+                // SAFETY: as above, vel.len() ≥ n_nodes.
+                let dv = unsafe { node(vel, el.node_b) - node(vel, el.node_a) };
+                (rx[k], ry[k], rz[k]) = (dv.x, dv.y, dv.z);
+            }
+        }
+    }
+
+    /// Replace the lanes' nodal forces of the main elements outside their common case by
+    /// the per-element force law (their elastic part, tension and geometry are right).
+    #[cold]
+    fn main_elements_one_by_one(
+        &self,
+        frame: &TidalFrame,
+        law: &PropulsionLaw,
+        pos: &[DVec3],
+        input: &ActuatorInput,
+        buffers: &mut ForceBuffers,
+    ) {
+        for k in 0..self.mesh.n_main_elements() {
+            let main = &mut buffers.main;
+            midpoint_any(frame, law, &buffers.unit, main, k);
+            let lane_is_right = lane_applies(law, main, k);
+            main.exp[k] = lanes::exp_any(main.exp[k]);
+            if lane_is_right {
                 continue;
-            };
-            let (fa, fb) = forces;
-            thrust += fa + fb;
-            let el = &elements[k];
-            // SAFETY: node numbers are < n_nodes ≤ force.len() (asserted in `forces`).
+            }
+            let (fa, fb) = self
+                .element_propulsion(frame, law, pos, input, buffers, k)
+                .unwrap_or((DVec3::ZERO, DVec3::ZERO));
+            let elastic = buffers.tension_n[k] * buffers.unit.get(k);
+            let main = &mut buffers.main;
+            main.force_a.set(k, elastic + fa);
+            main.force_b.set(k, fb - elastic);
+            main.thrust.set(k, fa + fb);
+        }
+    }
+
+    /// Add the main elements' nodal forces of the lanes into `force`; returns their total
+    /// propulsive force, N. The caller asserts that `force` has the node count.
+    fn add_main_forces(&self, force: &mut [DVec3], main: &MainLanes) -> DVec3 {
+        let n = self.mesh.n_main_elements();
+        let elements = &self.elements[..n];
+        let ([ax, ay, az], [bx, by, bz]) = (main.force_a.cut(n), main.force_b.cut(n));
+        let [tx, ty, tz] = main.thrust.cut(n);
+        let mut thrust = DVec3::ZERO;
+        for (k, el) in elements.iter().enumerate() {
+            thrust += DVec3::new(tx[k], ty[k], tz[k]);
+            // SAFETY: node numbers are < n_nodes ≤ force.len().
             unsafe {
-                *node_mut(force, el.node_a) += fa;
-                *node_mut(force, el.node_b) += fb;
+                *node_mut(force, el.node_a) += DVec3::new(ax[k], ay[k], az[k]);
+                *node_mut(force, el.node_b) += DVec3::new(bx[k], by[k], bz[k]);
             }
         }
         thrust
@@ -375,12 +457,13 @@ fn midpoint_any(
 }
 
 /// Whether the lanes' result of main element k is right (it is in the common case of
-/// [`lanes::pic_two_point`]).
+/// [`lanes::main_elements`]), from its per-element midpoint state with the exponential's
+/// argument not yet taken.
 #[inline(always)]
 fn lane_applies(law: &PropulsionLaw, main: &MainLanes, k: usize) -> bool {
     let (sin2, iv, q) = (main.sin2[k], main.inv_voltage[k], main.q[k]);
     let arg = main.exponent[k] * (law.u2_wind * sin2 * iv);
-    sin2 > 1e-24 && iv > 0.0 && arg > 0.25 && q.abs() < 1e-5
+    sin2 > 1e-24 && iv > 0.0 && arg > 0.25 && q.abs() < 1e-5 && main.exp[k].abs() < 700.0
 }
 
 /// Per-evaluation constants of the propulsive force law.
@@ -396,6 +479,16 @@ struct PropulsionLaw {
 }
 
 impl PropulsionLaw {
+    /// What the lanes need of the law.
+    fn constants(&self) -> LawConstants {
+        LawConstants {
+            exponent_per_u2_over_v: self.coeff.exponent_per_u2_over_v,
+            scale: self.coeff.scale,
+            scale_power: self.scale_power,
+            u2_wind: self.u2_wind,
+        }
+    }
+
     fn new(model: &Model, frame: &TidalFrame, wind_speed_m_s: f64, input: &ActuatorInput) -> Self {
         let mut inv_voltage = [0.0; esail_bus::MAX_MAIN_TETHERS];
         for (inv, &v) in inv_voltage.iter_mut().zip(&input.voltage_v) {

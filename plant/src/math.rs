@@ -22,22 +22,36 @@ pub fn rotate_about(v: DVec3, axis: DVec3, angle_rad: f64) -> DVec3 {
     v * c + axis.cross(v) * s + axis * axis.dot(v) * (1.0 - c)
 }
 
+/// The constants of [`exp_in_range`] (fdlibm's `e_exp.c`), for SIMD versions of it.
+pub mod exp_constants {
+    /// ln 2, leading bits (k·LN2_HI is exact for |k| < 2¹¹).
+    pub const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
+    /// ln 2 − LN2_HI.
+    pub const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    /// 1 / ln 2.
+    pub const INV_LN2: f64 = 1.442_695_040_888_963_387_00;
+    /// Coefficients of the rational approximation on |r| ≤ ½ ln 2.
+    pub const P1: f64 = 1.666_666_666_666_660_190_37e-1;
+    /// See [`P1`].
+    pub const P2: f64 = -2.777_777_777_701_559_338_42e-3;
+    /// See [`P1`].
+    pub const P3: f64 = 6.613_756_321_437_934_361_17e-5;
+    /// See [`P1`].
+    pub const P4: f64 = -1.653_390_220_546_525_153_90e-6;
+    /// See [`P1`].
+    pub const P5: f64 = 4.138_136_797_057_238_460_39e-8;
+    /// 1.5·2⁵²: adding it rounds to an integer (to nearest even) and leaves that integer
+    /// in the low bits.
+    pub const SHIFT: f64 = 6_755_399_441_055_744.0;
+}
+
 /// eˣ without a branch or a call, so that a loop of it vectorizes, for |x| < 700 (the caller
 /// checks the range; outside it the value is wrong). The argument reduction and the rational
 /// approximation of fdlibm's `e_exp.c` (x = k ln2 + r, |r| ≤ ½ ln2, error < 1 ulp), with k
 /// rounded by the 1.5·2⁵² shift instead of a conversion.
 #[inline(always)]
 pub fn exp_in_range(x: f64) -> f64 {
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
-    const INV_LN2: f64 = 1.442_695_040_888_963_387_00;
-    const P1: f64 = 1.666_666_666_666_660_190_37e-1;
-    const P2: f64 = -2.777_777_777_701_559_338_42e-3;
-    const P3: f64 = 6.613_756_321_437_934_361_17e-5;
-    const P4: f64 = -1.653_390_220_546_525_153_90e-6;
-    const P5: f64 = 4.138_136_797_057_238_460_39e-8;
-    // Adding 1.5·2⁵² rounds to an integer (to nearest even) and leaves k in the low bits.
-    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    use exp_constants::*;
     let shifted = x * INV_LN2 + SHIFT;
     let k = shifted - SHIFT;
     let k_bits = shifted.to_bits().wrapping_sub(SHIFT.to_bits());

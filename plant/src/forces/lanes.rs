@@ -1,16 +1,18 @@
-//! The propulsive force of the main tether elements in structure-of-arrays form: plain loops
-//! over f64 lanes without branches, which the compiler turns into two-wide SIMD on the
-//! default x86-64 target (SSE2), for the common case of every evaluation: all midpoints near
-//! the reference (|q| < 1e-5, the series of [`crate::dynamics`] and [`crate::propulsion`]
-//! apply) and, for `pic`, arguments of the exponential above 0.25.
+//! The main tether elements in structure-of-arrays form: plain loops over f64 lanes without
+//! branches, which the compiler turns into two-wide SIMD on the default x86-64 target (SSE2).
 //!
-//! Each loop writes the same expressions in the same order as the per-element code of
-//! [`super`], so both round identically; an element outside the common case is recomputed
-//! there (the loops report whether any is).
+//! [`main_elements`] computes, for the `pic` law under the 2-point rule, every main element's
+//! elastic and propulsive nodal forces in one loop, in the common case of every evaluation:
+//! all midpoints near the reference (|q| < 1e-5, where the series of [`crate::dynamics`] and
+//! [`crate::propulsion`] apply), arguments of the exponential in 0.25..700, the element not
+//! parallel to the wind and its tether at V > 0. It reports whether any element is outside
+//! that case; [`super`] then recomputes those element by element. The expressions are those
+//! of the per-element code in [`super`], in the same order, so both round identically.
 
-use crate::dynamics::{TidalFrame, inv_sqrt_1p_series, sqrt_1p_series};
+use super::pair::{Mask, Pair};
+use crate::dynamics::{TidalFrame, inv_sqrt_1p_series};
 use crate::math::{DVec3, exp_in_range};
-use crate::propulsion::{PIC_EXPONENT_PER_LN_R, ln1p_series, pow1p_series};
+use crate::propulsion::{PIC_EXPONENT_PER_LN_R, ln1p_series};
 
 /// Three coordinates of one vector per element.
 #[derive(Debug, Clone, Default)]
@@ -41,56 +43,89 @@ impl Lanes3 {
 
     /// The three coordinate slices cut to `n`.
     #[inline(always)]
-    fn cut(&self, n: usize) -> (&[f64], &[f64], &[f64]) {
-        (&self.x[..n], &self.y[..n], &self.z[..n])
+    pub fn cut(&self, n: usize) -> [&[f64]; 3] {
+        [&self.x[..n], &self.y[..n], &self.z[..n]]
     }
 
     /// The three coordinate slices cut to `n`, mutable.
     #[inline(always)]
-    fn cut_mut(&mut self, n: usize) -> (&mut [f64], &mut [f64], &mut [f64]) {
-        (&mut self.x[..n], &mut self.y[..n], &mut self.z[..n])
+    pub fn cut_mut(&mut self, n: usize) -> [&mut [f64]; 3] {
+        [&mut self.x[..n], &mut self.y[..n], &mut self.z[..n]]
     }
 }
 
-/// Force-law state of every main tether element, one lane per element.
+/// State of every main tether element, one lane per element.
 #[derive(Debug, Clone, Default)]
 pub(super) struct MainLanes {
+    /// Undeformed length L0, m.
+    pub rest_length_m: Vec<f64>,
+    /// 1 / L0, 1/m.
+    pub inv_rest_length: Vec<f64>,
+    /// E·A, N.
+    pub axial_stiffness_n: Vec<f64>,
+    /// E·A·τ (Kelvin–Voigt), N·s.
+    pub damping_n_s: Vec<f64>,
+    /// x_b − x_a, m.
+    pub span: Lanes3,
+    /// v_b − v_a, m/s (damped elements only).
+    pub span_rate: Lanes3,
     /// Midpoint x_m relative to the reference, m.
     pub mid: Lanes3,
     /// 1/V of the element's tether (0 for V ≤ 0), 1/V.
     pub inv_voltage: Vec<f64>,
-    /// Unit vector Sun → midpoint.
+    /// Unit vector Sun → midpoint (per-element path).
     pub dir: Lanes3,
-    /// Cosine between the element and the wind.
+    /// Cosine between the element and the wind (per-element path).
     pub cos: Vec<f64>,
-    /// 1 − cos².
+    /// 1 − cos² (per-element path).
     pub sin2: Vec<f64>,
-    /// q of the midpoint.
+    /// q of the midpoint (per-element path).
     pub q: Vec<f64>,
-    /// `pic` exponent per unit u⊥²/V at the midpoint's distance.
+    /// `pic` exponent per unit u⊥²/V at the midpoint's distance (per-element path).
     pub exponent: Vec<f64>,
-    /// The `pic` law's exponential (its argument until it is taken).
+    /// The `pic` law's exponential, its argument until taken (per-element path).
     pub exp: Vec<f64>,
-    /// Force onto node a, N.
+    /// Elastic plus propulsive force onto node a, N.
     pub force_a: Lanes3,
-    /// Force onto node b, N.
+    /// Elastic plus propulsive force onto node b, N.
     pub force_b: Lanes3,
+    /// Propulsive force of the element, N.
+    pub thrust: Lanes3,
 }
 
 impl MainLanes {
-    pub fn new(n: usize) -> MainLanes {
-        MainLanes {
-            mid: Lanes3::new(n),
-            inv_voltage: vec![0.0; n],
-            dir: Lanes3::new(n),
-            cos: vec![0.0; n],
-            sin2: vec![0.0; n],
-            q: vec![0.0; n],
-            exponent: vec![0.0; n],
-            exp: vec![0.0; n],
-            force_a: Lanes3::new(n),
-            force_b: Lanes3::new(n),
+    /// Lanes of main elements with these (rest length m, E·A N, E·A·τ N·s).
+    pub fn new(elements: impl Iterator<Item = (f64, f64, f64)>) -> MainLanes {
+        let mut lanes = MainLanes::default();
+        for (rest_length_m, axial_stiffness_n, damping_n_s) in elements {
+            lanes.rest_length_m.push(rest_length_m);
+            lanes.inv_rest_length.push(1.0 / rest_length_m);
+            lanes.axial_stiffness_n.push(axial_stiffness_n);
+            lanes.damping_n_s.push(damping_n_s);
         }
+        let n = lanes.rest_length_m.len();
+        for v in [
+            &mut lanes.span,
+            &mut lanes.span_rate,
+            &mut lanes.mid,
+            &mut lanes.dir,
+            &mut lanes.force_a,
+            &mut lanes.force_b,
+            &mut lanes.thrust,
+        ] {
+            *v = Lanes3::new(n);
+        }
+        for v in [
+            &mut lanes.inv_voltage,
+            &mut lanes.cos,
+            &mut lanes.sin2,
+            &mut lanes.q,
+            &mut lanes.exponent,
+            &mut lanes.exp,
+        ] {
+            *v = vec![0.0; n];
+        }
+        lanes
     }
 }
 
@@ -106,6 +141,239 @@ pub(super) struct LawConstants {
     pub u2_wind: f64,
 }
 
+/// Where [`main_elements`] writes each element's tension (N), unit vector and length (m).
+pub(super) struct ElementOut<'a> {
+    pub tension_n: &'a mut [f64],
+    pub unit: [&'a mut [f64]; 3],
+    pub length_m: &'a mut [f64],
+}
+
+/// One main element's (or a pair's) inputs to [`element_pair`].
+struct PairIn {
+    span: [Pair; 3],
+    span_rate: [Pair; 3],
+    mid: [Pair; 3],
+    rest_length_m: Pair,
+    inv_rest_length: Pair,
+    axial_stiffness_n: Pair,
+    damping_n_s: Pair,
+    inv_voltage: Pair,
+}
+
+/// What [`element_pair`] gives of one main element (or a pair).
+struct PairOut {
+    tension_n: Pair,
+    unit: [Pair; 3],
+    length_m: Pair,
+    force_a: [Pair; 3],
+    force_b: [Pair; 3],
+    thrust: [Pair; 3],
+    usual: Mask,
+}
+
+impl MainLanes {
+    /// The smallest length of the lanes [`main_elements`] reads and writes.
+    fn min_len(&self) -> usize {
+        let threes = [
+            &self.span,
+            &self.span_rate,
+            &self.mid,
+            &self.force_a,
+            &self.force_b,
+            &self.thrust,
+        ];
+        let ones = [
+            &self.rest_length_m,
+            &self.inv_rest_length,
+            &self.axial_stiffness_n,
+            &self.damping_n_s,
+            &self.inv_voltage,
+        ];
+        (threes.iter())
+            .flat_map(|v| [v.x.len(), v.y.len(), v.z.len()])
+            .chain(ones.iter().map(|v| v.len()))
+            .min()
+            .unwrap_or(0)
+    }
+
+    /// The inputs of lanes k and k + 1, or of lane k twice (`one`).
+    ///
+    /// # Safety
+    /// k + 1 < [`MainLanes::min_len`], or k < it with `one`.
+    #[inline(always)]
+    unsafe fn pair_in(&self, k: usize, one: bool) -> PairIn {
+        // SAFETY: the caller guarantees the lanes k (and k + 1 unless `one`).
+        let ld = |v: &[f64]| unsafe {
+            if one {
+                Pair::splat(*v.get_unchecked(k))
+            } else {
+                Pair::load(v, k)
+            }
+        };
+        let ld3 = |v: &Lanes3| [ld(&v.x), ld(&v.y), ld(&v.z)];
+        PairIn {
+            span: ld3(&self.span),
+            span_rate: ld3(&self.span_rate),
+            mid: ld3(&self.mid),
+            rest_length_m: ld(&self.rest_length_m),
+            inv_rest_length: ld(&self.inv_rest_length),
+            axial_stiffness_n: ld(&self.axial_stiffness_n),
+            damping_n_s: ld(&self.damping_n_s),
+            inv_voltage: ld(&self.inv_voltage),
+        }
+    }
+}
+
+/// Elastic and `pic` 2-point propulsive nodal forces of the first `n` main elements into
+/// `force_a`/`force_b` (the propulsive part's sum into `thrust`), tension and geometry into
+/// `out`, from the gathered `span`, `span_rate` (when `DAMPED`), `mid` and `inv_voltage`.
+/// Returns false when some element is outside the common case (see the module docs): its
+/// elastic part and geometry are right, its other lanes are not.
+#[inline(never)]
+pub(super) fn main_elements<const DAMPED: bool>(
+    frame: &TidalFrame,
+    law: &LawConstants,
+    lanes: &mut MainLanes,
+    out: ElementOut,
+    n: usize,
+) -> bool {
+    let ElementOut {
+        tension_n,
+        unit: [ux, uy, uz],
+        length_m,
+    } = out;
+    assert!(
+        n <= lanes.min_len()
+            && [
+                tension_n.len(),
+                ux.len(),
+                uy.len(),
+                uz.len(),
+                length_m.len()
+            ]
+            .iter()
+            .all(|&len| n <= len),
+        "lanes shorter than the element count"
+    );
+    let mut usual = true;
+    let mut k = 0;
+    while k < n {
+        let one = k + 1 == n;
+        // SAFETY (here and in `st`): every lane has at least n entries (asserted above) and
+        // k + 1 < n unless `one`.
+        let r = element_pair::<DAMPED>(frame, law, unsafe { lanes.pair_in(k, one) });
+        let st = |p: Pair, v: &mut [f64]| unsafe {
+            if one {
+                *v.get_unchecked_mut(k) = p.first();
+            } else {
+                p.store(v, k);
+            }
+        };
+        st(r.tension_n, tension_n);
+        st(r.unit[0], ux);
+        st(r.unit[1], uy);
+        st(r.unit[2], uz);
+        st(r.length_m, length_m);
+        for (lanes3, v) in [
+            (&mut lanes.force_a, r.force_a),
+            (&mut lanes.force_b, r.force_b),
+            (&mut lanes.thrust, r.thrust),
+        ] {
+            st(v[0], &mut lanes3.x);
+            st(v[1], &mut lanes3.y);
+            st(v[2], &mut lanes3.z);
+        }
+        usual &= if one { r.usual.first() } else { r.usual.all() };
+        k += 2;
+    }
+    usual
+}
+
+/// The computation of [`main_elements`] on a pair of elements.
+#[inline(always)]
+fn element_pair<const DAMPED: bool>(frame: &TidalFrame, law: &LawConstants, i: PairIn) -> PairOut {
+    // Elastic force (Model::elastic_element).
+    let [dx, dy, dz] = i.span;
+    let len = (dx * dx + dy * dy + dz * dz).sqrt();
+    let inv_len = 1.0 / len;
+    let (ex, ey, ez) = (dx * inv_len, dy * inv_len, dz * inv_len);
+    let strain = (len - i.rest_length_m) * i.inv_rest_length;
+    let mut taut = i.axial_stiffness_n * strain;
+    if DAMPED {
+        let [rx, ry, rz] = i.span_rate;
+        let rate = ex * rx + ey * ry + ez * rz;
+        taut = (taut + i.damping_n_s * rate * i.inv_rest_length).max_zero();
+    }
+    let zero = Pair::splat(0.0);
+    let t = taut.and(strain.gt(zero));
+    // Midpoint geometry (TidalFrame::q and TidalFrame::direction, series).
+    let r = frame.unit();
+    let inv = frame.inv_distance();
+    let [x, y, z] = i.mid;
+    let q = (2.0 * (r.x * x + r.y * y + r.z * z) + (x * x + y * y + z * z) * inv) * inv;
+    let s = 1.0 + q * (-0.5 + q * 0.375);
+    let (wx, wy, wz) = (
+        (r.x + x * inv) * s,
+        (r.y + y * inv) * s,
+        (r.z + z * inv) * s,
+    );
+    let cm = wx * ex + wy * ey + wz * ez;
+    let sin2 = 1.0 - cm * cm;
+    let ln1p = q * (1.0 - q * (0.5 - q / Pair::splat(3.0)));
+    let exponent = law.exponent_per_u2_over_v + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p;
+    let iv = i.inv_voltage;
+    let (u2_wind, scale_power) = (law.u2_wind, law.scale_power);
+    let exp_arg = exponent * u2_wind * sin2 * iv;
+    let ex_arg = exp_pair(exp_arg);
+    // Force law and its 2-point quadrature (Model::element_propulsion).
+    let u2 = u2_wind * sin2;
+    let p = scale_power;
+    let scale = law.scale * (1.0 + q * p * (1.0 + q * (p - 1.0) * 0.5));
+    let u2_over_v = u2 * iv;
+    let arg = exponent * u2_over_v;
+    let usual = (sin2.gt(Pair::splat(1e-24)))
+        .and(iv.gt(zero))
+        .and(arg.gt(Pair::splat(0.25)))
+        .and(q.abs().lt(Pair::splat(1e-5)))
+        .and(exp_arg.abs().lt(Pair::splat(700.0)));
+    let em1 = ex_arg - Pair::splat(1.0);
+    let inv_term = 1.0 / (sin2 * em1);
+    let ratio = 0.5 * ex_arg * sin2 * inv_term;
+    let f_over_sin = scale * u2 * inv_term.sqrt();
+    let sin2_d_sin2 = 1.0 - ratio * arg;
+    let d_q = scale_power - ratio * u2_over_v * Pair::splat(PIC_EXPONENT_PER_LN_R) * 0.5;
+    let s_inv = 1.0 + q * (0.5 - q * 0.125);
+    let g = len * inv * cm * (d_q * s_inv - s * sin2_d_sin2);
+    let h = 0.5 * len * f_over_sin;
+    let (vx, vy, vz) = ((wx - cm * ex) * h, (wy - cm * ey) * h, (wz - cm * ez) * h);
+    let (wa, wb) = (1.0 - g * super::THIRD, 1.0 + g * super::THIRD);
+    let (pa, pb) = ([vx * wa, vy * wa, vz * wa], [vx * wb, vy * wb, vz * wb]);
+    PairOut {
+        tension_n: t,
+        unit: [ex, ey, ez],
+        length_m: len,
+        thrust: [pa[0] + pb[0], pa[1] + pb[1], pa[2] + pb[2]],
+        force_a: [t * ex + pa[0], t * ey + pa[1], t * ez + pa[2]],
+        force_b: [pb[0] - t * ex, pb[1] - t * ey, pb[2] - t * ez],
+        usual,
+    }
+}
+
+/// [`exp_in_range`] on a pair.
+#[inline(always)]
+fn exp_pair(x: Pair) -> Pair {
+    use crate::math::exp_constants::*;
+    let shifted = x * INV_LN2 + SHIFT;
+    let k = shifted - SHIFT;
+    let hi = x - k * LN2_HI;
+    let lo = k * LN2_LO;
+    let r = hi - lo;
+    let t = r * r;
+    let c = r - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))));
+    let y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi);
+    y * shifted.bits_add_shl52(1023u64.wrapping_sub(SHIFT.to_bits()))
+}
+
 /// Midpoint geometry of the first `n` elements (unit vectors `unit`) with the near series;
 /// returns false when some midpoint is not near (|q| ≥ 1e-5 or NaN), whose lanes are then
 /// wrong.
@@ -117,10 +385,10 @@ pub(super) fn midpoints_near(
     lanes: &mut MainLanes,
     n: usize,
 ) -> bool {
-    let (ux, uy, uz) = unit.cut(n);
-    let (mx, my, mz) = lanes.mid.cut(n);
+    let [ux, uy, uz] = unit.cut(n);
+    let [mx, my, mz] = lanes.mid.cut(n);
     let inv_voltage = &lanes.inv_voltage[..n];
-    let (dx, dy, dz) = lanes.dir.cut_mut(n);
+    let [dx, dy, dz] = lanes.dir.cut_mut(n);
     let (cos, sin2, q, exponent, exp) = (
         &mut lanes.cos[..n],
         &mut lanes.sin2[..n],
@@ -152,68 +420,8 @@ pub(super) fn midpoints_near(
     near
 }
 
-/// Nodal forces of the `pic` law under the 2-point rule into `force_a`/`force_b` for the
-/// first `n` elements (unit vectors `unit`, lengths `length_m`), from the midpoint lanes with
-/// the exponential taken; returns false when some element is outside the common case
-/// (slack-free: sin² ≤ 1e-24, V ≤ 0, exponential argument ≤ 0.25, or not near), whose lanes
-/// are then wrong.
-#[inline(never)]
-pub(super) fn pic_two_point(
-    frame: &TidalFrame,
-    law: &LawConstants,
-    unit: &Lanes3,
-    length_m: &[f64],
-    lanes: &mut MainLanes,
-    n: usize,
-) -> bool {
-    let (ux, uy, uz) = unit.cut(n);
-    let length_m = &length_m[..n];
-    let (dx, dy, dz) = lanes.dir.cut(n);
-    let (cos, sin2, q, exponent, exp, inv_voltage) = (
-        &lanes.cos[..n],
-        &lanes.sin2[..n],
-        &lanes.q[..n],
-        &lanes.exponent[..n],
-        &lanes.exp[..n],
-        &lanes.inv_voltage[..n],
-    );
-    let (ax, ay, az) = lanes.force_a.cut_mut(n);
-    let (bx, by, bz) = lanes.force_b.cut_mut(n);
-    let r_inv = frame.inv_distance();
-    let (u2_wind, scale_power) = (law.u2_wind, law.scale_power);
-    let mut usual = true;
-    for k in 0..n {
-        let (s2, qk, ex, iv) = (sin2[k], q[k], exp[k], inv_voltage[k]);
-        // The per-element code of `super` (pic, two_point), branch for branch.
-        let u2 = u2_wind * s2;
-        let scale = law.scale * pow1p_series(qk, scale_power);
-        let u2_over_v = u2 * iv;
-        let arg = exponent[k] * u2_over_v;
-        usual &= (s2 > 1e-24) & (iv > 0.0) & (arg > 0.25) & (qk.abs() < 1e-5);
-        let em1 = ex - 1.0;
-        let inv = 1.0 / (s2 * em1);
-        let ratio = 0.5 * ex * s2 * inv;
-        let f_over_sin = scale * u2 * inv.sqrt();
-        let sin2_d_sin2 = 1.0 - ratio * arg;
-        let d_q = scale_power - ratio * u2_over_v * PIC_EXPONENT_PER_LN_R * 0.5;
-        let (len, cm) = (length_m[k], cos[k]);
-        let (s, s_inv) = (inv_sqrt_1p_series(qk), sqrt_1p_series(qk));
-        let g = len * r_inv * cm * (d_q * s_inv - s * sin2_d_sin2);
-        let h = 0.5 * len * f_over_sin;
-        let (vx, vy, vz) = (
-            (dx[k] - cm * ux[k]) * h,
-            (dy[k] - cm * uy[k]) * h,
-            (dz[k] - cm * uz[k]) * h,
-        );
-        let (wa, wb) = (1.0 - g * super::THIRD, 1.0 + g * super::THIRD);
-        (ax[k], ay[k], az[k]) = (vx * wa, vy * wa, vz * wa);
-        (bx[k], by[k], bz[k]) = (vx * wb, vy * wb, vz * wb);
-    }
-    usual
-}
-
 /// eˣ of every value in place: in lanes when all are in the range of [`exp_in_range`], else
-/// by the library.
+/// each by [`exp_any`].
 #[inline(never)]
 pub(super) fn exp_in_place(values: &mut [f64]) {
     if values.iter().fold(true, |all, x| all & (x.abs() < 700.0)) {
@@ -222,7 +430,16 @@ pub(super) fn exp_in_place(values: &mut [f64]) {
         }
     } else {
         for x in values {
-            *x = x.exp();
+            *x = exp_any(*x);
         }
+    }
+}
+
+/// eˣ as the lanes take it: [`exp_in_range`] for |x| < 700, the library's otherwise.
+pub(super) fn exp_any(x: f64) -> f64 {
+    if x.abs() < 700.0 {
+        exp_in_range(x)
+    } else {
+        x.exp()
     }
 }
