@@ -4,7 +4,6 @@
 
 mod support;
 
-use std::process::Command;
 use support::*;
 
 #[test]

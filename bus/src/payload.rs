@@ -116,6 +116,17 @@ pub struct PlantState {
     /// the hub-fixed radial direction of its attachment point to the chord attachment point →
     /// remote unit (positive with the spin).
     pub libration_rad: [f64; MAX_MAIN_TETHERS],
+    /// Centre of mass of the whole sail relative to the hub centre, m (S axes).
+    pub centre_of_mass_m: Vec3,
+    /// Centre of thrust (study 3.81) relative to the hub centre, m: the propulsive nodal
+    /// forces' centroid weighted by their magnitudes (the centre of mass without thrust).
+    pub centre_of_thrust_m: Vec3,
+    /// Propulsive disturbance torque (3.83), (centre of thrust − centre of mass) × thrust, N·m.
+    pub disturbance_torque_nm: Vec3,
+    /// Tether-tension torque on the hub about its centre (3.84), N·m.
+    pub tether_torque_nm: Vec3,
+    /// Gravity-gradient torque on the hub (3.67), N·m.
+    pub gravity_gradient_torque_nm: Vec3,
     /// Total propulsive (solar-wind) force on the sail, N.
     pub thrust_n: Vec3,
     /// Solar-wind speed at this time, m/s.

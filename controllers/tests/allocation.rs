@@ -8,6 +8,7 @@ use esail_controllers::config::OpenLoopSegment;
 use esail_controllers::reduced::ReducedPlantConfig;
 use esail_controllers::{Actuation, LawConfig, Setpoint, law_by_name};
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 struct Counting;
@@ -16,7 +17,7 @@ static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: forwarded unchanged to the system allocator.
         unsafe { System.alloc(layout) }
     }
@@ -26,11 +27,24 @@ unsafe impl GlobalAlloc for Counting {
     }
 }
 
+thread_local! {
+    /// Set by the test on its own thread: the harness's threads allocate at their own times
+    /// (seen under load), which a process-wide count would blame on the code under test.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTING.try_with(Cell::get).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
 #[test]
 fn estimator_update_and_law_compute_do_not_allocate() {
+    COUNTING.with(|c| c.set(true));
     let open = LawConfig {
         open_loop: vec![OpenLoopSegment {
             torque_sp_nm: Some([50.0, 0.0, 10.0]),

@@ -5,6 +5,7 @@ use esail_bus::{Command, PlantState, actuators};
 use esail_plant::actuation::ActuationLimits;
 use esail_plant::{ActuatorInput, Plant, SailConfig, validate_command};
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 struct Counting;
@@ -14,7 +15,7 @@ static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
 // SAFETY: forwards to the system allocator, only counting.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -23,9 +24,21 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+thread_local! {
+    /// Set by the test on its own thread: the harness's threads allocate at their own times
+    /// (seen under load), which a process-wide count would blame on the code under test.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTING.try_with(Cell::get).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
     }
 }
 
@@ -34,6 +47,7 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn step_write_state_and_command_validation_do_not_allocate() {
+    COUNTING.with(|c| c.set(true));
     let cfg = SailConfig::default();
     let mut plant = Plant::new(&cfg).unwrap();
     let limits = ActuationLimits::from_config(&cfg);

@@ -7,6 +7,7 @@ use esail_plant::config::PlantModel;
 use esail_plant::{ActuatorInput, Plant, SailConfig};
 use glam::DVec3;
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 struct Counting;
@@ -16,7 +17,7 @@ static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
 // SAFETY: forwards to the system allocator, only counting.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -25,9 +26,21 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+thread_local! {
+    /// Set by the test on its own thread: the harness's threads allocate at their own times
+    /// (seen under load), which a process-wide count would blame on the code under test.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTING.try_with(Cell::get).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
     }
 }
 
@@ -36,6 +49,7 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn rigid_hub_step_and_write_state_do_not_allocate_and_report_the_hub() {
+    COUNTING.with(|c| c.set(true));
     let cfg = SailConfig {
         model: PlantModel::RigidHub,
         ..SailConfig::default()
@@ -74,6 +88,14 @@ fn rigid_hub_step_and_write_state_do_not_allocate_and_report_the_hub() {
             .iter()
             .all(|&l| l == 0.0)
     );
+    assert_eq!(state.centre_of_mass_m, hub.centre_of_mass_m.to_array());
+    assert_eq!(state.centre_of_thrust_m, hub.centre_of_thrust_m.to_array());
+    assert_eq!(
+        state.disturbance_torque_nm,
+        hub.disturbance_torque_nm.to_array()
+    );
+    assert_eq!(state.tether_torque_nm, hub.tether_torque_nm.to_array());
+    assert!(hub.thrust_n.length() > 0.0 && hub.tether_torque_nm.length() > 0.0);
     // A lumped hub reports none, even in a sample that held a rigid hub's state.
     let mut lumped = Plant::new(&SailConfig::default()).unwrap();
     lumped.write_state(&mut state);
@@ -81,4 +103,6 @@ fn rigid_hub_step_and_write_state_do_not_allocate_and_report_the_hub() {
     assert_eq!(state.hub_angular_velocity_hub_rad_s, [0.0; 3]);
     assert_eq!(state.nutation_rad, 0.0);
     assert!(state.libration_rad.iter().all(|&l| l == 0.0));
+    assert_eq!(state.centre_of_thrust_m, [0.0; 3]);
+    assert_eq!(state.tether_torque_nm, [0.0; 3]);
 }

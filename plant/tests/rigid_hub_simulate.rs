@@ -36,6 +36,8 @@ fn simulate_writes_the_hub_columns_for_the_rigid_hub_only() {
             "nutation_deg",
             "libration_deg_1",
             "tether_torque_nm",
+            "centre_of_mass_z_m",
+            "centre_of_thrust_x_m",
         ] {
             assert_eq!(header.contains(&column), hub_columns, "{sail}: {column}");
         }

@@ -17,6 +17,7 @@ pub struct HubMetrics {
     nutation_max_rad: f64,
     libration_max_rad: f64,
     torque_effort_nms: f64,
+    disturbance_torque_max_nm: f64,
 }
 
 impl HubMetrics {
@@ -39,6 +40,8 @@ impl HubMetrics {
         }
         let torque = DVec3::from_array(s.hub_torque_applied_nm).length();
         self.torque_effort_nms += torque * p.control_period_s;
+        let disturbance = DVec3::from_array(s.disturbance_torque_nm).length();
+        self.disturbance_torque_max_nm = self.disturbance_torque_max_nm.max(disturbance);
     }
 
     /// `(key, value)` for every `hub.*` metric.
@@ -67,6 +70,10 @@ impl HubMetrics {
                 some(self.libration_max_rad.to_degrees()),
             ),
             ("hub.torque_effort_nms", some(self.torque_effort_nms)),
+            (
+                "hub.disturbance_torque_max_nm",
+                some(self.disturbance_torque_max_nm),
+            ),
         ]
     }
 }
@@ -88,6 +95,7 @@ mod tests {
         s.libration_rad[1] = -0.02;
         s.libration_rad[2] = 9.0; // beyond n_main: not a tether
         s.hub_torque_applied_nm = [0.0, 0.006, 0.008];
+        s.disturbance_torque_nm = [0.0, 3e-4 * t_s, 4e-4 * t_s];
         s
     }
 
@@ -113,5 +121,6 @@ mod tests {
         assert!((v["hub.nutation_deg"].unwrap() - 0.001f64.to_degrees()).abs() < 1e-12);
         assert!((v["hub.libration_max_deg"].unwrap() - 0.02f64.to_degrees()).abs() < 1e-12);
         assert!((v["hub.torque_effort_nms"].unwrap() - 2.0 * 0.01 * 0.1).abs() < 1e-15);
+        assert!((v["hub.disturbance_torque_max_nm"].unwrap() - 5e-5).abs() < 1e-18);
     }
 }

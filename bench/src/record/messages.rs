@@ -71,6 +71,14 @@ pub struct HubRecord {
     pub nutation_deg: f64,
     /// In-plane libration per main tether, degrees.
     pub libration_deg: [f64; MAX_MAIN_TETHERS],
+    /// Centre of mass and centre of thrust relative to the hub, m.
+    pub centre_of_mass_m: Vec3,
+    /// Centre of thrust (3.81), m.
+    pub centre_of_thrust_m: Vec3,
+    /// Propulsive disturbance torque (3.83), N·m.
+    pub disturbance_torque_nm: Vec3,
+    /// Tether-tension torque on the hub (3.84), N·m.
+    pub tether_torque_nm: Vec3,
 }
 
 impl StateRecord {
@@ -105,6 +113,10 @@ impl StateRecord {
                 angular_velocity_hub_rad_s: s.hub_angular_velocity_hub_rad_s,
                 nutation_deg: s.nutation_rad.to_degrees(),
                 libration_deg: s.libration_rad.map(f64::to_degrees),
+                centre_of_mass_m: s.centre_of_mass_m,
+                centre_of_thrust_m: s.centre_of_thrust_m,
+                disturbance_torque_nm: s.disturbance_torque_nm,
+                tether_torque_nm: s.tether_torque_nm,
             }),
         }
     }
@@ -287,6 +299,10 @@ fn state_json(s: &StateRecord) -> Value {
             "angular_velocity_hub_rad_s": h.angular_velocity_hub_rad_s,
             "nutation_deg": h.nutation_deg,
             "libration_deg": &h.libration_deg[..n],
+            "centre_of_mass_m": h.centre_of_mass_m,
+            "centre_of_thrust_m": h.centre_of_thrust_m,
+            "disturbance_torque_nm": h.disturbance_torque_nm,
+            "tether_torque_nm": h.tether_torque_nm,
         })),
     })
 }
@@ -356,7 +372,9 @@ pub fn schemas() -> [(&'static str, Value); 6] {
                 "hub_torque_applied_nm": vec3(),
                 "hub": opt(json!({"type": "object", "properties": {
                     "axis": vec3(), "angular_velocity_hub_rad_s": vec3(),
-                    "nutation_deg": num(), "libration_deg": nums()}}))}),
+                    "nutation_deg": num(), "libration_deg": nums(),
+                    "centre_of_mass_m": vec3(), "centre_of_thrust_m": vec3(),
+                    "disturbance_torque_nm": vec3(), "tether_torque_nm": vec3()}}))}),
             ),
         ),
         (

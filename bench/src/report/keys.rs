@@ -114,6 +114,7 @@ pub const SCALARS: &[&str] = &[
     "hub.nutation_max_deg",
     "hub.libration_max_deg",
     "hub.torque_effort_nms",
+    "hub.disturbance_torque_max_nm",
     // estimator quality (estimate against the plant's truth)
     "estimator.axis_error_max_deg",
     "estimator.sail_angle_error_max_deg",

@@ -382,6 +382,11 @@ impl ReducedPlant {
         state.hub_angular_velocity_hub_rad_s = [0.0; 3];
         state.nutation_rad = 0.0;
         state.libration_rad = [0.0; MAX_MAIN_TETHERS];
+        state.centre_of_mass_m = [0.0; 3];
+        state.centre_of_thrust_m = [0.0; 3];
+        state.disturbance_torque_nm = [0.0; 3];
+        state.tether_torque_nm = [0.0; 3];
+        state.gravity_gradient_torque_nm = [0.0; 3];
         state.thrust_n = thrust.to_array();
         state.solar_wind_speed_m_s = self.cfg.model.solar_wind_speed_m_s;
         let w = self.model.body_rate(self.euler, self.rate);

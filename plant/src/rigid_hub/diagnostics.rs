@@ -5,8 +5,9 @@
 use crate::math::DVec3;
 use crate::plant::Plant;
 
-/// What the rigid-hub model can tell about the hub. Allocates (one Vec per measure): for
-/// logs and checks, not for the hot loop. Vectors are in S axes unless named otherwise;
+/// What the rigid-hub model can tell about the hub. Allocates (the libration per tether):
+/// for logs and checks, not for the hot loop ([`HubLoadsNow`] and the bus state are
+/// allocation-free). Vectors are in S axes unless named otherwise;
 /// positions are relative to the hub centre of mass.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HubDiagnostics {
@@ -50,11 +51,42 @@ pub struct HubDiagnostics {
     pub energy_internal_j: f64,
 }
 
+/// The loads on the rigid hub and the sail at one state (physics.md §4, 3.81–3.84):
+/// allocation-free, what the bus state carries. Positions are relative to the hub centre of
+/// mass, vectors in S axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HubLoadsNow {
+    /// Centre of mass of the whole sail, m.
+    pub centre_of_mass_m: DVec3,
+    /// Centre of thrust (3.81), m (the centre of mass when there is no thrust).
+    pub centre_of_thrust_m: DVec3,
+    /// Total propulsive force, N.
+    pub thrust_n: DVec3,
+    /// Propulsive disturbance torque (3.83), (centre of thrust − centre of mass) × thrust, N·m.
+    pub disturbance_torque_nm: DVec3,
+    /// The exact propulsive torque about the centre of mass, Σ (x_k − x_cm) × F_k, N·m.
+    pub propulsive_torque_cm_nm: DVec3,
+    /// Tether-tension torque on the hub about its centre of mass (3.84), N·m.
+    pub tether_torque_nm: DVec3,
+    /// Gravity-gradient torque on the hub (3.67), N·m.
+    pub gravity_gradient_torque_nm: DVec3,
+    /// Hub torque applied (the command after clamping), N·m.
+    pub applied_torque_nm: DVec3,
+}
+
 impl Plant {
-    /// The rigid hub's diagnostics at the current state; `None` for the lumped-hub model.
-    /// Re-evaluates the forces (hence `&mut`).
-    pub fn hub_diagnostics(&mut self) -> Option<HubDiagnostics> {
+    /// The loads on the rigid hub and the sail at the current state; `None` for the lumped
+    /// hub. Allocation-free; evaluates the forces twice (uncharged, then charged: their
+    /// difference is the propulsive nodal force), which leaves the charged evaluation's
+    /// attachment points and tensions in place as `evaluate_now` would.
+    pub fn hub_loads(&mut self) -> Option<HubLoadsNow> {
         let mut hub = self.rigid_hub.take()?;
+        let loads = self.hub_loads_with(&mut hub);
+        self.rigid_hub = Some(hub);
+        Some(loads)
+    }
+
+    fn hub_loads_with(&mut self, hub: &mut super::RigidHub) -> HubLoadsNow {
         let n = self.model.mesh.n_nodes;
         let wind = self.solar_wind_speed_m_s();
         let helio_ref = self.reference.pos_m.value();
@@ -63,20 +95,15 @@ impl Plant {
             let tensions = &mut plant.scratch.buffers.tension_n;
             hub.evaluate_at(state, wind_speed_m_s, &plant.applied, tensions)
         };
-        let _ = view(0.0, self, &mut hub);
-        let quiet: Vec<DVec3> = hub.acc.clone();
-        let (totals, loads) = view(wind, self, &mut hub);
+        let _ = view(0.0, self, hub);
+        hub.quiet_acc.copy_from_slice(&hub.acc);
+        let (totals, loads) = view(wind, self, hub);
         let (x0, mesh) = (self.pos[0], &self.model.mesh);
-        let inv = self.model.invariants(&self.pos, &self.vel);
-        let h_total = inv.angular_momentum_nms + hub.spin_angular_momentum_nms();
-        let spin_axis = h_total.normalize_or_zero();
-        let rot = hub.rotation();
-        let hub_axis = rot.z_axis;
+        let cm = self.model.invariants(&self.pos, &self.vel).centre_of_mass_m - x0;
         // Propulsive nodal forces: the charged evaluation minus the uncharged one, on every
         // node but the hub centre (whose entry holds the root forces' sum).
         let (mut weight, mut centroid, mut torque_cm) = (0.0, DVec3::ZERO, DVec3::ZERO);
-        let cm = inv.centre_of_mass_m - x0;
-        for ((charged, uncharged), at) in hub.acc.iter().zip(&quiet).zip(&hub.pos).skip(1) {
+        for ((charged, uncharged), at) in hub.acc.iter().zip(&hub.quiet_acc).zip(&hub.pos).skip(1) {
             let f = *charged - *uncharged;
             let x = *at - x0;
             weight += f.length();
@@ -85,21 +112,13 @@ impl Plant {
         }
         let centre_of_thrust = if weight > 0.0 { centroid / weight } else { cm };
         let mut tether_torque = DVec3::ZERO;
-        let mut libration_deg = Vec::with_capacity(mesh.n_main);
         for t in 0..mesh.n_main {
             let (k, att) = (mesh.main_element(t, 0), hub.pos[n + t]);
             let el = &hub.force_model.elements[k];
             let root_dir = (hub.pos[el.node_b as usize] - att).normalize_or_zero();
             tether_torque += (att - x0).cross(self.scratch.buffers.tension_n[k] * root_dir);
-            libration_deg.push(libration_rad(&hub, rot, &self.pos, mesh, t).to_degrees());
         }
-        let strain = hub.force_model.strain_energy_j(&hub.pos);
-        let diagnostics = HubDiagnostics {
-            angular_velocity_hub_rad_s: hub.omega_hub_rad_s,
-            hub_axis,
-            spin_axis,
-            nutation_deg: angle_rad(hub_axis, spin_axis).to_degrees(),
-            libration_deg,
+        HubLoadsNow {
             centre_of_mass_m: cm,
             centre_of_thrust_m: centre_of_thrust,
             thrust_n: totals.thrust_n,
@@ -108,6 +127,38 @@ impl Plant {
             tether_torque_nm: tether_torque,
             gravity_gradient_torque_nm: loads.gravity_gradient_nm,
             applied_torque_nm: loads.applied_nm,
+        }
+    }
+
+    /// The rigid hub's diagnostics at the current state; `None` for the lumped-hub model.
+    /// Re-evaluates the forces (hence `&mut`).
+    pub fn hub_diagnostics(&mut self) -> Option<HubDiagnostics> {
+        let mut hub = self.rigid_hub.take()?;
+        let loads = self.hub_loads_with(&mut hub);
+        let mesh = &self.model.mesh;
+        let inv = self.model.invariants(&self.pos, &self.vel);
+        let h_total = inv.angular_momentum_nms + hub.spin_angular_momentum_nms();
+        let spin_axis = h_total.normalize_or_zero();
+        let rot = hub.rotation();
+        let hub_axis = rot.z_axis;
+        let libration_deg = (0..mesh.n_main)
+            .map(|t| libration_rad(&hub, rot, &self.pos, mesh, t).to_degrees())
+            .collect();
+        let strain = hub.force_model.strain_energy_j(&hub.pos);
+        let diagnostics = HubDiagnostics {
+            angular_velocity_hub_rad_s: hub.omega_hub_rad_s,
+            hub_axis,
+            spin_axis,
+            nutation_deg: angle_rad(hub_axis, spin_axis).to_degrees(),
+            libration_deg,
+            centre_of_mass_m: loads.centre_of_mass_m,
+            centre_of_thrust_m: loads.centre_of_thrust_m,
+            thrust_n: loads.thrust_n,
+            disturbance_torque_nm: loads.disturbance_torque_nm,
+            propulsive_torque_cm_nm: loads.propulsive_torque_cm_nm,
+            tether_torque_nm: loads.tether_torque_nm,
+            gravity_gradient_torque_nm: loads.gravity_gradient_torque_nm,
+            applied_torque_nm: loads.applied_torque_nm,
             angular_momentum_total_nms: h_total,
             energy_internal_j: inv.kinetic_j + hub.rotational_energy_j() + strain,
         };
@@ -162,16 +213,27 @@ impl Plant {
     /// `hub_angular_velocity_hub_rad_s`, `nutation_rad` about `spin_axis`, `libration_rad`);
     /// zeros for the lumped hub. Allocation-free; call after `evaluate_now` (it reads the
     /// attachment points that evaluation placed).
-    pub(crate) fn write_hub_state(&self, spin_axis: DVec3, state: &mut esail_bus::PlantState) {
+    pub(crate) fn write_hub_state(&mut self, spin_axis: DVec3, state: &mut esail_bus::PlantState) {
         state.reserved_hub = 0;
         state.libration_rad = [0.0; esail_bus::MAX_MAIN_TETHERS];
-        let Some(hub) = &self.rigid_hub else {
+        let Some(loads) = self.hub_loads() else {
             state.rigid_hub = 0;
             state.hub_axis = [0.0; 3];
             state.hub_angular_velocity_hub_rad_s = [0.0; 3];
             state.nutation_rad = 0.0;
+            state.centre_of_mass_m = [0.0; 3];
+            state.centre_of_thrust_m = [0.0; 3];
+            state.disturbance_torque_nm = [0.0; 3];
+            state.tether_torque_nm = [0.0; 3];
+            state.gravity_gradient_torque_nm = [0.0; 3];
             return;
         };
+        state.centre_of_mass_m = loads.centre_of_mass_m.to_array();
+        state.centre_of_thrust_m = loads.centre_of_thrust_m.to_array();
+        state.disturbance_torque_nm = loads.disturbance_torque_nm.to_array();
+        state.tether_torque_nm = loads.tether_torque_nm.to_array();
+        state.gravity_gradient_torque_nm = loads.gravity_gradient_torque_nm.to_array();
+        let hub = self.rigid_hub.as_ref().expect("hub_loads gave Some");
         let rot = hub.rotation();
         state.rigid_hub = 1;
         state.hub_axis = rot.z_axis.to_array();

@@ -126,6 +126,8 @@ pub struct RigidHub {
     pub(crate) acc: Vec<DVec3>,
     pub(crate) sum_vel: Vec<DVec3>,
     pub(crate) sum_acc: Vec<DVec3>,
+    /// The uncharged evaluation's forces, for the propulsive nodal forces of the diagnostics.
+    pub(crate) quiet_acc: Vec<DVec3>,
     /// Attitude: hub frame → S.
     pub(crate) attitude: DQuat,
     /// Angular velocity in the hub frame, rad/s.
@@ -153,6 +155,7 @@ impl RigidHub {
             acc: vec![DVec3::ZERO; n_ext],
             sum_vel: vec![DVec3::ZERO; n],
             sum_acc: vec![DVec3::ZERO; n],
+            quiet_acc: vec![DVec3::ZERO; n_ext],
             attitude,
             omega_hub_rad_s,
         }

@@ -21,7 +21,8 @@ use std::time::Instant;
     tension_main_root_n_1..N, tension_aux_n_1..N, slack_elements, energy_internal_j,\n\
     angular_momentum_internal_nms, thrust_n, thrust_angle_deg; with model = \"rigid-hub\"\n\
     also hub_rate_x/y/z_rad_s (hub frame), nutation_deg, libration_deg_1..N,\n\
-    disturbance_torque_nm, tether_torque_nm (magnitudes). summary.json: the config,\n\
+    disturbance_torque_nm, tether_torque_nm (magnitudes), centre_of_mass_x/y/z_m and\n\
+    centre_of_thrust_x/y/z_m (relative to the hub centre). summary.json: the config,\n\
     duration, wall time, steps/s, the final diagnostics and the extremes of the run.")]
 pub struct SimulateArgs {
     /// Sail configuration (TOML, see configs/sails/default.toml).
@@ -273,7 +274,11 @@ fn diagnostics_json(d: &Diagnostics) -> serde_json::Value {
 fn hub_header(n: usize) -> String {
     let mut h = String::from(",hub_rate_x_rad_s,hub_rate_y_rad_s,hub_rate_z_rad_s,nutation_deg");
     (1..=n).for_each(|i| h += &format!(",libration_deg_{i}"));
-    h + ",disturbance_torque_nm,tether_torque_nm"
+    h += ",disturbance_torque_nm,tether_torque_nm";
+    for what in ["centre_of_mass", "centre_of_thrust"] {
+        h += &format!(",{what}_x_m,{what}_y_m,{what}_z_m");
+    }
+    h
 }
 
 /// The rigid hub's extra CSV fields; empty for the lumped hub.
@@ -289,9 +294,13 @@ fn hub_row(plant: &mut Plant) -> String {
     h.libration_deg
         .iter()
         .for_each(|a| r += &format!(",{a:.6e}"));
-    r + &format!(
+    r += &format!(
         ",{:.6e},{:.6e}",
         h.disturbance_torque_nm.length(),
         h.tether_torque_nm.length()
-    )
+    );
+    for v in [h.centre_of_mass_m, h.centre_of_thrust_m] {
+        r += &format!(",{:.9e},{:.9e},{:.9e}", v.x, v.y, v.z);
+    }
+    r
 }
