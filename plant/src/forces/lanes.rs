@@ -148,36 +148,83 @@ pub(super) struct ElementOut<'a> {
     pub length_m: &'a mut [f64],
 }
 
-/// One main element's (or a pair's) inputs to [`element_pair`].
-struct PairIn {
-    span: [Pair; 3],
-    span_rate: [Pair; 3],
-    mid: [Pair; 3],
-    rest_length_m: Pair,
-    inv_rest_length: Pair,
-    axial_stiffness_n: Pair,
-    damping_n_s: Pair,
-    inv_voltage: Pair,
+/// Lanes k and k + 1 of equally long slices, or lane k alone (`one`, the last of an odd
+/// count, computed twice in a pair).
+#[derive(Clone, Copy)]
+struct At {
+    k: usize,
+    one: bool,
 }
 
-/// What [`element_pair`] gives of one main element (or a pair).
-struct PairOut {
-    tension_n: Pair,
-    unit: [Pair; 3],
-    length_m: Pair,
-    force_a: [Pair; 3],
-    force_b: [Pair; 3],
-    thrust: [Pair; 3],
-    usual: Mask,
+impl At {
+    /// The pairs of `n` lanes, in order.
+    fn pairs(n: usize) -> impl Iterator<Item = At> {
+        (0..n).step_by(2).map(move |k| At { k, one: k + 1 == n })
+    }
+
+    /// # Safety
+    /// k + 1 < v.len(), or k < v.len() when `one`.
+    #[inline(always)]
+    unsafe fn ld(self, v: &[f64]) -> Pair {
+        // SAFETY: as the caller guarantees.
+        unsafe {
+            if self.one {
+                Pair::splat(*v.get_unchecked(self.k))
+            } else {
+                Pair::load(v, self.k)
+            }
+        }
+    }
+
+    /// # Safety
+    /// As [`At::ld`].
+    #[inline(always)]
+    unsafe fn ld3(self, v: &Lanes3) -> [Pair; 3] {
+        // SAFETY: as the caller guarantees.
+        unsafe { [self.ld(&v.x), self.ld(&v.y), self.ld(&v.z)] }
+    }
+
+    /// # Safety
+    /// As [`At::ld`].
+    #[inline(always)]
+    unsafe fn st(self, p: Pair, v: &mut [f64]) {
+        // SAFETY: as the caller guarantees.
+        unsafe {
+            if self.one {
+                *v.get_unchecked_mut(self.k) = p.first();
+            } else {
+                p.store(v, self.k);
+            }
+        }
+    }
+
+    /// # Safety
+    /// As [`At::ld`].
+    #[inline(always)]
+    unsafe fn st3(self, p: [Pair; 3], v: &mut Lanes3) {
+        // SAFETY: as the caller guarantees.
+        unsafe {
+            self.st(p[0], &mut v.x);
+            self.st(p[1], &mut v.y);
+            self.st(p[2], &mut v.z);
+        }
+    }
+
+    /// Whether the mask is set in the lanes this stands for.
+    #[inline(always)]
+    fn all(self, mask: Mask) -> bool {
+        if self.one { mask.first() } else { mask.all() }
+    }
 }
 
 impl MainLanes {
-    /// The smallest length of the lanes [`main_elements`] reads and writes.
+    /// The smallest length of the lanes.
     fn min_len(&self) -> usize {
         let threes = [
             &self.span,
             &self.span_rate,
             &self.mid,
+            &self.dir,
             &self.force_a,
             &self.force_b,
             &self.thrust,
@@ -188,39 +235,17 @@ impl MainLanes {
             &self.axial_stiffness_n,
             &self.damping_n_s,
             &self.inv_voltage,
+            &self.cos,
+            &self.sin2,
+            &self.q,
+            &self.exponent,
+            &self.exp,
         ];
         (threes.iter())
             .flat_map(|v| [v.x.len(), v.y.len(), v.z.len()])
             .chain(ones.iter().map(|v| v.len()))
             .min()
             .unwrap_or(0)
-    }
-
-    /// The inputs of lanes k and k + 1, or of lane k twice (`one`).
-    ///
-    /// # Safety
-    /// k + 1 < [`MainLanes::min_len`], or k < it with `one`.
-    #[inline(always)]
-    unsafe fn pair_in(&self, k: usize, one: bool) -> PairIn {
-        // SAFETY: the caller guarantees the lanes k (and k + 1 unless `one`).
-        let ld = |v: &[f64]| unsafe {
-            if one {
-                Pair::splat(*v.get_unchecked(k))
-            } else {
-                Pair::load(v, k)
-            }
-        };
-        let ld3 = |v: &Lanes3| [ld(&v.x), ld(&v.y), ld(&v.z)];
-        PairIn {
-            span: ld3(&self.span),
-            span_rate: ld3(&self.span_rate),
-            mid: ld3(&self.mid),
-            rest_length_m: ld(&self.rest_length_m),
-            inv_rest_length: ld(&self.inv_rest_length),
-            axial_stiffness_n: ld(&self.axial_stiffness_n),
-            damping_n_s: ld(&self.damping_n_s),
-            inv_voltage: ld(&self.inv_voltage),
-        }
     }
 }
 
@@ -229,6 +254,10 @@ impl MainLanes {
 /// `out`, from the gathered `span`, `span_rate` (when `DAMPED`), `mid` and `inv_voltage`.
 /// Returns false when some element is outside the common case (see the module docs): its
 /// elastic part and geometry are right, its other lanes are not.
+///
+/// Three passes (elastic force and midpoint geometry, the exponentials, the force law)
+/// rather than one: each pass's chain of dependent operations per element is short enough
+/// that the processor overlaps several elements.
 #[inline(never)]
 pub(super) fn main_elements<const DAMPED: bool>(
     frame: &TidalFrame,
@@ -242,121 +271,121 @@ pub(super) fn main_elements<const DAMPED: bool>(
         unit: [ux, uy, uz],
         length_m,
     } = out;
+    let out_lens = [
+        tension_n.len(),
+        ux.len(),
+        uy.len(),
+        uz.len(),
+        length_m.len(),
+    ];
     assert!(
-        n <= lanes.min_len()
-            && [
-                tension_n.len(),
-                ux.len(),
-                uy.len(),
-                uz.len(),
-                length_m.len()
-            ]
-            .iter()
-            .all(|&len| n <= len),
+        n <= lanes.min_len() && out_lens.iter().all(|&len| n <= len),
         "lanes shorter than the element count"
     );
-    let mut usual = true;
-    let mut k = 0;
-    while k < n {
-        let one = k + 1 == n;
-        // SAFETY (here and in `st`): every lane has at least n entries (asserted above) and
-        // k + 1 < n unless `one`.
-        let r = element_pair::<DAMPED>(frame, law, unsafe { lanes.pair_in(k, one) });
-        let st = |p: Pair, v: &mut [f64]| unsafe {
-            if one {
-                *v.get_unchecked_mut(k) = p.first();
-            } else {
-                p.store(v, k);
-            }
-        };
-        st(r.tension_n, tension_n);
-        st(r.unit[0], ux);
-        st(r.unit[1], uy);
-        st(r.unit[2], uz);
-        st(r.length_m, length_m);
-        for (lanes3, v) in [
-            (&mut lanes.force_a, r.force_a),
-            (&mut lanes.force_b, r.force_b),
-            (&mut lanes.thrust, r.thrust),
-        ] {
-            st(v[0], &mut lanes3.x);
-            st(v[1], &mut lanes3.y);
-            st(v[2], &mut lanes3.z);
-        }
-        usual &= if one { r.usual.first() } else { r.usual.all() };
-        k += 2;
-    }
-    usual
-}
-
-/// The computation of [`main_elements`] on a pair of elements.
-#[inline(always)]
-fn element_pair<const DAMPED: bool>(frame: &TidalFrame, law: &LawConstants, i: PairIn) -> PairOut {
-    // Elastic force (Model::elastic_element).
-    let [dx, dy, dz] = i.span;
-    let len = (dx * dx + dy * dy + dz * dz).sqrt();
-    let inv_len = 1.0 / len;
-    let (ex, ey, ez) = (dx * inv_len, dy * inv_len, dz * inv_len);
-    let strain = (len - i.rest_length_m) * i.inv_rest_length;
-    let mut taut = i.axial_stiffness_n * strain;
-    if DAMPED {
-        let [rx, ry, rz] = i.span_rate;
-        let rate = ex * rx + ey * ry + ez * rz;
-        taut = (taut + i.damping_n_s * rate * i.inv_rest_length).max_zero();
-    }
-    let zero = Pair::splat(0.0);
-    let t = taut.and(strain.gt(zero));
-    // Midpoint geometry (TidalFrame::q and TidalFrame::direction, series).
     let r = frame.unit();
     let inv = frame.inv_distance();
-    let [x, y, z] = i.mid;
-    let q = (2.0 * (r.x * x + r.y * y + r.z * z) + (x * x + y * y + z * z) * inv) * inv;
-    let s = 1.0 + q * (-0.5 + q * 0.375);
-    let (wx, wy, wz) = (
-        (r.x + x * inv) * s,
-        (r.y + y * inv) * s,
-        (r.z + z * inv) * s,
-    );
-    let cm = wx * ex + wy * ey + wz * ez;
-    let sin2 = 1.0 - cm * cm;
-    let ln1p = q * (1.0 - q * (0.5 - q / Pair::splat(3.0)));
-    let exponent = law.exponent_per_u2_over_v + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p;
-    let iv = i.inv_voltage;
     let (u2_wind, scale_power) = (law.u2_wind, law.scale_power);
-    let exp_arg = exponent * u2_wind * sin2 * iv;
-    let ex_arg = exp_pair(exp_arg);
-    // Force law and its 2-point quadrature (Model::element_propulsion).
-    let u2 = u2_wind * sin2;
-    let p = scale_power;
-    let scale = law.scale * (1.0 + q * p * (1.0 + q * (p - 1.0) * 0.5));
-    let u2_over_v = u2 * iv;
-    let arg = exponent * u2_over_v;
-    let usual = (sin2.gt(Pair::splat(1e-24)))
-        .and(iv.gt(zero))
-        .and(arg.gt(Pair::splat(0.25)))
-        .and(q.abs().lt(Pair::splat(1e-5)))
-        .and(exp_arg.abs().lt(Pair::splat(700.0)));
-    let em1 = ex_arg - Pair::splat(1.0);
-    let inv_term = 1.0 / (sin2 * em1);
-    let ratio = 0.5 * ex_arg * sin2 * inv_term;
-    let f_over_sin = scale * u2 * inv_term.sqrt();
-    let sin2_d_sin2 = 1.0 - ratio * arg;
-    let d_q = scale_power - ratio * u2_over_v * Pair::splat(PIC_EXPONENT_PER_LN_R) * 0.5;
-    let s_inv = 1.0 + q * (0.5 - q * 0.125);
-    let g = len * inv * cm * (d_q * s_inv - s * sin2_d_sin2);
-    let h = 0.5 * len * f_over_sin;
-    let (vx, vy, vz) = ((wx - cm * ex) * h, (wy - cm * ey) * h, (wz - cm * ez) * h);
-    let (wa, wb) = (1.0 - g * super::THIRD, 1.0 + g * super::THIRD);
-    let (pa, pb) = ([vx * wa, vy * wa, vz * wa], [vx * wb, vy * wb, vz * wb]);
-    PairOut {
-        tension_n: t,
-        unit: [ex, ey, ez],
-        length_m: len,
-        thrust: [pa[0] + pb[0], pa[1] + pb[1], pa[2] + pb[2]],
-        force_a: [t * ex + pa[0], t * ey + pa[1], t * ez + pa[2]],
-        force_b: [pb[0] - t * ex, pb[1] - t * ey, pb[2] - t * ez],
-        usual,
+    let zero = Pair::splat(0.0);
+    let mut usual = true;
+    // SAFETY (every ld and st below): every slice has at least n lanes (asserted above) and
+    // `At::pairs(n)` gives k + 1 < n, or k < n with `one`.
+    for at in At::pairs(n) {
+        // Elastic force (Model::elastic_element).
+        let [dx, dy, dz] = unsafe { at.ld3(&lanes.span) };
+        let len = (dx * dx + dy * dy + dz * dz).sqrt();
+        let inv_len = 1.0 / len;
+        let (ex, ey, ez) = (dx * inv_len, dy * inv_len, dz * inv_len);
+        let inv_rest = unsafe { at.ld(&lanes.inv_rest_length) };
+        let strain = (len - unsafe { at.ld(&lanes.rest_length_m) }) * inv_rest;
+        let mut taut = unsafe { at.ld(&lanes.axial_stiffness_n) } * strain;
+        if DAMPED {
+            let [rx, ry, rz] = unsafe { at.ld3(&lanes.span_rate) };
+            let rate = ex * rx + ey * ry + ez * rz;
+            taut = (taut + unsafe { at.ld(&lanes.damping_n_s) } * rate * inv_rest).max_zero();
+        }
+        let t = taut.and(strain.gt(zero));
+        // Midpoint geometry (TidalFrame::q and TidalFrame::direction, series).
+        let [x, y, z] = unsafe { at.ld3(&lanes.mid) };
+        let q = (2.0 * (r.x * x + r.y * y + r.z * z) + (x * x + y * y + z * z) * inv) * inv;
+        let s = 1.0 + q * (-0.5 + q * 0.375);
+        let w = [
+            (r.x + x * inv) * s,
+            (r.y + y * inv) * s,
+            (r.z + z * inv) * s,
+        ];
+        let cm = w[0] * ex + w[1] * ey + w[2] * ez;
+        let sin2 = 1.0 - cm * cm;
+        let ln1p = q * (1.0 - q * (0.5 - q / Pair::splat(3.0)));
+        let exponent = law.exponent_per_u2_over_v + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p;
+        let iv = unsafe { at.ld(&lanes.inv_voltage) };
+        let exp_arg = exponent * u2_wind * sin2 * iv;
+        let arg = exponent * (u2_wind * sin2 * iv);
+        let common = (sin2.gt(Pair::splat(1e-24)))
+            .and(iv.gt(zero))
+            .and(arg.gt(Pair::splat(0.25)))
+            .and(q.abs().lt(Pair::splat(1e-5)))
+            .and(exp_arg.abs().lt(Pair::splat(700.0)));
+        usual &= at.all(common);
+        unsafe {
+            at.st(t, tension_n);
+            at.st(ex, ux);
+            at.st(ey, uy);
+            at.st(ez, uz);
+            at.st(len, length_m);
+            at.st3(w, &mut lanes.dir);
+            at.st(cm, &mut lanes.cos);
+            at.st(sin2, &mut lanes.sin2);
+            at.st(q, &mut lanes.q);
+            at.st(exponent, &mut lanes.exponent);
+            at.st(exp_arg, &mut lanes.exp);
+        }
     }
+    for at in At::pairs(n) {
+        unsafe { at.st(exp_pair(at.ld(&lanes.exp)), &mut lanes.exp) };
+    }
+    let (tension_n, length_m) = (&*tension_n, &*length_m);
+    for at in At::pairs(n) {
+        // Force law and its 2-point quadrature (Model::element_propulsion).
+        let (sin2, q, ex_arg) = unsafe { (at.ld(&lanes.sin2), at.ld(&lanes.q), at.ld(&lanes.exp)) };
+        let (iv, exponent) = unsafe { (at.ld(&lanes.inv_voltage), at.ld(&lanes.exponent)) };
+        let u2 = u2_wind * sin2;
+        let p = scale_power;
+        let scale = law.scale * (1.0 + q * p * (1.0 + q * (p - 1.0) * 0.5));
+        let u2_over_v = u2 * iv;
+        let arg = exponent * u2_over_v;
+        let em1 = ex_arg - Pair::splat(1.0);
+        let inv_term = 1.0 / (sin2 * em1);
+        let ratio = 0.5 * ex_arg * sin2 * inv_term;
+        let f_over_sin = scale * u2 * inv_term.sqrt();
+        let sin2_d_sin2 = 1.0 - ratio * arg;
+        let d_q = scale_power - ratio * u2_over_v * Pair::splat(PIC_EXPONENT_PER_LN_R) * 0.5;
+        let s = 1.0 + q * (-0.5 + q * 0.375);
+        let s_inv = 1.0 + q * (0.5 - q * 0.125);
+        let (len, cm) = unsafe { (at.ld(length_m), at.ld(&lanes.cos)) };
+        let g = len * inv * cm * (d_q * s_inv - s * sin2_d_sin2);
+        let h = 0.5 * len * f_over_sin;
+        let [wx, wy, wz] = unsafe { at.ld3(&lanes.dir) };
+        let (ex, ey, ez) = unsafe { (at.ld(ux), at.ld(uy), at.ld(uz)) };
+        let (vx, vy, vz) = ((wx - cm * ex) * h, (wy - cm * ey) * h, (wz - cm * ez) * h);
+        let (wa, wb) = (1.0 - g * super::THIRD, 1.0 + g * super::THIRD);
+        let (pa, pb) = ([vx * wa, vy * wa, vz * wa], [vx * wb, vy * wb, vz * wb]);
+        let t = unsafe { at.ld(tension_n) };
+        unsafe {
+            at.st3(
+                [pa[0] + pb[0], pa[1] + pb[1], pa[2] + pb[2]],
+                &mut lanes.thrust,
+            );
+            at.st3(
+                [t * ex + pa[0], t * ey + pa[1], t * ez + pa[2]],
+                &mut lanes.force_a,
+            );
+            at.st3(
+                [pb[0] - t * ex, pb[1] - t * ey, pb[2] - t * ez],
+                &mut lanes.force_b,
+            );
+        }
+    }
+    usual
 }
 
 /// [`exp_in_range`] on a pair.
