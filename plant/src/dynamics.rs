@@ -218,6 +218,43 @@ impl TidalFrame {
         (acc, q)
     }
 
+    /// [`TidalFrame::tidal`] of every position into `out` (as long), m/s²: two at a time
+    /// in SIMD lanes with the near series, each by [`TidalFrame::tidal`] if some is not near.
+    pub fn tidal_into(&self, pos: &[DVec3], out: &mut [DVec3]) {
+        use crate::forces::pair::Pair;
+        assert_eq!(pos.len(), out.len());
+        let (pairs, rest) = pos.as_chunks::<2>();
+        let (out_pairs, out_rest) = out.as_chunks_mut::<2>();
+        let inv = self.inv_distance;
+        let (u, neg_mu_over_r3) = (self.unit, -self.mu_over_r3);
+        let mut near = true;
+        for ([a, b], [oa, ob]) in pairs.iter().zip(out_pairs) {
+            let (x, y, z) = (
+                Pair::from_lanes(a.x, b.x),
+                Pair::from_lanes(a.y, b.y),
+                Pair::from_lanes(a.z, b.z),
+            );
+            // TidalFrame::q and TidalFrame::tidal, series branch.
+            let q = (2.0 * (u.x * x + u.y * y + u.z * z) + (x * x + y * y + z * z) * inv) * inv;
+            near &= q.abs().lt(Pair::splat(1e-5)).all();
+            let c = q * (-1.5 + q * (1.875 - q * 2.1875));
+            let (one_c, r_c) = (1.0 + c, self.distance_m * c);
+            let ax = neg_mu_over_r3 * (x * one_c + u.x * r_c);
+            let ay = neg_mu_over_r3 * (y * one_c + u.y * r_c);
+            let az = neg_mu_over_r3 * (z * one_c + u.z * r_c);
+            *oa = DVec3::new(ax.first(), ay.first(), az.first());
+            *ob = DVec3::new(ax.second(), ay.second(), az.second());
+        }
+        for (x, o) in rest.iter().zip(out_rest) {
+            *o = self.tidal(*x).0;
+        }
+        if !near {
+            for (x, o) in pos.iter().zip(out) {
+                *o = self.tidal(*x).0;
+            }
+        }
+    }
+
     /// Unit vector from the Sun to R + x, given q of x.
     #[inline]
     pub fn direction(&self, x: DVec3, q: f64) -> DVec3 {
@@ -314,11 +351,13 @@ impl Model {
         let work = &mut buffers.solve_work;
         if self.gravity == GravityModel::Nodal {
             // The nodal tidal field is added as each node's solution is stored.
-            let pos = &pos[..self.mass_factor.order()];
+            let n = self.mass_factor.order();
+            let tidal = &mut buffers.tidal_m_s2[..n];
+            frame.tidal_into(&pos[..n], tidal);
             self.mass_factor.solve_in_place_then(acc, work, |i, a| {
                 // SAFETY: `solve_in_place_then` passes only node indices below the matrix
-                // order, the length of `pos` (the slice above panics if it is shorter).
-                a + frame.tidal(unsafe { *pos.get_unchecked(i) }).0
+                // order, the length of `tidal`.
+                a + unsafe { *tidal.get_unchecked(i) }
             });
         } else {
             self.mass_factor.solve_in_place(acc, work);

@@ -15,7 +15,7 @@ use crate::propulsion::{ForceCoefficients, scale_exponent};
 
 mod lanes;
 mod one_by_one;
-mod pair;
+pub(crate) mod pair;
 
 use lanes::{ElementOut, Lanes3, LawConstants, MainLanes};
 
@@ -32,6 +32,8 @@ pub struct ForceBuffers {
     main: MainLanes,
     /// Work space of the mass solve.
     pub(crate) solve_work: Vec<DVec3>,
+    /// Nodal tidal acceleration, m/s².
+    pub(crate) tidal_m_s2: Vec<DVec3>,
 }
 
 impl ForceBuffers {
@@ -47,6 +49,7 @@ impl ForceBuffers {
                     .map(|el| (el.rest_length_m, el.axial_stiffness_n, el.damping_n_s)),
             ),
             solve_work: vec![DVec3::ZERO; model.mesh.n_nodes],
+            tidal_m_s2: vec![DVec3::ZERO; model.mesh.n_nodes],
         }
     }
 }

@@ -55,6 +55,11 @@ mod imp {
         }
 
         #[inline(always)]
+        pub fn second(self) -> f64 {
+            sse2!(_mm_cvtsd_f64(_mm_unpackhi_pd(self.0, self.0)))
+        }
+
+        #[inline(always)]
         pub fn sqrt(self) -> Pair {
             sse2!(Pair(_mm_sqrt_pd(self.0)))
         }
@@ -185,6 +190,11 @@ mod imp {
         }
 
         #[inline(always)]
+        pub fn second(self) -> f64 {
+            self.0[1]
+        }
+
+        #[inline(always)]
         pub fn sqrt(self) -> Pair {
             Pair(self.0.map(f64::sqrt))
         }
@@ -269,7 +279,7 @@ mod imp {
     binary!(Div, div);
 }
 
-pub(super) use imp::{Mask, Pair};
+pub(crate) use imp::{Mask, Pair};
 
 // Scalars on either side stand for both lanes.
 macro_rules! with_scalar {
