@@ -400,3 +400,25 @@ impl Model {
             .sum()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tidal_into_equals_the_tidal_field_node_by_node() {
+        let frame = TidalFrame::new(DVec3::new(1.4e11, 3e10, -2e9));
+        let near: Vec<DVec3> = (0..7)
+            .map(|i| DVec3::new(1e4 * i as f64, -3e3 + 500.0 * i as f64, 20.0 * i as f64))
+            .collect();
+        let mut far = near.clone();
+        far[4] = DVec3::new(2e7, 1e6, 0.0);
+        for pos in [&near[..], &near[..6], &far[..]] {
+            let mut out = vec![DVec3::ZERO; pos.len()];
+            frame.tidal_into(pos, &mut out);
+            for (x, g) in pos.iter().zip(&out) {
+                assert_eq!(*g, frame.tidal(*x).0, "at {x} m");
+            }
+        }
+    }
+}
