@@ -45,8 +45,9 @@ impl ForceBuffers {
             unit: Lanes3::new(n_el),
             length_m: vec![0.0; n_el],
             main: MainLanes::new(
-                (model.elements[..n_main_el].iter())
-                    .map(|el| (el.rest_length_m, el.axial_stiffness_n, el.damping_n_s)),
+                &model.elements[..n_main_el],
+                &model.tether_of,
+                model.mesh.n_nodes,
             ),
             solve_work: vec![DVec3::ZERO; model.mesh.n_nodes],
             tidal_m_s2: vec![DVec3::ZERO; model.mesh.n_nodes],
@@ -126,7 +127,6 @@ impl Model {
         if lanes && charged && pic_two_point {
             // The common case: the main elements in lanes, elastic and propulsive forces
             // together; the auxiliary ones element by element.
-            self.gather_main(&law, pos, vel, &mut buffers.main);
             for k in n_main_el..n_el {
                 self.elastic_element(k, pos, vel, force, tension, &mut geometry);
             }
@@ -137,10 +137,11 @@ impl Model {
             };
             let constants = law.constants();
             let main = &mut buffers.main;
+            let iv = &law.inv_voltage[..];
             let usual = if self.damped {
-                lanes::main_elements::<true>(frame, &constants, main, out, n_main_el)
+                lanes::main_elements::<true>(frame, &constants, iv, pos, vel, main, out, n_main_el)
             } else {
-                lanes::main_elements::<false>(frame, &constants, main, out, n_main_el)
+                lanes::main_elements::<false>(frame, &constants, iv, pos, vel, main, out, n_main_el)
             };
             if !usual {
                 self.main_elements_one_by_one(frame, &law, pos, input, buffers);
@@ -236,33 +237,6 @@ impl Model {
             *node_mut(force, el.node_b) -= t * e;
         }
         (xa, xb)
-    }
-
-    /// Span, midpoint, span rate (damped sails) and tether 1/V of every main element into
-    /// the lanes. The caller asserts that `pos` and `vel` have the node count.
-    fn gather_main(&self, law: &PropulsionLaw, pos: &[DVec3], vel: &[DVec3], main: &mut MainLanes) {
-        let n = self.mesh.n_main_elements();
-        let elements = &self.elements[..n];
-        let tether_of = &self.tether_of[..n];
-        let [sx, sy, sz] = main.span.cut_mut(n);
-        let [mx, my, mz] = main.mid.cut_mut(n);
-        let inv_voltage = &mut main.inv_voltage[..n];
-        for (k, el) in elements.iter().enumerate() {
-            // SAFETY: node numbers are < n_nodes ≤ pos.len() (asserted in `forces`).
-            let (xa, xb) = unsafe { (node(pos, el.node_a), node(pos, el.node_b)) };
-            let (d, xm) = (xb - xa, 0.5 * (xa + xb));
-            (sx[k], sy[k], sz[k]) = (d.x, d.y, d.z);
-            (mx[k], my[k], mz[k]) = (xm.x, xm.y, xm.z);
-            inv_voltage[k] = law.inv_voltage[tether_of[k] as usize];
-        }
-        if self.damped {
-            let [rx, ry, rz] = main.span_rate.cut_mut(n);
-            for (k, el) in elements.iter().enumerate() {
-                // SAFETY: as above, vel.len() ≥ n_nodes.
-                let dv = unsafe { node(vel, el.node_b) - node(vel, el.node_a) };
-                (rx[k], ry[k], rz[k]) = (dv.x, dv.y, dv.z);
-            }
-        }
     }
 
     /// Add the main elements' nodal forces of the lanes into `force`; returns their total

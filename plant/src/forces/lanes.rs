@@ -10,7 +10,7 @@
 //! of the per-element code in [`super`], in the same order, so both round identically.
 
 use super::pair::{Mask, Pair};
-use crate::dynamics::{TidalFrame, inv_sqrt_1p_series};
+use crate::dynamics::{ElementRecord, TidalFrame, inv_sqrt_1p_series};
 use crate::math::{DVec3, exp_in_range};
 use crate::propulsion::{PIC_EXPONENT_PER_LN_R, ln1p_series};
 
@@ -65,11 +65,15 @@ pub(super) struct MainLanes {
     pub axial_stiffness_n: Vec<f64>,
     /// E·A·τ (Kelvin–Voigt), N·s.
     pub damping_n_s: Vec<f64>,
-    /// x_b − x_a, m.
-    pub span: Lanes3,
-    /// v_b − v_a, m/s (damped elements only).
-    pub span_rate: Lanes3,
-    /// Midpoint x_m relative to the reference, m.
+    /// First node of each element.
+    pub node_a: Vec<u32>,
+    /// Second node of each element.
+    pub node_b: Vec<u32>,
+    /// Main tether of each element.
+    pub tether: Vec<u32>,
+    /// Node count (every node number is below it).
+    pub n_nodes: usize,
+    /// Midpoint x_m relative to the reference, m (per-element path).
     pub mid: Lanes3,
     /// 1/V of the element's tether (0 for V ≤ 0), 1/V.
     pub inv_voltage: Vec<f64>,
@@ -94,19 +98,24 @@ pub(super) struct MainLanes {
 }
 
 impl MainLanes {
-    /// Lanes of main elements with these (rest length m, E·A N, E·A·τ N·s).
-    pub fn new(elements: impl Iterator<Item = (f64, f64, f64)>) -> MainLanes {
-        let mut lanes = MainLanes::default();
-        for (rest_length_m, axial_stiffness_n, damping_n_s) in elements {
-            lanes.rest_length_m.push(rest_length_m);
-            lanes.inv_rest_length.push(1.0 / rest_length_m);
-            lanes.axial_stiffness_n.push(axial_stiffness_n);
-            lanes.damping_n_s.push(damping_n_s);
+    /// Lanes of the main elements of a model with `n_nodes` nodes.
+    pub fn new(elements: &[ElementRecord], tether_of: &[u32], n_nodes: usize) -> MainLanes {
+        let mut lanes = MainLanes {
+            n_nodes,
+            ..MainLanes::default()
+        };
+        for (el, &tether) in elements.iter().zip(tether_of) {
+            assert!((el.node_a as usize) < n_nodes && (el.node_b as usize) < n_nodes);
+            lanes.node_a.push(el.node_a);
+            lanes.node_b.push(el.node_b);
+            lanes.tether.push(tether);
+            lanes.rest_length_m.push(el.rest_length_m);
+            lanes.inv_rest_length.push(el.inv_rest_length);
+            lanes.axial_stiffness_n.push(el.axial_stiffness_n);
+            lanes.damping_n_s.push(el.damping_n_s);
         }
         let n = lanes.rest_length_m.len();
         for v in [
-            &mut lanes.span,
-            &mut lanes.span_rate,
             &mut lanes.mid,
             &mut lanes.dir,
             &mut lanes.force_a,
@@ -210,6 +219,25 @@ impl At {
         }
     }
 
+    /// Entries `idx[k]` (and `idx[k + 1]`) of `v`, by coordinate.
+    ///
+    /// # Safety
+    /// As [`At::ld`] for `idx`, and every entry of `idx` below `v.len()`.
+    #[inline(always)]
+    unsafe fn gather(self, idx: &[u32], v: &[DVec3]) -> [Pair; 3] {
+        // SAFETY: as the caller guarantees.
+        unsafe {
+            let i0 = *idx.get_unchecked(self.k) as usize;
+            let i1 = *idx.get_unchecked(if self.one { self.k } else { self.k + 1 }) as usize;
+            let (p, q) = (*v.get_unchecked(i0), *v.get_unchecked(i1));
+            [
+                Pair::from_lanes(p.x, q.x),
+                Pair::from_lanes(p.y, q.y),
+                Pair::from_lanes(p.z, q.z),
+            ]
+        }
+    }
+
     /// Whether the mask is set in the lanes this stands for.
     #[inline(always)]
     fn all(self, mask: Mask) -> bool {
@@ -221,8 +249,6 @@ impl MainLanes {
     /// The smallest length of the lanes.
     fn min_len(&self) -> usize {
         let threes = [
-            &self.span,
-            &self.span_rate,
             &self.mid,
             &self.dir,
             &self.force_a,
@@ -244,6 +270,7 @@ impl MainLanes {
         (threes.iter())
             .flat_map(|v| [v.x.len(), v.y.len(), v.z.len()])
             .chain(ones.iter().map(|v| v.len()))
+            .chain([self.node_a.len(), self.node_b.len(), self.tether.len()])
             .min()
             .unwrap_or(0)
     }
@@ -259,9 +286,13 @@ impl MainLanes {
 /// rather than one: each pass's chain of dependent operations per element is short enough
 /// that the processor overlaps several elements.
 #[inline(never)]
+#[allow(clippy::too_many_arguments)]
 pub(super) fn main_elements<const DAMPED: bool>(
     frame: &TidalFrame,
     law: &LawConstants,
+    inv_voltage_of_tether: &[f64],
+    pos: &[DVec3],
+    vel: &[DVec3],
     lanes: &mut MainLanes,
     out: ElementOut,
     n: usize,
@@ -282,6 +313,7 @@ pub(super) fn main_elements<const DAMPED: bool>(
         n <= lanes.min_len() && out_lens.iter().all(|&len| n <= len),
         "lanes shorter than the element count"
     );
+    assert!(pos.len() >= lanes.n_nodes && vel.len() >= lanes.n_nodes);
     let r = frame.unit();
     let inv = frame.inv_distance();
     let (u2_wind, scale_power) = (law.u2_wind, law.scale_power);
@@ -290,8 +322,12 @@ pub(super) fn main_elements<const DAMPED: bool>(
     // SAFETY (every ld and st below): every slice has at least n lanes (asserted above) and
     // `At::pairs(n)` gives k + 1 < n, or k < n with `one`.
     for at in At::pairs(n) {
+        // SAFETY (gather): node numbers are below n_nodes (MainLanes::new), which the
+        // positions and velocities reach (asserted above).
+        let xa = unsafe { at.gather(&lanes.node_a, pos) };
+        let xb = unsafe { at.gather(&lanes.node_b, pos) };
         // Elastic force (Model::elastic_element).
-        let [dx, dy, dz] = unsafe { at.ld3(&lanes.span) };
+        let [dx, dy, dz] = [xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2]];
         let len = (dx * dx + dy * dy + dz * dz).sqrt();
         let inv_len = 1.0 / len;
         let (ex, ey, ez) = (dx * inv_len, dy * inv_len, dz * inv_len);
@@ -299,13 +335,19 @@ pub(super) fn main_elements<const DAMPED: bool>(
         let strain = (len - unsafe { at.ld(&lanes.rest_length_m) }) * inv_rest;
         let mut taut = unsafe { at.ld(&lanes.axial_stiffness_n) } * strain;
         if DAMPED {
-            let [rx, ry, rz] = unsafe { at.ld3(&lanes.span_rate) };
+            let va = unsafe { at.gather(&lanes.node_a, vel) };
+            let vb = unsafe { at.gather(&lanes.node_b, vel) };
+            let [rx, ry, rz] = [vb[0] - va[0], vb[1] - va[1], vb[2] - va[2]];
             let rate = ex * rx + ey * ry + ez * rz;
             taut = (taut + unsafe { at.ld(&lanes.damping_n_s) } * rate * inv_rest).max_zero();
         }
         let t = taut.and(strain.gt(zero));
         // Midpoint geometry (TidalFrame::q and TidalFrame::direction, series).
-        let [x, y, z] = unsafe { at.ld3(&lanes.mid) };
+        let [x, y, z] = [
+            0.5 * (xa[0] + xb[0]),
+            0.5 * (xa[1] + xb[1]),
+            0.5 * (xa[2] + xb[2]),
+        ];
         let q = (2.0 * (r.x * x + r.y * y + r.z * z) + (x * x + y * y + z * z) * inv) * inv;
         let s = 1.0 + q * (-0.5 + q * 0.375);
         let w = [
@@ -317,7 +359,8 @@ pub(super) fn main_elements<const DAMPED: bool>(
         let sin2 = 1.0 - cm * cm;
         let ln1p = q * (1.0 - q * (0.5 - q / Pair::splat(3.0)));
         let exponent = law.exponent_per_u2_over_v + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p;
-        let iv = unsafe { at.ld(&lanes.inv_voltage) };
+        let tether = |k: usize| inv_voltage_of_tether[lanes.tether[k] as usize];
+        let iv = Pair::from_lanes(tether(at.k), tether(if at.one { at.k } else { at.k + 1 }));
         let exp_arg = exponent * u2_wind * sin2 * iv;
         let arg = exponent * (u2_wind * sin2 * iv);
         let common = (sin2.gt(Pair::splat(1e-24)))
@@ -338,6 +381,7 @@ pub(super) fn main_elements<const DAMPED: bool>(
             at.st(q, &mut lanes.q);
             at.st(exponent, &mut lanes.exponent);
             at.st(exp_arg, &mut lanes.exp);
+            at.st(iv, &mut lanes.inv_voltage);
         }
     }
     for at in At::pairs(n) {

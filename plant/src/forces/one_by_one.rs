@@ -66,6 +66,9 @@ impl Model {
     ) {
         for k in 0..self.mesh.n_main_elements() {
             let main = &mut buffers.main;
+            let el = &self.elements[k];
+            main.mid
+                .set(k, 0.5 * (pos[el.node_a as usize] + pos[el.node_b as usize]));
             midpoint_any(frame, law, &buffers.unit, main, k);
             let lane_is_right = lane_applies(law, main, k);
             main.exp[k] = lanes::exp_any(main.exp[k]);
