@@ -1,4 +1,5 @@
-//! Time the parts of one force evaluation of the default sail (for profiling work):
+//! Time the parts of one force evaluation of the default sail (for profiling work; the
+//! fastest of 100 batches of 2000 calls each):
 //! `cargo run --release -p esail-plant --example profile_parts`.
 use esail_plant::dynamics::{Model, TidalFrame};
 use esail_plant::forces::ForceBuffers;
@@ -23,16 +24,20 @@ fn main() {
     let mut buffers = ForceBuffers::new(model);
     let mut force = vec![DVec3::ZERO; n];
     let mut work = vec![DVec3::ZERO; n];
-    let reps = 200_000;
+    // The fastest of many short batches: the best estimate of an idle core when other
+    // work shares the machine.
+    let (batches, reps) = (100, 2_000);
     let time = |label: &str, f: &mut dyn FnMut()| {
-        let t = Instant::now();
-        for _ in 0..reps {
-            f();
-        }
-        println!(
-            "{label:<28} {:8.0} ns",
-            t.elapsed().as_nanos() as f64 / reps as f64
-        );
+        let fastest = (0..batches)
+            .map(|_| {
+                let t = Instant::now();
+                for _ in 0..reps {
+                    f();
+                }
+                t.elapsed().as_nanos() as f64 / reps as f64
+            })
+            .fold(f64::INFINITY, f64::min);
+        println!("{label:<28} {fastest:8.0} ns");
     };
     time("forces (pic)", &mut || {
         model.forces(&frame, &pos, &vel, 400e3, &input, &mut force, &mut buffers);
