@@ -137,7 +137,7 @@ impl Model {
             };
             let constants = law.constants();
             let main = &mut buffers.main;
-            let iv = &law.inv_voltage[..];
+            let iv = &law.inv_voltage;
             let usual = if self.damped {
                 lanes::main_elements::<true>(frame, &constants, iv, pos, vel, main, out, n_main_el)
             } else {

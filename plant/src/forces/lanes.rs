@@ -13,6 +13,7 @@ use super::pair::{Mask, Pair};
 use crate::dynamics::{ElementRecord, TidalFrame, inv_sqrt_1p_series};
 use crate::math::{DVec3, exp_in_range};
 use crate::propulsion::{PIC_EXPONENT_PER_LN_R, ln1p_series};
+use esail_bus::MAX_MAIN_TETHERS;
 
 /// Three coordinates of one vector per element.
 #[derive(Debug, Clone, Default)]
@@ -106,6 +107,7 @@ impl MainLanes {
         };
         for (el, &tether) in elements.iter().zip(tether_of) {
             assert!((el.node_a as usize) < n_nodes && (el.node_b as usize) < n_nodes);
+            assert!((tether as usize) < MAX_MAIN_TETHERS);
             lanes.node_a.push(el.node_a);
             lanes.node_b.push(el.node_b);
             lanes.tether.push(tether);
@@ -157,27 +159,45 @@ pub(super) struct ElementOut<'a> {
     pub length_m: &'a mut [f64],
 }
 
-/// Lanes k and k + 1 of equally long slices, or lane k alone (`one`, the last of an odd
+/// Lanes k and k + 1 of equally long slices, or lane k alone (`ONE`, the last of an odd
 /// count, computed twice in a pair).
 #[derive(Clone, Copy)]
-struct At {
+struct At<const ONE: bool> {
     k: usize,
-    one: bool,
 }
 
-impl At {
-    /// The pairs of `n` lanes, in order.
-    fn pairs(n: usize) -> impl Iterator<Item = At> {
-        (0..n).step_by(2).map(move |k| At { k, one: k + 1 == n })
+/// Run `$body` with `$at` standing for each pair of `$n` lanes in order (an `At<false>`),
+/// then for the last lane of an odd count (an `At<true>`).
+macro_rules! for_pairs {
+    ($n:expr, $at:ident => $body:block) => {{
+        let n = $n;
+        let mut k = 0;
+        while k + 1 < n {
+            let $at = At::<false> { k };
+            $body
+            k += 2;
+        }
+        if k < n {
+            let $at = At::<true> { k };
+            $body
+        }
+    }};
+}
+
+impl<const ONE: bool> At<ONE> {
+    /// The second lane's index.
+    #[inline(always)]
+    fn k2(self) -> usize {
+        if ONE { self.k } else { self.k + 1 }
     }
 
     /// # Safety
-    /// k + 1 < v.len(), or k < v.len() when `one`.
+    /// k + 1 < v.len(), or k < v.len() when `ONE`.
     #[inline(always)]
     unsafe fn ld(self, v: &[f64]) -> Pair {
         // SAFETY: as the caller guarantees.
         unsafe {
-            if self.one {
+            if ONE {
                 Pair::splat(*v.get_unchecked(self.k))
             } else {
                 Pair::load(v, self.k)
@@ -199,7 +219,7 @@ impl At {
     unsafe fn st(self, p: Pair, v: &mut [f64]) {
         // SAFETY: as the caller guarantees.
         unsafe {
-            if self.one {
+            if ONE {
                 *v.get_unchecked_mut(self.k) = p.first();
             } else {
                 p.store(v, self.k);
@@ -228,7 +248,7 @@ impl At {
         // SAFETY: as the caller guarantees.
         unsafe {
             let i0 = *idx.get_unchecked(self.k) as usize;
-            let i1 = *idx.get_unchecked(if self.one { self.k } else { self.k + 1 }) as usize;
+            let i1 = *idx.get_unchecked(if ONE { self.k } else { self.k + 1 }) as usize;
             let (p, q) = (*v.get_unchecked(i0), *v.get_unchecked(i1));
             [
                 Pair::from_lanes(p.x, q.x),
@@ -241,7 +261,7 @@ impl At {
     /// Whether the mask is set in the lanes this stands for.
     #[inline(always)]
     fn all(self, mask: Mask) -> bool {
-        if self.one { mask.first() } else { mask.all() }
+        if ONE { mask.first() } else { mask.all() }
     }
 }
 
@@ -290,7 +310,7 @@ impl MainLanes {
 pub(super) fn main_elements<const DAMPED: bool>(
     frame: &TidalFrame,
     law: &LawConstants,
-    inv_voltage_of_tether: &[f64],
+    inv_voltage_of_tether: &[f64; MAX_MAIN_TETHERS],
     pos: &[DVec3],
     vel: &[DVec3],
     lanes: &mut MainLanes,
@@ -320,8 +340,8 @@ pub(super) fn main_elements<const DAMPED: bool>(
     let zero = Pair::splat(0.0);
     let mut usual = true;
     // SAFETY (every ld and st below): every slice has at least n lanes (asserted above) and
-    // `At::pairs(n)` gives k + 1 < n, or k < n with `one`.
-    for at in At::pairs(n) {
+    // `for_pairs` gives k + 1 < n, or k < n with `ONE`.
+    for_pairs!(n, at => {
         // SAFETY (gather): node numbers are below n_nodes (MainLanes::new), which the
         // positions and velocities reach (asserted above).
         let xa = unsafe { at.gather(&lanes.node_a, pos) };
@@ -359,8 +379,12 @@ pub(super) fn main_elements<const DAMPED: bool>(
         let sin2 = 1.0 - cm * cm;
         let ln1p = q * (1.0 - q * (0.5 - q / Pair::splat(3.0)));
         let exponent = law.exponent_per_u2_over_v + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p;
-        let tether = |k: usize| inv_voltage_of_tether[lanes.tether[k] as usize];
-        let iv = Pair::from_lanes(tether(at.k), tether(if at.one { at.k } else { at.k + 1 }));
+        // SAFETY: tether numbers are below MAX_MAIN_TETHERS (MainLanes::new), the length of
+        // `inv_voltage_of_tether`.
+        let tether = |k: usize| unsafe {
+            *inv_voltage_of_tether.get_unchecked(*lanes.tether.get_unchecked(k) as usize)
+        };
+        let iv = Pair::from_lanes(tether(at.k), tether(at.k2()));
         let exp_arg = exponent * u2_wind * sin2 * iv;
         let arg = exponent * (u2_wind * sin2 * iv);
         let common = (sin2.gt(Pair::splat(1e-24)))
@@ -383,12 +407,12 @@ pub(super) fn main_elements<const DAMPED: bool>(
             at.st(exp_arg, &mut lanes.exp);
             at.st(iv, &mut lanes.inv_voltage);
         }
-    }
-    for at in At::pairs(n) {
+    });
+    for_pairs!(n, at => {
         unsafe { at.st(exp_pair(at.ld(&lanes.exp)), &mut lanes.exp) };
-    }
+    });
     let (tension_n, length_m) = (&*tension_n, &*length_m);
-    for at in At::pairs(n) {
+    for_pairs!(n, at => {
         // Force law and its 2-point quadrature (Model::element_propulsion).
         let (sin2, q, ex_arg) = unsafe { (at.ld(&lanes.sin2), at.ld(&lanes.q), at.ld(&lanes.exp)) };
         let (iv, exponent) = unsafe { (at.ld(&lanes.inv_voltage), at.ld(&lanes.exponent)) };
@@ -428,7 +452,7 @@ pub(super) fn main_elements<const DAMPED: bool>(
                 &mut lanes.force_b,
             );
         }
-    }
+    });
     usual
 }
 
