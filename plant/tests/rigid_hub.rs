@@ -204,7 +204,7 @@ fn the_hub_torque_acts_only_on_the_rigid_hub_and_is_clamped() {
         plant.step(&input).unwrap();
     }
     let d = plant.hub_diagnostics().unwrap();
-    assert!((d.applied_torque_nm.length() - 0.01).abs() < 1e-15);
+    assert!((d.loads.applied_torque_nm.length() - 0.01).abs() < 1e-15);
     // 10 s of the clamped torque about the axis adds 0.1 N·m·s (gravity gradient ~1e-11).
     let added = (d.angular_momentum_total_nms - h0).dot(axis);
     assert!((added - 0.1).abs() < 1e-6, "added {added} N·m·s");

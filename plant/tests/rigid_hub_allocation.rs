@@ -88,14 +88,23 @@ fn rigid_hub_step_and_write_state_do_not_allocate_and_report_the_hub() {
             .iter()
             .all(|&l| l == 0.0)
     );
-    assert_eq!(state.centre_of_mass_m, hub.centre_of_mass_m.to_array());
-    assert_eq!(state.centre_of_thrust_m, hub.centre_of_thrust_m.to_array());
+    assert_eq!(
+        state.centre_of_mass_m,
+        hub.loads.centre_of_mass_m.to_array()
+    );
+    assert_eq!(
+        state.centre_of_thrust_m,
+        hub.loads.centre_of_thrust_m.to_array()
+    );
     assert_eq!(
         state.disturbance_torque_nm,
-        hub.disturbance_torque_nm.to_array()
+        hub.loads.disturbance_torque_nm.to_array()
     );
-    assert_eq!(state.tether_torque_nm, hub.tether_torque_nm.to_array());
-    assert!(hub.thrust_n.length() > 0.0 && hub.tether_torque_nm.length() > 0.0);
+    assert_eq!(
+        state.tether_torque_nm,
+        hub.loads.tether_torque_nm.to_array()
+    );
+    assert!(hub.loads.thrust_n.length() > 0.0 && hub.loads.tether_torque_nm.length() > 0.0);
     // A lumped hub reports none, even in a sample that held a rigid hub's state.
     let mut lumped = Plant::new(&SailConfig::default()).unwrap();
     lumped.write_state(&mut state);

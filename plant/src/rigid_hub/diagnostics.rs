@@ -25,25 +25,8 @@ pub struct HubDiagnostics {
     /// attachment point to the chord attachment point → remote unit (positive with the
     /// spin).
     pub libration_deg: Vec<f64>,
-    /// Centre of mass of the whole sail, m.
-    pub centre_of_mass_m: DVec3,
-    /// Centre of thrust (3.81), m: the centroid of the propulsive nodal forces weighted by
-    /// their magnitudes, Σ|F_k| x_k / Σ|F_k| (the centre of mass when there is no thrust).
-    pub centre_of_thrust_m: DVec3,
-    /// Total propulsive force, N.
-    pub thrust_n: DVec3,
-    /// Propulsive disturbance torque about the centre of mass (3.83),
-    /// (centre of thrust − centre of mass) × thrust, N·m.
-    pub disturbance_torque_nm: DVec3,
-    /// The exact propulsive torque about the centre of mass, Σ (x_k − x_cm) × F_k, N·m.
-    pub propulsive_torque_cm_nm: DVec3,
-    /// Tether-tension torque on the hub about its centre of mass (3.84),
-    /// Σ R r_i × T_i ê_i over the root elements, N·m.
-    pub tether_torque_nm: DVec3,
-    /// Gravity-gradient torque on the hub (3.67), N·m.
-    pub gravity_gradient_torque_nm: DVec3,
-    /// Hub torque applied (the command after clamping), N·m.
-    pub applied_torque_nm: DVec3,
+    /// Centres of mass and thrust, the thrust and the torques on the hub and the sail.
+    pub loads: HubLoadsNow,
     /// Total angular momentum about the centre of mass, hub rotation included, N·m·s.
     pub angular_momentum_total_nms: DVec3,
     /// Internal energy: kinetic about the centre of mass (hub rotation included) plus the
@@ -58,7 +41,8 @@ pub struct HubDiagnostics {
 pub struct HubLoadsNow {
     /// Centre of mass of the whole sail, m.
     pub centre_of_mass_m: DVec3,
-    /// Centre of thrust (3.81), m (the centre of mass when there is no thrust).
+    /// Centre of thrust (3.81), m: the centroid of the propulsive nodal forces weighted by
+    /// their magnitudes, Σ|F_k| x_k / Σ|F_k| (the centre of mass when there is no thrust).
     pub centre_of_thrust_m: DVec3,
     /// Total propulsive force, N.
     pub thrust_n: DVec3,
@@ -66,7 +50,8 @@ pub struct HubLoadsNow {
     pub disturbance_torque_nm: DVec3,
     /// The exact propulsive torque about the centre of mass, Σ (x_k − x_cm) × F_k, N·m.
     pub propulsive_torque_cm_nm: DVec3,
-    /// Tether-tension torque on the hub about its centre of mass (3.84), N·m.
+    /// Tether-tension torque on the hub about its centre of mass (3.84),
+    /// Σ R r_i × T_i ê_i over the root elements, N·m.
     pub tether_torque_nm: DVec3,
     /// Gravity-gradient torque on the hub (3.67), N·m.
     pub gravity_gradient_torque_nm: DVec3,
@@ -151,14 +136,7 @@ impl Plant {
             spin_axis,
             nutation_deg: angle_rad(hub_axis, spin_axis).to_degrees(),
             libration_deg,
-            centre_of_mass_m: loads.centre_of_mass_m,
-            centre_of_thrust_m: loads.centre_of_thrust_m,
-            thrust_n: loads.thrust_n,
-            disturbance_torque_nm: loads.disturbance_torque_nm,
-            propulsive_torque_cm_nm: loads.propulsive_torque_cm_nm,
-            tether_torque_nm: loads.tether_torque_nm,
-            gravity_gradient_torque_nm: loads.gravity_gradient_torque_nm,
-            applied_torque_nm: loads.applied_torque_nm,
+            loads,
             angular_momentum_total_nms: h_total,
             energy_internal_j: inv.kinetic_j + hub.rotational_energy_j() + strain,
         };

@@ -56,7 +56,7 @@ mod diagnostics;
 mod equilibrium;
 mod step;
 
-pub use diagnostics::HubDiagnostics;
+pub use diagnostics::{HubDiagnostics, HubLoadsNow};
 pub(crate) use equilibrium::attach;
 
 use crate::config::SailConfig;

@@ -296,10 +296,10 @@ fn hub_row(plant: &mut Plant) -> String {
         .for_each(|a| r += &format!(",{a:.6e}"));
     r += &format!(
         ",{:.6e},{:.6e}",
-        h.disturbance_torque_nm.length(),
-        h.tether_torque_nm.length()
+        h.loads.disturbance_torque_nm.length(),
+        h.loads.tether_torque_nm.length()
     );
-    for v in [h.centre_of_mass_m, h.centre_of_thrust_m] {
+    for v in [h.loads.centre_of_mass_m, h.loads.centre_of_thrust_m] {
         r += &format!(",{:.9e},{:.9e},{:.9e}", v.x, v.y, v.z);
     }
     r
