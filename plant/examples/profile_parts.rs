@@ -51,10 +51,16 @@ fn main() {
     time("mass solve", &mut || {
         model.mass_factor.solve_in_place(&mut force, &mut work)
     });
-    time("nodal tidal", &mut || {
+    time("nodal tidal (one by one)", &mut || {
         for (a, &x) in force.iter_mut().zip(&pos) {
             *a += frame.tidal(x).0;
         }
+    });
+    time("nodal tidal (tidal_into)", &mut || {
+        frame.tidal_into(&pos, &mut work);
+    });
+    time("accelerations (pic)", &mut || {
+        model.accelerations(&frame, &pos, &vel, 400e3, &input, &mut force, &mut buffers);
     });
     let mut simple_cfg = cfg.clone();
     simple_cfg.propulsion.model = esail_plant::config::ForceModelKind::Simplified;
