@@ -128,7 +128,7 @@ impl Model {
             // The common case: the main elements in lanes, elastic and propulsive forces
             // together; the auxiliary ones element by element.
             for k in n_main_el..n_el {
-                self.elastic_element(k, pos, vel, force, tension, &mut geometry);
+                self.elastic_element::<false>(k, pos, vel, force, tension, &mut geometry);
             }
             let out = ElementOut {
                 tension_n: &mut tension[..n_main_el],
@@ -157,18 +157,19 @@ impl Model {
                 let inv_voltage = &mut main.inv_voltage[..n_main_el];
                 let tether_of = &self.tether_of[..n_main_el];
                 for k in 0..n_main_el {
-                    let (xa, xb) = self.elastic_element(k, pos, vel, force, tension, &mut geometry);
+                    let (xa, xb) =
+                        self.elastic_element::<true>(k, pos, vel, force, tension, &mut geometry);
                     let xm = 0.5 * (xa + xb);
                     (mx[k], my[k], mz[k]) = (xm.x, xm.y, xm.z);
                     inv_voltage[k] = law.inv_voltage[tether_of[k] as usize];
                 }
             } else {
                 for k in 0..n_main_el {
-                    self.elastic_element(k, pos, vel, force, tension, &mut geometry);
+                    self.elastic_element::<false>(k, pos, vel, force, tension, &mut geometry);
                 }
             }
             for k in n_main_el..n_el {
-                self.elastic_element(k, pos, vel, force, tension, &mut geometry);
+                self.elastic_element::<false>(k, pos, vel, force, tension, &mut geometry);
             }
             if charged {
                 totals.thrust_n = self.propulsion(frame, &law, pos, input, force, buffers);
@@ -203,7 +204,7 @@ impl Model {
     /// buffers; returns its end positions. The caller asserts that `pos`, `vel` and `force`
     /// have the node count.
     #[inline(always)]
-    fn elastic_element(
+    fn elastic_element<const GEOMETRY: bool>(
         &self,
         k: usize,
         pos: &[DVec3],
@@ -229,8 +230,10 @@ impl Model {
             }
         }
         tension[k] = t;
-        (geometry.x[k], geometry.y[k], geometry.z[k]) = (e.x, e.y, e.z);
-        geometry.length_m[k] = len;
+        if GEOMETRY {
+            (geometry.x[k], geometry.y[k], geometry.z[k]) = (e.x, e.y, e.z);
+            geometry.length_m[k] = len;
+        }
         // SAFETY: as above.
         unsafe {
             *node_mut(force, el.node_a) += t * e;

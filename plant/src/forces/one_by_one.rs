@@ -88,7 +88,7 @@ impl Model {
 
     /// Nodal forces (a, b), N, of the propulsion on main element k, or `None` when it has
     /// none (parallel to the wind, or its tether at V ≤ 0).
-    #[inline(never)]
+    #[inline(always)]
     fn element_propulsion(
         &self,
         frame: &TidalFrame,
