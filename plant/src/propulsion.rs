@@ -164,7 +164,8 @@ pub(crate) fn pow1p_series(q: f64, p: f64) -> f64 {
 /// ln(1 + q) by its series (exact to round-off for |q| < 1e-5).
 #[inline(always)]
 pub(crate) fn ln1p_series(q: f64) -> f64 {
-    q * (1.0 - q * (0.5 - q / 3.0))
+    // q/3 as a product (no division): the term is ~1e-7 of the sum, its rounding far below.
+    q * (1.0 - q * (0.5 - q * (1.0 / 3.0)))
 }
 
 #[cold]

@@ -362,12 +362,25 @@ pub(super) fn main_elements<const DAMPED: bool>(
             taut = (taut + unsafe { at.ld(&lanes.damping_n_s) } * rate * inv_rest).max_zero();
         }
         let t = taut.and(strain.gt(zero));
-        // Midpoint geometry (TidalFrame::q and TidalFrame::direction, series).
-        let [x, y, z] = [
+        let mid = [
             0.5 * (xa[0] + xb[0]),
             0.5 * (xa[1] + xb[1]),
             0.5 * (xa[2] + xb[2]),
         ];
+        unsafe {
+            at.st(t, tension_n);
+            at.st(ex, ux);
+            at.st(ey, uy);
+            at.st(ez, uz);
+            at.st(len, length_m);
+            at.st3(mid, &mut lanes.mid);
+        }
+    });
+    // Midpoint geometry (TidalFrame::q and TidalFrame::direction, series) in a pass of its
+    // own: its chain of dependent operations follows the elastic one's.
+    for_pairs!(n, at => {
+        let [x, y, z] = unsafe { at.ld3(&lanes.mid) };
+        let (ex, ey, ez) = unsafe { (at.ld(ux), at.ld(uy), at.ld(uz)) };
         let q = (2.0 * (r.x * x + r.y * y + r.z * z) + (x * x + y * y + z * z) * inv) * inv;
         let s = 1.0 + q * (-0.5 + q * 0.375);
         let w = [
@@ -377,7 +390,7 @@ pub(super) fn main_elements<const DAMPED: bool>(
         ];
         let cm = w[0] * ex + w[1] * ey + w[2] * ez;
         let sin2 = 1.0 - cm * cm;
-        let ln1p = q * (1.0 - q * (0.5 - q / Pair::splat(3.0)));
+        let ln1p = q * (1.0 - q * (0.5 - q * (1.0 / 3.0)));
         let exponent = law.exponent_per_u2_over_v + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p;
         // SAFETY: tether numbers are below MAX_MAIN_TETHERS (MainLanes::new), the length of
         // `inv_voltage_of_tether`.
@@ -394,11 +407,6 @@ pub(super) fn main_elements<const DAMPED: bool>(
             .and(exp_arg.abs().lt(Pair::splat(700.0)));
         usual &= at.all(common);
         unsafe {
-            at.st(t, tension_n);
-            at.st(ex, ux);
-            at.st(ey, uy);
-            at.st(ez, uz);
-            at.st(len, length_m);
             at.st3(w, &mut lanes.dir);
             at.st(cm, &mut lanes.cos);
             at.st(sin2, &mut lanes.sin2);
