@@ -151,6 +151,23 @@ impl Default for PdGains {
     }
 }
 
+/// Which Euler rates the sliding-mode law's model drift F(Φ, Φ̇) is evaluated at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum GyroscopicTerm {
+    /// The estimated rates Φ̇ (the study's law, 7.5–7.16: F is cancelled exactly).
+    #[default]
+    Measured,
+    /// The reference rates Φ̇_r = Φ̇_d − Λ e of the sliding surface (S = Φ̇ − Φ̇_r), as in
+    /// Slotine and Li's sliding control of mechanical systems. The gyroscopic torque h × ω
+    /// does no work, so it need not be cancelled with measured rates: with F(Φ, Φ̇_r) the
+    /// large term h × Φ̇ (h = I_z Ω ≈ 1.4e7 N·m·s) is computed from the smooth reference,
+    /// and the estimated rates reach the torque only through the J-scale terms
+    /// (J k₂ S, J Λ ė, some 30× smaller): rate noise and the flexible sail's tilt dynamics
+    /// no longer drive the torque (**Choice**, see docs/architecture.md).
+    Reference,
+}
+
 /// Sliding-mode gains (physics.md 7.5–7.16, Table 7-1), per Euler angle (φ, θ, ψ).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
@@ -179,6 +196,9 @@ pub struct SmcGains {
     /// Also control ψ (the spin phase); when false τ_z = 0 and only φ, θ are driven.
     /// Default true (the study controls all three angles).
     pub control_psi: bool,
+    /// Rates of the model drift F in the torque: `measured` (the study) or `reference`.
+    /// Default `measured`.
+    pub gyroscopic_term: GyroscopicTerm,
 }
 
 impl Default for SmcGains {
@@ -191,6 +211,7 @@ impl Default for SmcGains {
             rate_limit_fraction: 0.7,
             rate_filter_s: 0.0,
             control_psi: true,
+            gyroscopic_term: GyroscopicTerm::Measured,
         }
     }
 }

@@ -5,7 +5,7 @@ mod common;
 
 use common::{Loop, estimate_at, run_attitude, setpoint_deg};
 use esail_bus::Command;
-use esail_controllers::config::SailModel;
+use esail_controllers::config::{GyroscopicTerm, SailModel};
 use esail_controllers::reduced::{ReducedModel, ReducedPlantConfig};
 use esail_controllers::{Actuation, LawConfig, SlidingModeLaw, law_by_name};
 use esail_estimator::frames;
@@ -183,4 +183,37 @@ fn closed_loop_is_deterministic_and_tolerates_position_noise() {
         raw.saturated_ticks > 10_000 && raw.settle_time_s.is_none(),
         "{raw:?}"
     );
+}
+
+/// The sliding-mode law with the model drift at the reference rates (Slotine–Li form,
+/// `gyroscopic-term = "reference"`), ψ not controlled, on the reduced-order model.
+fn reference_scenario(actuation: Actuation, days: f64) -> common::Outcome {
+    let mut cfg = LawConfig {
+        actuation,
+        ..Default::default()
+    };
+    cfg.smc.gyroscopic_term = GyroscopicTerm::Reference;
+    cfg.smc.control_psi = false;
+    let mut lp = Loop::new(&plant(), law_by_name("smc", &cfg).unwrap(), 2);
+    let out = run_attitude(&mut lp, &setpoint_deg(55.0, 90.0), days * DAY_S, 0.5);
+    println!("reference {actuation:?}: {out:?}");
+    out
+}
+
+#[test]
+fn reference_gyroscopic_term_voltage_converges_as_the_study_law() {
+    let out = reference_scenario(Actuation::Voltage, 2.0);
+    let settle = out.settle_time_s.expect("settled within ±0.5°");
+    assert!(settle < 2.0 * DAY_S, "{settle}");
+    assert!(out.overshoot_deg < 0.5, "overshoot {}", out.overshoot_deg);
+    assert!((out.final_clock_deg - 90.0).abs() < 0.5, "{out:?}");
+}
+
+#[test]
+fn reference_gyroscopic_term_thrust_converges_as_the_study_law() {
+    let out = reference_scenario(Actuation::Thrust, 0.5);
+    let settle = out.settle_time_s.expect("settled within ±0.5°");
+    assert!(settle < 0.5 * DAY_S, "{settle}");
+    assert!(out.overshoot_deg < 0.5, "overshoot {}", out.overshoot_deg);
+    assert!((out.final_clock_deg - 90.0).abs() < 0.5, "{out:?}");
 }

@@ -8,6 +8,7 @@
 //! (several minutes each; they print time to target, overshoot and saturation).
 
 use esail_bus::{Command, Estimate, PlantState};
+use esail_controllers::config::GyroscopicTerm;
 use esail_controllers::reduced::{ReducedPlant, ReducedPlantConfig};
 use esail_controllers::{Actuation, ControlLaw, LawConfig, Setpoint, law_by_name};
 use esail_estimator::{Estimator, EstimatorConfig, frames};
@@ -209,6 +210,12 @@ struct LongRun {
     peak_voltage_v: f64,
     days_at_voltage_limit: f64,
     days_saturated: f64,
+    /// Most slack elements at any tick.
+    max_slack_elements: u32,
+    /// Largest |δ − δ_d| after the first tick, deg.
+    max_clock_error_deg: f64,
+    /// Estimated spin rate at the end, rad/s.
+    final_spin_rate_rad_s: f64,
 }
 
 fn long_run(lp: &mut NpfemLoop, sp: &Setpoint, days: f64) -> LongRun {
@@ -248,6 +255,10 @@ fn long_run(lp: &mut NpfemLoop, sp: &Setpoint, days: f64) -> LongRun {
         }
         r.final_sail_deg = a;
         r.final_clock_deg = d;
+        r.max_slack_elements = r.max_slack_elements.max(lp.state.slack_elements);
+        let clock_error = (d - sp.clock_angle_rad.to_degrees()).abs();
+        r.max_clock_error_deg = r.max_clock_error_deg.max(clock_error);
+        r.final_spin_rate_rad_s = lp.estimate.spin_rate_rad_s;
     }
     let tick_days = STEPS_PER_TICK as f64 * lp.plant.dt_s() / DAY_S;
     r.settle_1deg_days = s1;
@@ -274,27 +285,92 @@ fn smc_thrust_scenario_1_converges_within_3_days() {
     );
 }
 
-/// Validation: scenario 1, SMC, voltage modulation (`simplified` model, 20 kV baseline), 3 days.
-///
-/// Known to fail at present: on the NPFEM plant the loop follows the reduced-order model for
-/// about 0.15 d (α 30° → 32.8°), then the Euler rates and the torque demand grow, the
-/// voltages sit at their limits and α stalls near 33°. Tried without success: the plane-fit
-/// estimator, `control-psi = false`, `rate-limit-fraction` 0.3 and 0.5, Λ = k₂ = 1e-4, and
-/// `rate-filter-s` 30 and 60 (worse: saturated from 0.05 d). The suspected cause is the
-/// sinusoidal ΔV, fixed in the spin-plane frame and so varying at Ω
-/// along each tether, driving the tethers' coning mode (ω_c ≈ Ω) that the rigid model lacks.
-#[test]
-#[ignore = "validation run: 3 simulated days (several minutes)"]
-fn smc_voltage_scenario_1_converges_within_3_days() {
-    let cfg = LawConfig {
+/// The sliding-mode law as it runs with voltage modulation on the flexible sail
+/// (configs/scenarios/study-7.2-smc-1-voltage.toml): model drift at the reference rates,
+/// ψ not controlled (voltages cannot produce an axial torque of their own), Euler rates
+/// through a 100 s low-pass filter.
+fn smc_voltage_config() -> LawConfig {
+    let mut cfg = LawConfig {
         actuation: Actuation::Voltage,
         ..Default::default()
     };
-    let mut lp = NpfemLoop::new(&sail(true), law_by_name("smc", &cfg).unwrap());
+    cfg.smc.gyroscopic_term = GyroscopicTerm::Reference;
+    cfg.smc.control_psi = false;
+    cfg.smc.rate_filter_s = 100.0;
+    cfg
+}
+
+/// Short: the study's law as written (gyroscopic term at the measured rates) drives the
+/// torque sideways on the flexible sail, while the reference-rate form keeps it on course.
+#[test]
+fn smc_voltage_short_follows_the_target_only_with_the_reference_gyroscopic_term() {
+    let sp = setpoint_deg(55.0, 90.0);
+    let duration = 2.0 * 3600.0;
+    let mut lp = NpfemLoop::new(
+        &sail(true),
+        law_by_name("smc", &smc_voltage_config()).unwrap(),
+    );
+    let samples = run(&mut lp, &sp, duration, 1800.0);
+    let (_, alpha_end, delta_end) = *samples.last().unwrap();
+    let reduced = reduced_sail_angle_after(&smc_voltage_config(), "smc", &sp, duration);
+    println!(
+        "reference: NPFEM α = {alpha_end:.3}°, δ = {delta_end:.3}°, reduced α = {reduced:.3}°"
+    );
+    assert!(
+        samples.windows(2).skip(1).all(|w| w[1].1 > w[0].1),
+        "α rises monotonically"
+    );
+    let progress = (alpha_end - 30.0) / (reduced - 30.0);
+    assert!(
+        (0.85..1.15).contains(&progress),
+        "progress {progress:.2} of the reduced model's"
+    );
+    assert!(
+        (delta_end - 90.0).abs() < 0.2,
+        "clock angle held: {delta_end}"
+    );
+    assert_eq!(lp.law.saturated_ticks(), 0);
+
+    let study = LawConfig {
+        actuation: Actuation::Voltage,
+        ..Default::default()
+    };
+    let mut lp = NpfemLoop::new(&sail(true), law_by_name("smc", &study).unwrap());
+    let samples = run(&mut lp, &sp, duration, 1800.0);
+    let (_, alpha_study, delta_study) = *samples.last().unwrap();
+    println!("study law: NPFEM α = {alpha_study:.3}°, δ = {delta_study:.3}°");
+    // The measured-rate form sustains whatever precession the estimate shows (h × Φ̇): the
+    // clock angle runs off (0.78° in 2 h, 3° in 4 h) and α lags.
+    assert!((delta_study - 90.0).abs() > 0.5, "{delta_study}");
+    assert!(alpha_study < alpha_end, "{alpha_study} vs {alpha_end}");
+}
+
+/// Validation: scenario 1, SMC, voltage modulation (`simplified` model, 20 kV baseline), 3 days,
+/// with [`smc_voltage_config`]. The study's law as written does not converge on this plant
+/// (docs/architecture.md, "SMC with voltage modulation").
+#[test]
+#[ignore = "validation run: 3 simulated days (several minutes)"]
+fn smc_voltage_scenario_1_converges_within_3_days() {
+    let mut lp = NpfemLoop::new(
+        &sail(true),
+        law_by_name("smc", &smc_voltage_config()).unwrap(),
+    );
     let r = long_run(&mut lp, &setpoint_deg(55.0, 90.0), 3.0);
     assert!(
-        r.settle_1deg_days.is_some(),
+        r.settle_1deg_days.is_some_and(|t| t < 3.0),
         "within 1° of 55° by 3 days: {r:?}"
+    );
+    assert!(r.settle_half_deg_days.is_some(), "{r:?}");
+    assert!(r.overshoot_deg < 1.0, "{r:?}");
+    assert!(r.max_clock_error_deg < 1.0, "{r:?}");
+    assert!(r.peak_voltage_v <= 40e3, "{r:?}");
+    assert_eq!(r.max_slack_elements, 0, "{r:?}");
+    // Every solar-wind torque is normal to the Sun line, so h·r̂ = I_z Ω cos α changes only
+    // as the Sun line turns (ω_orb): the spin rises roughly as cos 30° / cos 55° (×1.51).
+    let rise = r.final_spin_rate_rad_s / 0.004;
+    assert!(
+        (1.3..1.7).contains(&rise),
+        "spin rate rose ×{rise:.3}: {r:?}"
     );
 }
 

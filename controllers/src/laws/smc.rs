@@ -1,7 +1,7 @@
 //! Sliding-mode attitude control on the Euler angles (physics.md 7.5–7.16).
 
 use super::{begin, finish, realise_torque};
-use crate::config::LawConfig;
+use crate::config::{GyroscopicTerm, LawConfig};
 use crate::geometry::SailGeometry;
 use crate::mapping;
 use crate::math::{DMat2, DVec2, DVec3};
@@ -99,7 +99,16 @@ impl SlidingModeLaw {
             - DVec3::from_array(g.k1) * switching
             - DVec3::from_array(g.k2) * surface;
         let model = ReducedModel::new(&self.cfg.model, sun_distance_m);
-        let want = accel - model.drift(euler, rate);
+        let drift_rate = match g.gyroscopic_term {
+            GyroscopicTerm::Measured => rate,
+            // Φ̇_r = Φ̇ − S = −Λ e (Φ̇_d = 0); ψ not controlled: its measured rate (the real
+            // spin excess, which sets h).
+            GyroscopicTerm::Reference => {
+                let r = -lambda * error;
+                DVec3::new(r.x, r.y, if g.control_psi { r.z } else { rate.z })
+            }
+        };
+        let want = accel - model.drift(euler, drift_rate);
         if g.control_psi {
             model.input_matrix_inverse(euler) * want
         } else {
