@@ -1,11 +1,15 @@
 //! The nodal forces of one evaluation (the hot loop): elastic, propulsive, gravity by
 //! quadrature (optional) and the remote-unit inputs.
 //!
-//! The loop runs in three passes over per-element records (elastic forces and midpoint
-//! geometry; the exponentials of the `pic` law; the force law and its quadrature) so that
-//! the independent work of many elements overlaps in the processor instead of forming one
-//! long dependency chain per element. Node access in the passes skips bounds checks after
-//! one length assertion (element node numbers are below the node count by construction).
+//! With the `pic` law under the 2-point rule (the default), the main tether elements run in
+//! two-wide SIMD lanes ([`lanes`]): elastic force, midpoint geometry, exponentials and force
+//! law in separate passes over all elements, so that the independent work of many elements
+//! overlaps in the processor instead of forming one long dependency chain per element, then
+//! one addition of each element's nodal forces. The rest (auxiliary elements, other laws
+//! and rules, and the rare main elements outside the lanes' common case) runs element by
+//! element ([`one_by_one`]), with the same expressions. Node access skips bounds checks
+//! after one length assertion (element node numbers are below the node count by
+//! construction).
 
 use crate::actuation::ActuatorInput;
 use crate::config::{ForceModelKind, GravityModel};
@@ -13,6 +17,7 @@ use crate::dynamics::{ForceTotals, Model, TidalFrame};
 use crate::math::DVec3;
 use crate::propulsion::{ForceCoefficients, scale_exponent};
 
+mod at;
 mod lanes;
 mod one_by_one;
 pub(crate) mod pair;

@@ -9,10 +9,11 @@
 //! that case; [`super`] then recomputes those element by element. The expressions are those
 //! of the per-element code in [`super`], in the same order, so both round identically.
 
-use super::pair::{Mask, Pair};
-use crate::dynamics::{ElementRecord, TidalFrame, inv_sqrt_1p_series};
-use crate::math::{DVec3, exp_in_range};
-use crate::propulsion::{PIC_EXPONENT_PER_LN_R, ln1p_series};
+use super::at::{At, for_pairs};
+use super::pair::Pair;
+use crate::dynamics::{ElementRecord, TidalFrame};
+use crate::math::DVec3;
+use crate::propulsion::PIC_EXPONENT_PER_LN_R;
 use esail_bus::MAX_MAIN_TETHERS;
 
 /// Three coordinates of one vector per element.
@@ -157,112 +158,6 @@ pub(super) struct ElementOut<'a> {
     pub tension_n: &'a mut [f64],
     pub unit: [&'a mut [f64]; 3],
     pub length_m: &'a mut [f64],
-}
-
-/// Lanes k and k + 1 of equally long slices, or lane k alone (`ONE`, the last of an odd
-/// count, computed twice in a pair).
-#[derive(Clone, Copy)]
-struct At<const ONE: bool> {
-    k: usize,
-}
-
-/// Run `$body` with `$at` standing for each pair of `$n` lanes in order (an `At<false>`),
-/// then for the last lane of an odd count (an `At<true>`).
-macro_rules! for_pairs {
-    ($n:expr, $at:ident => $body:block) => {{
-        let n = $n;
-        let mut k = 0;
-        while k + 1 < n {
-            let $at = At::<false> { k };
-            $body
-            k += 2;
-        }
-        if k < n {
-            let $at = At::<true> { k };
-            $body
-        }
-    }};
-}
-
-impl<const ONE: bool> At<ONE> {
-    /// The second lane's index.
-    #[inline(always)]
-    fn k2(self) -> usize {
-        if ONE { self.k } else { self.k + 1 }
-    }
-
-    /// # Safety
-    /// k + 1 < v.len(), or k < v.len() when `ONE`.
-    #[inline(always)]
-    unsafe fn ld(self, v: &[f64]) -> Pair {
-        // SAFETY: as the caller guarantees.
-        unsafe {
-            if ONE {
-                Pair::splat(*v.get_unchecked(self.k))
-            } else {
-                Pair::load(v, self.k)
-            }
-        }
-    }
-
-    /// # Safety
-    /// As [`At::ld`].
-    #[inline(always)]
-    unsafe fn ld3(self, v: &Lanes3) -> [Pair; 3] {
-        // SAFETY: as the caller guarantees.
-        unsafe { [self.ld(&v.x), self.ld(&v.y), self.ld(&v.z)] }
-    }
-
-    /// # Safety
-    /// As [`At::ld`].
-    #[inline(always)]
-    unsafe fn st(self, p: Pair, v: &mut [f64]) {
-        // SAFETY: as the caller guarantees.
-        unsafe {
-            if ONE {
-                *v.get_unchecked_mut(self.k) = p.first();
-            } else {
-                p.store(v, self.k);
-            }
-        }
-    }
-
-    /// # Safety
-    /// As [`At::ld`].
-    #[inline(always)]
-    unsafe fn st3(self, p: [Pair; 3], v: &mut Lanes3) {
-        // SAFETY: as the caller guarantees.
-        unsafe {
-            self.st(p[0], &mut v.x);
-            self.st(p[1], &mut v.y);
-            self.st(p[2], &mut v.z);
-        }
-    }
-
-    /// Entries `idx[k]` (and `idx[k + 1]`) of `v`, by coordinate.
-    ///
-    /// # Safety
-    /// As [`At::ld`] for `idx`, and every entry of `idx` below `v.len()`.
-    #[inline(always)]
-    unsafe fn gather(self, idx: &[u32], v: &[DVec3]) -> [Pair; 3] {
-        // SAFETY: as the caller guarantees.
-        unsafe {
-            let i0 = *idx.get_unchecked(self.k) as usize;
-            let i1 = *idx.get_unchecked(if ONE { self.k } else { self.k + 1 }) as usize;
-            let (p, q) = (*v.get_unchecked(i0), *v.get_unchecked(i1));
-            [
-                Pair::from_lanes(p.x, q.x),
-                Pair::from_lanes(p.y, q.y),
-                Pair::from_lanes(p.z, q.z),
-            ]
-        }
-    }
-
-    /// Whether the mask is set in the lanes this stands for.
-    #[inline(always)]
-    fn all(self, mask: Mask) -> bool {
-        if ONE { mask.first() } else { mask.all() }
-    }
 }
 
 impl MainLanes {
@@ -464,7 +359,7 @@ pub(super) fn main_elements<const DAMPED: bool>(
     usual
 }
 
-/// [`exp_in_range`] on a pair.
+/// [`crate::math::exp_in_range`] on a pair.
 #[inline(always)]
 fn exp_pair(x: Pair) -> Pair {
     use crate::math::exp_constants::*;
@@ -477,74 +372,4 @@ fn exp_pair(x: Pair) -> Pair {
     let c = r - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))));
     let y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi);
     y * shifted.bits_add_shl52(1023u64.wrapping_sub(SHIFT.to_bits()))
-}
-
-/// Midpoint geometry of the first `n` elements (unit vectors `unit`) with the near series;
-/// returns false when some midpoint is not near (|q| ≥ 1e-5 or NaN), whose lanes are then
-/// wrong.
-#[inline(never)]
-pub(super) fn midpoints_near(
-    frame: &TidalFrame,
-    law: &LawConstants,
-    unit: &Lanes3,
-    lanes: &mut MainLanes,
-    n: usize,
-) -> bool {
-    let [ux, uy, uz] = unit.cut(n);
-    let [mx, my, mz] = lanes.mid.cut(n);
-    let inv_voltage = &lanes.inv_voltage[..n];
-    let [dx, dy, dz] = lanes.dir.cut_mut(n);
-    let (cos, sin2, q, exponent, exp) = (
-        &mut lanes.cos[..n],
-        &mut lanes.sin2[..n],
-        &mut lanes.q[..n],
-        &mut lanes.exponent[..n],
-        &mut lanes.exp[..n],
-    );
-    let r = frame.unit();
-    let inv = frame.inv_distance();
-    let mut near = true;
-    for k in 0..n {
-        let (x, y, z) = (mx[k], my[k], mz[k]);
-        // TidalFrame::q and TidalFrame::direction.
-        let qk = (2.0 * (r.x * x + r.y * y + r.z * z) + (x * x + y * y + z * z) * inv) * inv;
-        near &= qk.abs() < 1e-5;
-        let s = inv_sqrt_1p_series(qk);
-        let (wx, wy, wz) = (
-            (r.x + x * inv) * s,
-            (r.y + y * inv) * s,
-            (r.z + z * inv) * s,
-        );
-        let c = wx * ux[k] + wy * uy[k] + wz * uz[k];
-        let s2 = 1.0 - c * c;
-        let ex = law.exponent_per_u2_over_v + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p_series(qk);
-        (dx[k], dy[k], dz[k]) = (wx, wy, wz);
-        (cos[k], sin2[k], q[k], exponent[k]) = (c, s2, qk, ex);
-        exp[k] = ex * law.u2_wind * s2 * inv_voltage[k];
-    }
-    near
-}
-
-/// eˣ of every value in place: in lanes when all are in the range of [`exp_in_range`], else
-/// each by [`exp_any`].
-#[inline(never)]
-pub(super) fn exp_in_place(values: &mut [f64]) {
-    if values.iter().fold(true, |all, x| all & (x.abs() < 700.0)) {
-        for x in values {
-            *x = exp_in_range(*x);
-        }
-    } else {
-        for x in values {
-            *x = exp_any(*x);
-        }
-    }
-}
-
-/// eˣ as the lanes take it: [`exp_in_range`] for |x| < 700, the library's otherwise.
-pub(super) fn exp_any(x: f64) -> f64 {
-    if x.abs() < 700.0 {
-        exp_in_range(x)
-    } else {
-        x.exp()
-    }
 }

@@ -1,13 +1,14 @@
 //! The propulsive force element by element: the path for every force model and quadrature
 //! rule, and for the main elements outside the lanes' common case.
 
-use super::lanes::{self, Lanes3, MainLanes};
+use super::lanes::{Lanes3, LawConstants, MainLanes};
 use super::{ForceBuffers, PropulsionLaw, THIRD, node_mut};
 use crate::actuation::ActuatorInput;
 use crate::config::ForceModelKind;
+use crate::dynamics::inv_sqrt_1p_series;
 use crate::dynamics::{Model, TidalFrame};
-use crate::math::DVec3;
-use crate::propulsion::{PIC_EXPONENT_PER_LN_R, ln1p, pow1p};
+use crate::math::{DVec3, exp_in_range};
+use crate::propulsion::{PIC_EXPONENT_PER_LN_R, ln1p, ln1p_series, pow1p};
 
 impl Model {
     /// Propulsive forces on the main tether elements (3.43), from the midpoints of pass 1;
@@ -29,14 +30,14 @@ impl Model {
     ) -> DVec3 {
         let n = self.mesh.n_main_elements();
         let (unit, main) = (&buffers.unit, &mut buffers.main);
-        if !lanes::midpoints_near(frame, &law.constants(), unit, main, n) {
+        if !midpoints_near(frame, &law.constants(), unit, main, n) {
             for k in 0..n {
                 midpoint_any(frame, law, unit, main, k);
             }
         }
         // The exponentials, independent of each other.
         if self.force_model.kind == ForceModelKind::Pic {
-            lanes::exp_in_place(&mut main.exp[..n]);
+            exp_in_place(&mut main.exp[..n]);
         }
         let elements = &self.elements[..n];
         let mut thrust = DVec3::ZERO;
@@ -71,7 +72,7 @@ impl Model {
                 .set(k, 0.5 * (pos[el.node_a as usize] + pos[el.node_b as usize]));
             midpoint_any(frame, law, &buffers.unit, main, k);
             let lane_is_right = lane_applies(law, main, k);
-            main.exp[k] = lanes::exp_any(main.exp[k]);
+            main.exp[k] = exp_any(main.exp[k]);
             if lane_is_right {
                 continue;
             }
@@ -180,7 +181,7 @@ impl Model {
 }
 
 /// Midpoint geometry of main element k for any distance from the reference (what
-/// [`lanes::midpoints_near`] computes for the near ones).
+/// [`midpoints_near`] computes for the near ones).
 #[cold]
 fn midpoint_any(
     frame: &TidalFrame,
@@ -201,7 +202,7 @@ fn midpoint_any(
 }
 
 /// Whether the lanes' result of main element k is right (it is in the common case of
-/// [`lanes::main_elements`]), from its per-element midpoint state with the exponential's
+/// [`super::lanes::main_elements`]), from its per-element midpoint state with the exponential's
 /// argument not yet taken.
 #[inline(always)]
 fn lane_applies(law: &PropulsionLaw, main: &MainLanes, k: usize) -> bool {
@@ -216,4 +217,74 @@ fn lane_applies(law: &PropulsionLaw, main: &MainLanes, k: usize) -> bool {
 #[inline(never)]
 fn exp_m1_small(x: f64) -> f64 {
     x.exp_m1()
+}
+
+/// Midpoint geometry of the first `n` elements (unit vectors `unit`) with the near series;
+/// returns false when some midpoint is not near (|q| ≥ 1e-5 or NaN), whose lanes are then
+/// wrong.
+#[inline(never)]
+fn midpoints_near(
+    frame: &TidalFrame,
+    law: &LawConstants,
+    unit: &Lanes3,
+    lanes: &mut MainLanes,
+    n: usize,
+) -> bool {
+    let [ux, uy, uz] = unit.cut(n);
+    let [mx, my, mz] = lanes.mid.cut(n);
+    let inv_voltage = &lanes.inv_voltage[..n];
+    let [dx, dy, dz] = lanes.dir.cut_mut(n);
+    let (cos, sin2, q, exponent, exp) = (
+        &mut lanes.cos[..n],
+        &mut lanes.sin2[..n],
+        &mut lanes.q[..n],
+        &mut lanes.exponent[..n],
+        &mut lanes.exp[..n],
+    );
+    let r = frame.unit();
+    let inv = frame.inv_distance();
+    let mut near = true;
+    for k in 0..n {
+        let (x, y, z) = (mx[k], my[k], mz[k]);
+        // TidalFrame::q and TidalFrame::direction.
+        let qk = (2.0 * (r.x * x + r.y * y + r.z * z) + (x * x + y * y + z * z) * inv) * inv;
+        near &= qk.abs() < 1e-5;
+        let s = inv_sqrt_1p_series(qk);
+        let (wx, wy, wz) = (
+            (r.x + x * inv) * s,
+            (r.y + y * inv) * s,
+            (r.z + z * inv) * s,
+        );
+        let c = wx * ux[k] + wy * uy[k] + wz * uz[k];
+        let s2 = 1.0 - c * c;
+        let ex = law.exponent_per_u2_over_v + PIC_EXPONENT_PER_LN_R * 0.5 * ln1p_series(qk);
+        (dx[k], dy[k], dz[k]) = (wx, wy, wz);
+        (cos[k], sin2[k], q[k], exponent[k]) = (c, s2, qk, ex);
+        exp[k] = ex * law.u2_wind * s2 * inv_voltage[k];
+    }
+    near
+}
+
+/// eˣ of every value in place: in lanes when all are in the range of [`exp_in_range`], else
+/// each by [`exp_any`].
+#[inline(never)]
+fn exp_in_place(values: &mut [f64]) {
+    if values.iter().fold(true, |all, x| all & (x.abs() < 700.0)) {
+        for x in values {
+            *x = exp_in_range(*x);
+        }
+    } else {
+        for x in values {
+            *x = exp_any(*x);
+        }
+    }
+}
+
+/// eˣ as the lanes take it: [`exp_in_range`] for |x| < 700, the library's otherwise.
+fn exp_any(x: f64) -> f64 {
+    if x.abs() < 700.0 {
+        exp_in_range(x)
+    } else {
+        x.exp()
+    }
 }
