@@ -221,7 +221,7 @@ impl TidalFrame {
     /// [`TidalFrame::tidal`] of every position into `out` (as long), m/s²: two at a time
     /// in SIMD lanes with the near series, each by [`TidalFrame::tidal`] if some is not near.
     pub fn tidal_into(&self, pos: &[DVec3], out: &mut [DVec3]) {
-        use crate::forces::pair::Pair;
+        use crate::math::pair::Pair;
         assert_eq!(pos.len(), out.len());
         let (pairs, rest) = pos.as_chunks::<2>();
         let (out_pairs, out_rest) = out.as_chunks_mut::<2>();

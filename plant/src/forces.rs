@@ -20,7 +20,6 @@ use crate::propulsion::{ForceCoefficients, scale_exponent};
 mod at;
 mod lanes;
 mod one_by_one;
-pub(crate) mod pair;
 
 use lanes::{ElementOut, Lanes3, LawConstants, MainLanes};
 

@@ -5,6 +5,8 @@
 
 pub use glam::{DMat3, DVec3};
 
+pub(crate) mod pair;
+
 /// Gravitational parameter of the Sun, m³/s².
 pub const MU_SUN_M3_S2: f64 = 1.327_124_400_18e20;
 /// Astronomical unit, m.

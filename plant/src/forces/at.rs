@@ -1,8 +1,8 @@
 //! Lane indices of the SIMD passes: pairs of lanes, and the odd last lane alone.
 
 use super::lanes::Lanes3;
-use super::pair::{Mask, Pair};
 use crate::math::DVec3;
+use crate::math::pair::{Mask, Pair};
 
 /// Lanes k and k + 1 of equally long slices, or lane k alone (`ONE`, the last of an odd
 /// count, computed twice in a pair).

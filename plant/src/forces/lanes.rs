@@ -10,9 +10,9 @@
 //! of the per-element code in [`super`], in the same order, so both round identically.
 
 use super::at::{At, for_pairs};
-use super::pair::Pair;
 use crate::dynamics::{ElementRecord, TidalFrame};
 use crate::math::DVec3;
+use crate::math::pair::Pair;
 use crate::propulsion::PIC_EXPONENT_PER_LN_R;
 use esail_bus::MAX_MAIN_TETHERS;
 

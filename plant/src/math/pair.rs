@@ -3,7 +3,7 @@
 //! pairs rounds exactly as the same computation on scalars.
 
 #[cfg(target_arch = "x86_64")]
-mod imp {
+mod sse2 {
     use std::arch::x86_64::*;
 
     /// An SSE2 intrinsic call. SAFETY: SSE2 is part of the x86-64 baseline, so the
@@ -149,8 +149,9 @@ mod imp {
     binary!(Div, div, _mm_div_pd);
 }
 
-#[cfg(not(target_arch = "x86_64"))]
-mod imp {
+// Compiled everywhere for the tests, which hold it to the SSE2 version.
+#[cfg(any(test, not(target_arch = "x86_64")))]
+mod portable {
     /// Two f64 lanes.
     #[derive(Clone, Copy, Debug)]
     pub struct Pair([f64; 2]);
@@ -164,7 +165,7 @@ mod imp {
         /// Lanes `k` and `k + 1` of `v`.
         ///
         /// # Safety
-        /// None needed here (checked); unsafe to match the x86-64 version.
+        /// None needed here (checked); unsafe to match the SSE2 version.
         #[inline(always)]
         pub unsafe fn load(v: &[f64], k: usize) -> Pair {
             Pair([v[k], v[k + 1]])
@@ -173,7 +174,7 @@ mod imp {
         /// Store into lanes `k` and `k + 1` of `v`.
         ///
         /// # Safety
-        /// None needed here (checked); unsafe to match the x86-64 version.
+        /// None needed here (checked); unsafe to match the SSE2 version.
         #[inline(always)]
         pub unsafe fn store(self, v: &mut [f64], k: usize) {
             (v[k], v[k + 1]) = (self.0[0], self.0[1]);
@@ -279,7 +280,10 @@ mod imp {
     binary!(Div, div);
 }
 
-pub(crate) use imp::{Mask, Pair};
+#[cfg(not(target_arch = "x86_64"))]
+pub(crate) use portable::{Mask, Pair};
+#[cfg(target_arch = "x86_64")]
+pub(crate) use sse2::{Mask, Pair};
 
 // Scalars on either side stand for both lanes.
 macro_rules! with_scalar {
@@ -305,3 +309,74 @@ with_scalar!(Add, add);
 with_scalar!(Sub, sub);
 with_scalar!(Mul, mul);
 with_scalar!(Div, div);
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::{portable, sse2};
+
+    /// Equal bits, or both NaN, or both zeros (the sign of max(−0, 0) is unspecified).
+    fn same(a: f64, b: f64) -> bool {
+        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()) || (a == 0.0 && b == 0.0)
+    }
+
+    #[test]
+    fn sse2_and_portable_pairs_compute_the_same_lanes() {
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            3e-300,
+            1e300,
+            0.25,
+            700.0,
+            -1e-24,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            6_755_399_441_055_744.5,
+        ];
+        for &a in &values {
+            for &b in &values {
+                let (s, p) = (
+                    sse2::Pair::from_lanes(a, b),
+                    portable::Pair::from_lanes(a, b),
+                );
+                let (s2, p2) = (sse2::Pair::splat(b), portable::Pair::splat(b));
+                let results = [
+                    (s + s2, p + p2),
+                    (s - s2, p - p2),
+                    (s * s2, p * p2),
+                    (s / s2, p / p2),
+                    (s.sqrt(), p.sqrt()),
+                    (s.max_zero(), p.max_zero()),
+                    (s.abs(), p.abs()),
+                    (s.and(s.gt(s2)), p.and(p.gt(p2))),
+                    (s.and(s.lt(s2)), p.and(p.lt(p2))),
+                    (s.bits_add_shl52(1023), p.bits_add_shl52(1023)),
+                ];
+                for (i, (x, y)) in results.into_iter().enumerate() {
+                    assert!(
+                        same(x.first(), y.first()) && same(x.second(), y.second()),
+                        "operation {i} on ({a}, {b}) and {b}"
+                    );
+                }
+                let ms = s.gt(s2).and(sse2::Mask::all_true());
+                let mp = p.gt(p2).and(portable::Mask::all_true());
+                assert_eq!(
+                    (ms.all(), ms.first()),
+                    (mp.all(), mp.first()),
+                    "({a}, {b}) > {b}"
+                );
+                let (mut out_s, mut out_p) = ([0.0; 3], [0.0; 3]);
+                let lanes = [a, b, 1.0];
+                // SAFETY: two lanes from index 1 of three.
+                unsafe {
+                    sse2::Pair::load(&lanes, 1).store(&mut out_s, 1);
+                    portable::Pair::load(&lanes, 1).store(&mut out_p, 1);
+                }
+                assert!(out_s.iter().zip(&out_p).all(|(x, y)| same(*x, *y)));
+            }
+        }
+    }
+}
