@@ -357,6 +357,7 @@ mod tests {
         assert!(propulsive_scale > 0.0);
         for i in 0..n {
             let (a, b) = (lanes[i], each[i]);
+            assert!(a.is_finite() && b.is_finite(), "node {i}: {a} and {b} N");
             assert!(
                 (a - b).length() <= 1e-14 * total_scale,
                 "node {i}: {a} vs {b} N"
@@ -387,6 +388,8 @@ mod tests {
         // Tethers off, slightly and strongly charged (exponential arguments below 0.25).
         let mut input = safe.clone();
         (input.voltage_v[2], input.voltage_v[5], input.voltage_v[7]) = (0.0, 100.0, 4e5);
+        // A few volts: the exponential overflows, the force vanishes.
+        input.voltage_v[9] = 5.0;
         lanes_agree(&default, &input, DVec3::ZERO);
         // Far from the reference (|q| ≥ 1e-5: the series do not apply).
         lanes_agree(&default, &safe, DVec3::new(3e7, -1e6, 2e6));

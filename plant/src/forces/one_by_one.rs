@@ -119,16 +119,26 @@ impl Model {
             let ex = main.exp[k];
             let u2_over_v = u2 * law.inv_voltage[tether];
             let arg = main.exponent[k] * u2_over_v;
-            let em1 = if arg > 0.25 {
-                ex - 1.0
+            let (f_over_sin, inv_sin2m, ratio) = if ex == f64::INFINITY {
+                // eˣ overflows (a tether at a few volts): f ∝ e^(−x/2) and ½ eˣ/(eˣ − 1)
+                // = ½ to round-off, without inf/inf.
+                (
+                    scale * u2 * (-0.5 * arg).exp() / sin2.sqrt(),
+                    1.0 / sin2,
+                    0.5,
+                )
             } else {
-                exp_m1_small(arg)
+                let em1 = if arg > 0.25 {
+                    ex - 1.0
+                } else {
+                    exp_m1_small(arg)
+                };
+                let inv = 1.0 / (sin2 * em1);
+                // The last: ½ eˣ / (eˣ − 1).
+                (scale * u2 * inv.sqrt(), em1 * inv, 0.5 * ex * sin2 * inv)
             };
-            let inv = 1.0 / (sin2 * em1);
-            let inv_sin2m = em1 * inv;
-            let ratio = 0.5 * ex * sin2 * inv; // ½ eˣ / (eˣ − 1)
             (
-                scale * u2 * inv.sqrt(),
+                f_over_sin,
                 inv_sin2m,
                 1.0 - ratio * arg,
                 scale_power - ratio * u2_over_v * PIC_EXPONENT_PER_LN_R * 0.5,
