@@ -18,9 +18,11 @@ use crate::math::DVec3;
 use crate::propulsion::{ForceCoefficients, scale_exponent};
 
 mod at;
+mod elastic;
 mod lanes;
 mod one_by_one;
 
+use elastic::ElasticLanes;
 use lanes::{ElementOut, Lanes3, LawConstants, MainLanes};
 
 /// Work space of the force evaluation, allocated once per plant.
@@ -34,6 +36,10 @@ pub struct ForceBuffers {
     length_m: Vec<f64>,
     /// Force-law state of each main tether element.
     main: MainLanes,
+    /// Elastic lanes of the auxiliary elements.
+    aux_elastic: ElasticLanes,
+    /// Elastic lanes of every element.
+    all_elastic: ElasticLanes,
     /// Work space of the mass solve.
     pub(crate) solve_work: Vec<DVec3>,
     /// Nodal tidal acceleration, m/s².
@@ -53,6 +59,8 @@ impl ForceBuffers {
                 &model.tether_of,
                 model.mesh.n_nodes,
             ),
+            aux_elastic: ElasticLanes::new(&model.elements[n_main_el..], model.mesh.n_nodes),
+            all_elastic: ElasticLanes::new(&model.elements, model.mesh.n_nodes),
             solve_work: vec![DVec3::ZERO; model.mesh.n_nodes],
             tidal_m_s2: vec![DVec3::ZERO; model.mesh.n_nodes],
         }
@@ -130,9 +138,12 @@ impl Model {
             self.force_model.kind == ForceModelKind::Pic && self.quadrature.len() == 2;
         if lanes && charged && pic_two_point {
             // The common case: the main elements in lanes, elastic and propulsive forces
-            // together; the auxiliary ones element by element.
-            for k in n_main_el..n_el {
-                self.elastic_element::<false>(k, pos, vel, force, tension, &mut geometry);
+            // together; the auxiliary ones in elastic lanes.
+            let aux_tension = &mut tension[n_main_el..];
+            if self.damped {
+                (buffers.aux_elastic).add::<true>(pos, vel, aux_tension, force);
+            } else {
+                (buffers.aux_elastic).add::<false>(pos, vel, aux_tension, force);
             }
             let out = ElementOut {
                 tension_n: &mut tension[..n_main_el],
@@ -151,6 +162,13 @@ impl Model {
                 self.main_elements_one_by_one(frame, &law, pos, input, buffers);
             }
             totals.thrust_n = self.add_main_forces(force, &buffers.main);
+        } else if lanes && !charged {
+            // Elastic forces only.
+            if self.damped {
+                (buffers.all_elastic).add::<true>(pos, vel, tension, force);
+            } else {
+                (buffers.all_elastic).add::<false>(pos, vel, tension, force);
+            }
         } else {
             // Pass 1: elastic forces of every element; on the main tethers (elements
             // 0..n_main_el) also each element's midpoint and tether voltage for the force
@@ -346,7 +364,12 @@ mod tests {
             );
             (force, totals, buffers.tension_n.clone())
         };
-        let (elastic, _, _) = evaluate(0.0, false);
+        let (elastic, _, elastic_tension) = evaluate(0.0, false);
+        // Without wind the lanes compute the same expressions in the same order.
+        let (elastic_lanes, elastic_totals, elastic_lanes_tension) = evaluate(0.0, true);
+        assert_eq!(elastic_lanes, elastic);
+        assert_eq!(elastic_lanes_tension, elastic_tension);
+        assert_eq!(elastic_totals.thrust_n, DVec3::ZERO);
         let (lanes, lanes_totals, lanes_tension) = evaluate(4e5, true);
         let (each, each_totals, each_tension) = evaluate(4e5, false);
         let propulsive =
