@@ -1,13 +1,14 @@
-//! The main tether elements in structure-of-arrays form: plain loops over f64 lanes without
-//! branches, which the compiler turns into two-wide SIMD on the default x86-64 target (SSE2).
+//! The main tether elements in structure-of-arrays form, computed in two-wide SIMD pairs
+//! ([`crate::math::pair`]: SSE2 on the default x86-64 target).
 //!
 //! [`main_elements`] computes, for the `pic` law under the 2-point rule, every main element's
-//! elastic and propulsive nodal forces in one loop, in the common case of every evaluation:
-//! all midpoints near the reference (|q| < 1e-5, where the series of [`crate::dynamics`] and
-//! [`crate::propulsion`] apply), arguments of the exponential in 0.25..700, the element not
-//! parallel to the wind and its tether at V > 0. It reports whether any element is outside
-//! that case; [`super`] then recomputes those element by element. The expressions are those
-//! of the per-element code in [`super`], in the same order, so both round identically.
+//! elastic and propulsive nodal forces in passes over all elements, in the common case of
+//! every evaluation: all midpoints near the reference (|q| < 1e-5, where the series of
+//! [`crate::dynamics`] and [`crate::propulsion`] apply), arguments of the exponential in
+//! 0.25..700, the element not parallel to the wind and its tether at V > 0. It reports
+//! whether any element is outside that case; [`super`] then recomputes those element by
+//! element. The expressions are those of the per-element code, in the same order, so both
+//! round identically (a unit test in [`super`] holds them together).
 
 use super::at::{At, for_pairs};
 use crate::dynamics::{ElementRecord, TidalFrame};
