@@ -30,9 +30,9 @@ use lanes::{ElementOut, Lanes3, LawConstants, MainLanes};
 pub struct ForceBuffers {
     /// Tension of each element after the last evaluation, N.
     pub tension_n: Vec<f64>,
-    /// Unit vector a → b of each element.
+    /// Unit vector a → b of each element (written for the main elements when charged).
     unit: Lanes3,
-    /// Current length of each element, m.
+    /// Current length of each element, m (as `unit`).
     length_m: Vec<f64>,
     /// Force-law state of each main tether element.
     main: MainLanes,
@@ -284,7 +284,7 @@ impl Model {
     }
 }
 
-/// The end of the lanes: the unit vector and length of each element.
+/// Where the element loops write each element's unit vector (by coordinate) and length, m.
 struct GeometryOut<'a> {
     x: &'a mut [f64],
     y: &'a mut [f64],
