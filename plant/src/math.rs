@@ -26,22 +26,23 @@ pub fn rotate_about(v: DVec3, axis: DVec3, angle_rad: f64) -> DVec3 {
 
 /// The constants of [`exp_in_range`] (fdlibm's `e_exp.c`), for SIMD versions of it.
 pub mod exp_constants {
+    // fdlibm's values, by their bits (as e_exp.c gives them).
     /// ln 2, leading bits (k·LN2_HI is exact for |k| < 2¹¹).
-    pub const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
+    pub const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
     /// ln 2 − LN2_HI.
-    pub const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    pub const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
     /// 1 / ln 2.
-    pub const INV_LN2: f64 = 1.442_695_040_888_963_387_00;
+    pub const INV_LN2: f64 = std::f64::consts::LOG2_E;
     /// Coefficients of the rational approximation on |r| ≤ ½ ln 2.
-    pub const P1: f64 = 1.666_666_666_666_660_190_37e-1;
+    pub const P1: f64 = f64::from_bits(0x3fc5_5555_5555_553e);
     /// See [`P1`].
-    pub const P2: f64 = -2.777_777_777_701_559_338_42e-3;
+    pub const P2: f64 = f64::from_bits(0xbf66_c16c_16be_bd93);
     /// See [`P1`].
-    pub const P3: f64 = 6.613_756_321_437_934_361_17e-5;
+    pub const P3: f64 = f64::from_bits(0x3f11_566a_af25_de2c);
     /// See [`P1`].
-    pub const P4: f64 = -1.653_390_220_546_525_153_90e-6;
+    pub const P4: f64 = f64::from_bits(0xbebb_bd41_c5d2_6bf1);
     /// See [`P1`].
-    pub const P5: f64 = 4.138_136_797_057_238_460_39e-8;
+    pub const P5: f64 = f64::from_bits(0x3e66_3769_72be_a4d0);
     /// 1.5·2⁵²: adding it rounds to an integer (to nearest even) and leaves that integer
     /// in the low bits.
     pub const SHIFT: f64 = 6_755_399_441_055_744.0;
@@ -74,6 +75,25 @@ mod tests {
     /// Distance in units in the last place between two positive finite values.
     fn ulps(a: f64, b: f64) -> u64 {
         a.to_bits().abs_diff(b.to_bits())
+    }
+
+    #[test]
+    fn exp_constants_are_fdlibms_decimal_values() {
+        use super::exp_constants::*;
+        #[allow(clippy::excessive_precision, clippy::approx_constant)]
+        let decimal = [
+            (LN2_HI, 6.931_471_803_691_238_164_90e-1),
+            (LN2_LO, 1.908_214_929_270_587_700_02e-10),
+            (INV_LN2, 1.442_695_040_888_963_387_00),
+            (P1, 1.666_666_666_666_660_190_37e-1),
+            (P2, -2.777_777_777_701_559_338_42e-3),
+            (P3, 6.613_756_321_437_934_361_17e-5),
+            (P4, -1.653_390_220_546_525_153_90e-6),
+            (P5, 4.138_136_797_057_238_460_39e-8),
+        ];
+        for (bits, value) in decimal {
+            assert_eq!(bits, value);
+        }
     }
 
     #[test]

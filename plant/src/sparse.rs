@@ -148,7 +148,7 @@ impl Ldlt {
         }
         let mut inv_diag = vec![0.0; n];
         // (row, column, value) of L, in column order.
-        let mut entries: Vec<(usize, usize, f64)> = Vec::new();
+        let mut entries: Vec<FactorTriplet> = Vec::new();
         for k in 0..n {
             let d = diag[k];
             if d.is_nan() || d <= 0.0 {
@@ -171,7 +171,7 @@ impl Ldlt {
             inv_diag[k] = 1.0 / d;
         }
         let index = |i: usize| u32::try_from(i).expect("matrix order fits in u32");
-        let compressed = |key: &dyn Fn(&(usize, usize, f64)) -> (usize, usize)| {
+        let compressed = |key: &dyn Fn(&FactorTriplet) -> (usize, usize)| {
             let mut sorted = entries.clone();
             sorted.sort_by_key(key);
             let mut start = vec![0u32; n + 1];
@@ -285,6 +285,9 @@ impl Ldlt {
         }
     }
 }
+
+/// (row, column, value) of an entry of the strictly lower factor, permuted indices.
+type FactorTriplet = (usize, usize, f64);
 
 /// One stored entry of the strictly lower factor (permuted indices): the column of a row's
 /// entry, or the row of a column's entry.
