@@ -1,6 +1,6 @@
 //! Step the default sail (for profilers and quick timing on a busy machine):
 //! `cargo run --release -p esail-plant --example profile_step -- [steps] [batches] [N]
-//! [elements per main tether]`.
+//! [elements per main tether] [npfem | rigid-hub]`.
 //! Prints steps/s of the fastest and of the median batch (the fastest batch is the best
 //! estimate of an idle core when other work shares the machine).
 use esail_plant::{ActuatorInput, Plant, SailConfig};
@@ -16,6 +16,9 @@ fn main() {
     }
     if let Some(n) = args.next().and_then(|s| s.parse().ok()) {
         cfg.mesh.elements_per_main_tether = n;
+    }
+    if args.next().as_deref() == Some("rigid-hub") {
+        cfg.model = esail_plant::config::PlantModel::RigidHub;
     }
     let mut plant = Plant::new(&cfg).expect("default sail");
     let input = ActuatorInput::safe(&cfg);

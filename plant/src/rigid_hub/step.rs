@@ -88,12 +88,13 @@ impl RigidHub {
         let (_, loads) = self.evaluate(n, frame, helio_hub, wind_speed_m_s, input, unit, omega_hub);
         let work = &mut self.buffers.solve_work;
         if model.gravity == crate::config::GravityModel::Nodal {
-            // The nodal tidal field is added as each node's solution is stored (as the NPFEM
-            // model does).
-            let pos = &self.pos[..n];
+            // The nodal tidal field (two nodes at a time) is added as each node's solution is
+            // stored, as the NPFEM model does.
+            let tidal = &mut self.buffers.tidal_m_s2[..n];
+            frame.tidal_into(&self.pos[..n], tidal);
             model
                 .mass_factor
-                .solve_in_place_then(&mut self.acc, work, |i, a| a + frame.tidal(pos[i]).0);
+                .solve_in_place_then(&mut self.acc, work, |i, a| a + tidal[i]);
         } else {
             model.mass_factor.solve_in_place(&mut self.acc, work);
         }
