@@ -186,7 +186,8 @@ fn closed_loop_is_deterministic_and_tolerates_position_noise() {
 }
 
 /// The sliding-mode law with the model drift at the reference rates (Slotine–Li form,
-/// `gyroscopic-term = "reference"`), ψ not controlled, on the reduced-order model.
+/// `gyroscopic-term = "reference"`), ψ not controlled, 50 s rate filter and k₂ = 6e-4 (the
+/// NPFEM voltage scenario's settings), on the reduced-order model.
 fn reference_scenario(actuation: Actuation, days: f64) -> common::Outcome {
     let mut cfg = LawConfig {
         actuation,
@@ -194,6 +195,8 @@ fn reference_scenario(actuation: Actuation, days: f64) -> common::Outcome {
     };
     cfg.smc.gyroscopic_term = GyroscopicTerm::Reference;
     cfg.smc.control_psi = false;
+    cfg.smc.rate_filter_s = 50.0;
+    cfg.smc.k2 = [6e-4; 3];
     let mut lp = Loop::new(&plant(), law_by_name("smc", &cfg).unwrap(), 2);
     let out = run_attitude(&mut lp, &setpoint_deg(55.0, 90.0), days * DAY_S, 0.5);
     println!("reference {actuation:?}: {out:?}");
@@ -216,4 +219,45 @@ fn reference_gyroscopic_term_thrust_converges_as_the_study_law() {
     assert!(settle < 0.5 * DAY_S, "{settle}");
     assert!(out.overshoot_deg < 0.5, "overshoot {}", out.overshoot_deg);
     assert!((out.final_clock_deg - 90.0).abs() < 0.5, "{out:?}");
+}
+
+#[test]
+fn reference_gyroscopic_term_feeds_rates_only_through_the_j_scale_terms() {
+    let target = frames::euler_from_sail_clock(55f64.to_radians(), 90f64.to_radians());
+    let euler = DVec3::new(-0.55, 0.01, 1.2);
+    let au = 1.495978707e11;
+    let laws = |term| {
+        let mut cfg = LawConfig::default();
+        cfg.smc.rate_limit_fraction = 0.0;
+        cfg.smc.gyroscopic_term = term;
+        SlidingModeLaw::new(&cfg)
+    };
+    let (mut measured, mut reference) = (
+        laws(GyroscopicTerm::Measured),
+        laws(GyroscopicTerm::Reference),
+    );
+    // On the surface (Φ̇ = Φ̇_r = −Λ e) both forms ask for the same torque.
+    let on_surface = -(euler - target) * 3e-4;
+    let a = measured.torque_demand(euler, on_surface, target, au, f64::INFINITY);
+    let b = reference.torque_demand(euler, on_surface, target, au, f64::INFINITY);
+    assert!((a - b).length() < 1e-9 * a.length(), "{a} vs {b}");
+    // Off it, a rate error δ moves the measured form's torque by about h δ, the reference
+    // form's by about J (Λ + k₂) δ.
+    let model = SailModel::default();
+    let h = model.axial_inertia_kg_m2() * model.spin_rate_rad_s;
+    let j_gain = model.transverse_inertia_kg_m2() * (3e-4 + 3e-4);
+    let delta = DVec3::new(1e-6, 0.0, 0.0);
+    let da = measured.torque_demand(euler, on_surface + delta, target, au, f64::INFINITY) - a;
+    let db = reference.torque_demand(euler, on_surface + delta, target, au, f64::INFINITY) - b;
+    let (da, db) = (da.truncate().length(), db.truncate().length());
+    assert!(
+        da > 0.8 * h * 1e-6,
+        "measured: {da} N·m vs h δ = {}",
+        h * 1e-6
+    );
+    assert!(
+        db > 0.5 * j_gain * 1e-6 && db < 1.5 * j_gain * 1e-6,
+        "reference: {db} N·m vs J(Λ + k₂) δ = {}",
+        j_gain * 1e-6
+    );
 }
