@@ -288,7 +288,8 @@ fn smc_thrust_scenario_1_converges_within_3_days() {
 /// The sliding-mode law as it runs with voltage modulation on the flexible sail
 /// (configs/scenarios/study-7.2-smc-1-voltage.toml): model drift at the reference rates,
 /// ψ not controlled (voltages cannot produce an axial torque of their own), Euler rates
-/// through a 100 s low-pass filter.
+/// through a 50 s low-pass filter and k₂ = 6e-4 (damping of the remote-unit plane's whirl
+/// at 2Ω, docs/architecture.md).
 fn smc_voltage_config() -> LawConfig {
     let mut cfg = LawConfig {
         actuation: Actuation::Voltage,
@@ -296,7 +297,8 @@ fn smc_voltage_config() -> LawConfig {
     };
     cfg.smc.gyroscopic_term = GyroscopicTerm::Reference;
     cfg.smc.control_psi = false;
-    cfg.smc.rate_filter_s = 100.0;
+    cfg.smc.rate_filter_s = 50.0;
+    cfg.smc.k2 = [6e-4; 3];
     cfg
 }
 
