@@ -22,6 +22,9 @@ use esail_estimator::frames;
 /// target ([`mapping::available_torque`]). The torque (sp axes) is realised by the
 /// configured actuation, scaled as a whole at a limit ([`crate::mapping`]). With
 /// `rate-filter-s` > 0 the estimated Euler rates pass a first-order low-pass filter first.
+/// `gyroscopic-term = "reference"` evaluates F at the reference rates Φ̇_r = −Λ e instead of
+/// the estimated ones (Slotine–Li form; [`crate::config::GyroscopicTerm`]): the form that
+/// converges with voltage modulation on the flexible (NPFEM) sail.
 pub struct SlidingModeLaw {
     cfg: LawConfig,
     geom: SailGeometry,
