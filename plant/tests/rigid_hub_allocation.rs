@@ -6,50 +6,12 @@ use esail_bus::PlantState;
 use esail_plant::config::PlantModel;
 use esail_plant::{ActuatorInput, Plant, SailConfig};
 use glam::DVec3;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicU64, Ordering};
 
-struct Counting;
-
-static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
-
-// SAFETY: forwards to the system allocator, only counting.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-thread_local! {
-    /// Set by the test on its own thread: the harness's threads allocate at their own times
-    /// (seen under load), which a process-wide count would blame on the code under test.
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-fn count() {
-    if COUNTING.try_with(Cell::get).unwrap_or(false) {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "support/counting_alloc.rs"]
+mod counting_alloc;
 
 #[test]
 fn rigid_hub_step_and_write_state_do_not_allocate_and_report_the_hub() {
-    COUNTING.with(|c| c.set(true));
     let cfg = SailConfig {
         model: PlantModel::RigidHub,
         ..SailConfig::default()
@@ -59,13 +21,13 @@ fn rigid_hub_step_and_write_state_do_not_allocate_and_report_the_hub() {
     input.hub_torque_nm = DVec3::new(0.0, 0.003, 0.02); // clamped to 0.01 N·m
     let mut state = Box::new(PlantState::zeroed());
     plant.step(&input).unwrap(); // first call outside the window
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    for _ in 0..200 {
-        plant.step(&input).unwrap();
-        plant.write_state(&mut state);
-    }
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
-    assert_eq!(after - before, 0, "allocations in the rigid-hub hot path");
+    let allocated = counting_alloc::allocations_in(|| {
+        for _ in 0..200 {
+            plant.step(&input).unwrap();
+            plant.write_state(&mut state);
+        }
+    });
+    assert_eq!(allocated, 0, "allocations in the rigid-hub hot path");
     let hub = plant.hub_diagnostics().unwrap();
     let h = DVec3::from_array(state.angular_momentum_internal_nms);
     assert!((h - hub.angular_momentum_total_nms).length() < 1e-9 * h.length());
