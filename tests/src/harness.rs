@@ -2,7 +2,7 @@
 //! starts the real processes, sends Start/Stop and events, and reads every state and status.
 
 use crate::procs::{Proc, binaries, unique_prefix};
-use esail_bus::connect::{Bus, Ipc, Join, Mode, Role, Stream};
+use esail_bus::connect::{Bus, Ipc, Join, Mode, Role, Stream, run_resources};
 use esail_bus::{BenchControl, ControlKind, Phase, PlantState, ProcessKind, Status};
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -43,6 +43,26 @@ impl Harness {
             bus,
             prefix,
         }
+    }
+
+    /// Ends the run on the test's side: drops the harness's ports and asserts that nothing
+    /// of the run is left in iceoryx2 (its nodes and services), so call it once every
+    /// process has exited.
+    pub fn assert_cleaned_up(self) {
+        let prefix = self.prefix.clone();
+        drop(self);
+        let left = run_resources(&prefix);
+        assert!(left.is_empty(), "run {prefix} left {left:?}");
+    }
+
+    /// Sends Stop, expects each of `procs` to exit with success within 20 s, then
+    /// [`Harness::assert_cleaned_up`].
+    pub fn stop_and_check_clean(self, procs: &mut [&mut Proc]) {
+        self.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
+        for p in procs.iter_mut() {
+            p.expect_success(Duration::from_secs(20));
+        }
+        self.assert_cleaned_up();
     }
 
     /// Starts `esail-plant run --prefix P --wait-for-start <args>`.

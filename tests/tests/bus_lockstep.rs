@@ -39,14 +39,7 @@ fn bus_run(tag: &str) -> Vec<u64> {
         "{}",
         plant.log_text()
     );
-    h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
-    for p in [&mut plant, &mut estimator, &mut controller] {
-        p.expect_success(Duration::from_secs(20));
-    }
-    let prefix = h.prefix.clone();
-    drop(h);
-    let left = run_resources(&prefix);
-    assert!(left.is_empty(), "run left resources behind: {left:?}");
+    h.stop_and_check_clean(&mut [&mut plant, &mut estimator, &mut controller]);
     digests
 }
 
@@ -129,13 +122,7 @@ fn nan_commands_are_rejected_and_oversized_ones_clamped_and_counted() {
     plant.expect_success(Duration::from_secs(20));
     estimator.expect_success(Duration::from_secs(20));
     drop((commands, command_ready));
-    let prefix = h.prefix.clone();
-    drop(h);
-    assert!(
-        run_resources(&prefix).is_empty(),
-        "{:?}",
-        run_resources(&prefix)
-    );
+    h.assert_cleaned_up();
 }
 
 /// What a process built with another payload layout would use for the state.
@@ -198,17 +185,7 @@ fn second_controller_and_other_payload_layout_are_refused() {
 
     h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
     h.collect_until_finished(TIMEOUT, |_| {});
-    h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
-    for p in [&mut plant, &mut estimator, &mut controller] {
-        p.expect_success(Duration::from_secs(20));
-    }
-    let prefix = h.prefix.clone();
-    drop(h);
-    assert!(
-        run_resources(&prefix).is_empty(),
-        "{:?}",
-        run_resources(&prefix)
-    );
+    h.stop_and_check_clean(&mut [&mut plant, &mut estimator, &mut controller]);
 }
 
 #[test]
@@ -227,13 +204,7 @@ fn sigterm_and_sigint_stop_every_process_cleanly_mid_run() {
     plant.expect_success(Duration::from_secs(20));
     estimator.signal(libc::SIGTERM);
     estimator.expect_success(Duration::from_secs(20));
-    let prefix = h.prefix.clone();
-    drop(h);
-    assert!(
-        run_resources(&prefix).is_empty(),
-        "{:?}",
-        run_resources(&prefix)
-    );
+    h.assert_cleaned_up();
 }
 
 /// Timed events published before Start take effect at the first step at or after their
@@ -279,13 +250,7 @@ fn timed_events_apply_at_their_simulated_time_and_stop_ends_the_run() {
         before < 0.1 * after,
         "force {before} N before the setpoint, {after} N after"
     );
-    let prefix = h.prefix.clone();
-    drop(h);
-    assert!(
-        run_resources(&prefix).is_empty(),
-        "{:?}",
-        run_resources(&prefix)
-    );
+    h.assert_cleaned_up();
 }
 
 /// A run whose state service was created by a process of another payload layout: the real

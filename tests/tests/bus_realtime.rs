@@ -2,7 +2,7 @@
 //! deadline misses counted, and a controller killed mid-run (watchdog, then a restarted
 //! controller resumes control).
 
-use esail_bus::connect::{Mode, run_resources};
+use esail_bus::connect::Mode;
 use esail_bus::{ControlKind, Phase, PlantCounters, ProcessKind};
 use esail_tests::harness::Harness;
 use esail_tests::procs::workspace_root;
@@ -67,17 +67,7 @@ fn realtime_run_at_high_rtf_completes_with_misses_counted() {
          {} overruns, {} commands received; the test read {received} of 601 states",
         c.deadline_misses, c.late_commands, c.overruns, c.commands_received
     );
-    h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
-    for p in [&mut plant, &mut estimator, &mut controller] {
-        p.expect_success(Duration::from_secs(20));
-    }
-    let prefix = h.prefix.clone();
-    drop(h);
-    assert!(
-        run_resources(&prefix).is_empty(),
-        "{:?}",
-        run_resources(&prefix)
-    );
+    h.stop_and_check_clean(&mut [&mut plant, &mut estimator, &mut controller]);
 }
 
 #[test]
@@ -164,18 +154,8 @@ fn killed_controller_trips_the_watchdog_and_a_restarted_one_resumes_control() {
     );
     assert_eq!(after.watchdog_trips, at_trip.watchdog_trips, "{after:?}");
     // Stop mid-run (the run is long so that a slow restart still lands inside it).
-    h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
-    for p in [&mut plant, &mut estimator, &mut second] {
-        p.expect_success(Duration::from_secs(20));
-    }
-    let prefix = h.prefix.clone();
-    drop(h);
     // The killed controller's node was cleaned when the second one started.
-    assert!(
-        run_resources(&prefix).is_empty(),
-        "{:?}",
-        run_resources(&prefix)
-    );
+    h.stop_and_check_clean(&mut [&mut plant, &mut estimator, &mut second]);
 }
 
 /// With no deadline missed, a realtime run applies every command at the same step as
@@ -238,11 +218,5 @@ fn realtime_run_without_misses_matches_the_in_process_loop() {
             counters.deadline_misses
         );
     }
-    let prefix = h.prefix.clone();
-    drop(h);
-    assert!(
-        run_resources(&prefix).is_empty(),
-        "{:?}",
-        run_resources(&prefix)
-    );
+    h.assert_cleaned_up();
 }

@@ -5,7 +5,7 @@
 //! the comparison the study makes between its reduced and NPFEM models (Figures 7-17/7-18)
 //! needs the reduced model behind the same bus as the NPFEM one.
 
-use esail_bus::connect::{Mode, run_resources};
+use esail_bus::connect::Mode;
 use esail_bus::schedule::{DelayLine, TickSchedule};
 use esail_bus::{
     Command, ControlKind, Estimate, Header, Phase, PlantState, ProcessKind, SourceRef,
@@ -210,14 +210,7 @@ fn bus_run(tag: &str, duration_s: f64) -> Vec<Summary> {
         "{}",
         plant.log_text()
     );
-    h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
-    for p in [&mut plant, &mut estimator, &mut controller] {
-        p.expect_success(Duration::from_secs(20));
-    }
-    let prefix = h.prefix.clone();
-    drop(h);
-    let left = run_resources(&prefix);
-    assert!(left.is_empty(), "run left resources behind: {left:?}");
+    h.stop_and_check_clean(&mut [&mut plant, &mut estimator, &mut controller]);
     states
 }
 
