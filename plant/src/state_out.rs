@@ -9,7 +9,7 @@ impl Plant {
     /// (a loaned shared-memory sample). Takes `&mut self` because it re-evaluates the forces
     /// at the current state in the plant's scratch space.
     pub fn write_state(&mut self, state: &mut PlantState) {
-        let totals = self.evaluate_now();
+        let (totals, hub_loads) = self.evaluate_with_hub_loads();
         let mesh = &self.model.mesh;
         let n = mesh.n_nodes.min(esail_bus::MAX_NODES);
         state.n_main = mesh.n_main as u32;
@@ -44,7 +44,7 @@ impl Plant {
         self.include_rigid_hub(&mut inv); // no-op for the lumped hub
         let spin_axis = inv.angular_momentum_nms.normalize_or_zero();
         state.spin_axis_true = spin_axis.to_array();
-        self.write_hub_state(spin_axis, state);
+        self.write_hub_state(hub_loads, spin_axis, state);
         state.energy_internal_j = inv.energy_j();
         state.angular_momentum_internal_nms = inv.angular_momentum_nms.to_array();
         state.slack_elements = totals.slack_elements;

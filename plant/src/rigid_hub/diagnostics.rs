@@ -2,6 +2,7 @@
 //! its own frame, nutation, in-plane libration of every main tether, centres of mass and of
 //! thrust, and the torques on the hub and on the sail.
 
+use crate::dynamics::ForceTotals;
 use crate::math::DVec3;
 use crate::plant::Plant;
 
@@ -66,12 +67,23 @@ impl Plant {
     /// attachment points and tensions in place as `evaluate_now` would.
     pub fn hub_loads(&mut self) -> Option<HubLoadsNow> {
         let mut hub = self.rigid_hub.take()?;
-        let loads = self.hub_loads_with(&mut hub);
+        let (loads, _) = self.hub_loads_with(&mut hub);
         self.rigid_hub = Some(hub);
         Some(loads)
     }
 
-    fn hub_loads_with(&mut self, hub: &mut super::RigidHub) -> HubLoadsNow {
+    /// The forces at the current state (as `evaluate_now`) and, with the rigid hub, its
+    /// loads from the same charged evaluation: what `write_state` needs, evaluated once.
+    pub(crate) fn evaluate_with_hub_loads(&mut self) -> (ForceTotals, Option<HubLoadsNow>) {
+        let Some(mut hub) = self.rigid_hub.take() else {
+            return (self.evaluate_now(), None);
+        };
+        let (loads, totals) = self.hub_loads_with(&mut hub);
+        self.rigid_hub = Some(hub);
+        (totals, Some(loads))
+    }
+
+    fn hub_loads_with(&mut self, hub: &mut super::RigidHub) -> (HubLoadsNow, ForceTotals) {
         let n = self.model.mesh.n_nodes;
         let wind = self.solar_wind_speed_m_s();
         let helio_ref = self.reference.pos_m.value();
@@ -103,7 +115,7 @@ impl Plant {
             let root_dir = (hub.pos[el.node_b as usize] - att).normalize_or_zero();
             tether_torque += (att - x0).cross(self.scratch.buffers.tension_n[k] * root_dir);
         }
-        HubLoadsNow {
+        let now = HubLoadsNow {
             centre_of_mass_m: cm,
             centre_of_thrust_m: centre_of_thrust,
             thrust_n: totals.thrust_n,
@@ -112,14 +124,15 @@ impl Plant {
             tether_torque_nm: tether_torque,
             gravity_gradient_torque_nm: loads.gravity_gradient_nm,
             applied_torque_nm: loads.applied_nm,
-        }
+        };
+        (now, totals)
     }
 
     /// The rigid hub's diagnostics at the current state; `None` for the lumped-hub model.
     /// Re-evaluates the forces (hence `&mut`).
     pub fn hub_diagnostics(&mut self) -> Option<HubDiagnostics> {
         let mut hub = self.rigid_hub.take()?;
-        let loads = self.hub_loads_with(&mut hub);
+        let (loads, _) = self.hub_loads_with(&mut hub);
         let mesh = &self.model.mesh;
         let inv = self.model.invariants(&self.pos, &self.vel);
         let h_total = inv.angular_momentum_nms + hub.spin_angular_momentum_nms();
@@ -188,13 +201,18 @@ fn libration_rad(
 
 impl Plant {
     /// Fill the rigid-hub fields of the bus state (`rigid_hub`, `hub_axis`,
-    /// `hub_angular_velocity_hub_rad_s`, `nutation_rad` about `spin_axis`, `libration_rad`);
-    /// zeros for the lumped hub. Allocation-free; call after `evaluate_now` (it reads the
-    /// attachment points that evaluation placed).
-    pub(crate) fn write_hub_state(&mut self, spin_axis: DVec3, state: &mut esail_bus::PlantState) {
+    /// `hub_angular_velocity_hub_rad_s`, `nutation_rad` about `spin_axis`, `libration_rad`,
+    /// and `loads`, from [`Plant::evaluate_with_hub_loads`]); zeros for the lumped hub.
+    /// Allocation-free; call after that evaluation (it reads the attachment points it placed).
+    pub(crate) fn write_hub_state(
+        &self,
+        loads: Option<HubLoadsNow>,
+        spin_axis: DVec3,
+        state: &mut esail_bus::PlantState,
+    ) {
         state.reserved_hub = 0;
         state.libration_rad = [0.0; esail_bus::MAX_MAIN_TETHERS];
-        let Some(loads) = self.hub_loads() else {
+        let (Some(loads), Some(hub)) = (loads, &self.rigid_hub) else {
             state.rigid_hub = 0;
             state.hub_axis = [0.0; 3];
             state.hub_angular_velocity_hub_rad_s = [0.0; 3];
@@ -211,7 +229,6 @@ impl Plant {
         state.disturbance_torque_nm = loads.disturbance_torque_nm.to_array();
         state.tether_torque_nm = loads.tether_torque_nm.to_array();
         state.gravity_gradient_torque_nm = loads.gravity_gradient_torque_nm.to_array();
-        let hub = self.rigid_hub.as_ref().expect("hub_loads gave Some");
         let rot = hub.rotation();
         state.rigid_hub = 1;
         state.hub_axis = rot.z_axis.to_array();
