@@ -3,7 +3,7 @@
 
 use crate::math::{DMat3, DVec3};
 use esail_bus::{Estimate, MAX_MAIN_TETHERS};
-use esail_estimator::frames;
+use esail_geometry::frames;
 
 /// Spin axis, remote-unit lever arms and frames of one estimate. All vectors in S.
 #[derive(Debug, Clone)]

@@ -1,5 +1,6 @@
-//! Control laws of the E-sail study (physics.md §7), the torque → actuator mappings and the
-//! reduced-order attitude model (§5). No IO: the `esail-controller` process wires a law to
+//! Control laws of the E-sail study (physics.md §7), the torque → actuator mappings and a
+//! plant on the reduced-order attitude model (§5; the model itself, its sail parameters and
+//! the frames are `esail_geometry`'s). No IO: the `esail-controller` process wires a law to
 //! the bus, and the in-process closed loop runs exactly the same code.
 //!
 //! ```

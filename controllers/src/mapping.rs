@@ -25,13 +25,7 @@ use crate::config::{Limits, SailModel};
 use crate::geometry::SailGeometry;
 use crate::math::{DMat2, DVec2, DVec3};
 use esail_bus::{Command, MAX_MAIN_TETHERS, actuators};
-
-/// Vacuum permittivity, F/m.
-pub const EPSILON_0: f64 = 8.85419e-12;
-/// Proton mass, kg.
-pub const PROTON_MASS_KG: f64 = 1.67262e-27;
-/// Astronomical unit, m.
-pub const AU_M: f64 = 1.495978707e11;
+use esail_geometry::voltage_force::{simplified_force_per_volt, torque_per_volt};
 
 /// What a mapping did.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -145,23 +139,6 @@ pub fn torque_to_thrust_prioritised(
         primary_scale,
         saturated,
     }
-}
-
-/// Force per unit length and volt of the `simplified` model for a wind normal to the
-/// tether, N/(m·V): 0.18·√(ε₀ m_p n)·u, n = n₀ (au/r)².
-pub fn simplified_force_per_volt(model: &SailModel, sun_distance_m: f64) -> f64 {
-    let density = model.electron_density_1au_m3 * (AU_M / sun_distance_m).powi(2);
-    0.18 * (EPSILON_0 * PROTON_MASS_KG * density).sqrt() * model.solar_wind_speed_m_s
-}
-
-/// Torque of a straight tether along `lever_m` per volt above V_w, N·m/V, S axes:
-/// (L²/2)·k·(ê × r̂).
-pub fn torque_per_volt(lever_m: DVec3, sun_to_hub: DVec3, force_per_volt: f64) -> DVec3 {
-    let l = lever_m.length();
-    if l == 0.0 {
-        return DVec3::ZERO;
-    }
-    (lever_m / l).cross(sun_to_hub) * (0.5 * l * l * force_per_volt)
 }
 
 /// Minimum-norm voltage offsets ΔV_i (V) whose torque has the transverse part of

@@ -1,3 +1,3 @@
-//! The vector types this crate uses (glam, as the estimator).
+//! The vector types this crate uses (glam, as esail-geometry).
 
 pub use glam::{DMat2, DMat3, DVec2, DVec3};

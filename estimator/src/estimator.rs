@@ -2,10 +2,9 @@
 //! [`PlantState`], allocation-free.
 
 use crate::config::{ConfigError, EstimatorConfig, Method};
-use crate::frames;
-use crate::math::DVec3;
-use crate::shape;
 use esail_bus::{Estimate, MAX_MAIN_TETHERS, PlantState};
+use esail_geometry::math::{DMat3, DVec3};
+use esail_geometry::{frames, shape};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use rand_distr::{Distribution, Normal};
@@ -150,7 +149,7 @@ impl Estimator {
     }
 
     /// The spin axis in S and the orbital frame C_s←o, or `None` when undetermined.
-    fn attitude(&self, state: &PlantState, count: usize) -> Option<(DVec3, glam::DMat3)> {
+    fn attitude(&self, state: &PlantState, count: usize) -> Option<(DVec3, DMat3)> {
         let pos = &self.pos[..count];
         if count < 3 || !pos.iter().all(|p| p.is_finite()) {
             return None;

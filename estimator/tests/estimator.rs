@@ -1,8 +1,8 @@
 //! The estimator on synthetic rigid spinning sails at known attitudes.
 
 use esail_bus::{Estimate, PlantState};
-use esail_estimator::frames::{self, dcm_from_euler, orbital_frame, wrap_angle};
 use esail_estimator::{ConfigError, Estimator, EstimatorConfig, Method};
+use esail_geometry::frames::{self, dcm_from_euler, orbital_frame, wrap_angle};
 use glam::DVec3;
 use std::f64::consts::PI;
 

@@ -1,10 +1,11 @@
 //! Diagnostics computed from the plant's state (physics.md 3.3 and section 4.2): orbit,
 //! attitude, spin, shape, tensions, invariants and thrust. Frames and shape measures come
-//! from `esail_estimator` so that the plant's truth and the estimator use one definition.
+//! from `esail_geometry`, the one definition the estimator uses too (the plant's truth does
+//! not depend on the estimator's code).
 
 use crate::math::{DVec3, MU_SUN_M3_S2};
 use crate::plant::Plant;
-use esail_estimator::{frames, shape};
+use esail_geometry::{frames, shape};
 
 /// Everything the plant can tell about its current state. Allocates (one Vec per
 /// per-tether measure): for logs and checks, not for the hot loop.

@@ -3,7 +3,7 @@
 
 use crate::config::SailConfig;
 use crate::math::{DMat3, DVec3};
-use esail_estimator::frames;
+use esail_geometry::frames;
 
 /// Spin-plane axes at t = 0, S components: remote unit 1 lies along `e1`, the sail spins
 /// counter-clockwise about `n`.

@@ -176,7 +176,7 @@ pub fn coning_run(
         }
         let axis = plant.spin_axis();
         plant.remote_units_rel_hub_m(&mut ru);
-        esail_estimator::shape::coning_angles(&ru, axis, &mut coning);
+        esail_geometry::shape::coning_angles(&ru, axis, &mut coning);
         for c in &coning {
             min = min.min(c.to_degrees());
             max = max.max(c.to_degrees());

@@ -11,7 +11,8 @@ use esail_bus::{Command, Estimate, PlantState};
 use esail_controllers::config::GyroscopicTerm;
 use esail_controllers::reduced::{ReducedPlant, ReducedPlantConfig};
 use esail_controllers::{Actuation, ControlLaw, LawConfig, Setpoint, law_by_name};
-use esail_estimator::{Estimator, EstimatorConfig, frames};
+use esail_estimator::{Estimator, EstimatorConfig};
+use esail_geometry::frames;
 use esail_plant::actuation::ActuationLimits;
 use esail_plant::{ActuatorInput, Plant, SailConfig, validate_command};
 

@@ -10,10 +10,11 @@ use esail_bus::schedule::{DelayLine, TickSchedule};
 use esail_bus::{
     Command, ControlKind, Estimate, Header, Phase, PlantState, ProcessKind, SourceRef,
 };
-use esail_controllers::config::{Limits, SailModel};
+use esail_controllers::config::Limits;
 use esail_controllers::reduced::{ReducedPlant, ReducedPlantConfig};
 use esail_controllers::{LawConfig, Setpoint, law_by_name};
-use esail_estimator::{Estimator, EstimatorConfig, frames};
+use esail_estimator::{Estimator, EstimatorConfig};
+use esail_geometry::{SailModel, frames};
 use esail_plant::{ActuationLimits, ActuatorInput, SailConfig, validate_command};
 use esail_tests::harness::Harness;
 use esail_tests::in_process::physics_digest;

@@ -7,7 +7,7 @@ use crate::mapping;
 use crate::math::DVec3;
 use crate::{ControlLaw, Setpoint};
 use esail_bus::{Command, Estimate, MAX_MAIN_TETHERS, actuators};
-use esail_estimator::frames;
+use esail_geometry::frames;
 
 /// F_i = σ_i (k_p e + k_d ė) n on every remote unit, where e ≥ 0 is the angle between the
 /// spin axis n and the desired axis n_d (of the setpoint's sail and clock angles; e = |α − α_d|

@@ -5,10 +5,9 @@ use crate::config::{GyroscopicTerm, LawConfig};
 use crate::geometry::SailGeometry;
 use crate::mapping;
 use crate::math::{DMat2, DVec2, DVec3};
-use crate::reduced::ReducedModel;
 use crate::{ControlLaw, Setpoint};
 use esail_bus::{Command, Estimate};
-use esail_estimator::frames;
+use esail_geometry::{ReducedModel, frames};
 
 /// With the reduced-order model Φ̈ = F(Φ, Φ̇) + G(Φ) τ, sliding surface S = ė + Λ e
 /// (e = Φ − Φ_d, angles wrapped) and reaching law Ṡ = −k₁ sgn(S) − k₂ S:

@@ -1,10 +1,9 @@
-//! The reduced-order attitude model (physics.md §5): the model the sliding-mode law is
-//! derived from ([`ReducedModel`]) and a plant built on it ([`ReducedPlant`]).
+//! A plant built on the reduced-order attitude model of physics.md §5
+//! ([`esail_geometry::ReducedModel`], the model the sliding-mode law is derived from):
+//! [`ReducedPlant`].
 
-mod model;
 mod plant;
 #[cfg(test)]
 mod set_input_tests;
 
-pub use model::ReducedModel;
 pub use plant::{ReducedPlant, ReducedPlantConfig, ReducedPlantError};

@@ -2,12 +2,12 @@
 //! integrated by RK4, driven by the same [`Command`] as the NPFEM plant and writing the same
 //! [`PlantState`], so that the estimator and the laws run on it unchanged.
 
-use super::ReducedModel;
-use crate::config::{Limits, SailModel};
-use crate::mapping::{self, AU_M};
+use crate::config::Limits;
 use crate::math::{DMat3, DVec3};
 use esail_bus::{Command, MAX_MAIN_TETHERS, PlantState, actuators};
-use esail_estimator::frames;
+use esail_geometry::constants::AU_M;
+use esail_geometry::voltage_force::{simplified_force_per_volt, torque_per_volt};
+use esail_geometry::{ReducedModel, SailModel, frames};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -280,13 +280,13 @@ impl ReducedPlant {
         let c = self.c_s_sp(t, euler);
         let sun = self.hub_at(t).0;
         let r = sun.length();
-        let k = mapping::simplified_force_per_volt(&self.cfg.model, r);
+        let k = simplified_force_per_volt(&self.cfg.model, r);
         let mut torque_s = self.hub_torque_nm;
         for i in 0..self.cfg.model.n_main {
             let b = self.lever(&c, t, i);
             torque_s += b.cross(self.force_n[i]);
             let drive = (self.voltage_v[i] - self.cfg.model.wind_potential_v).max(0.0);
-            torque_s += mapping::torque_per_volt(b, sun / r, k) * drive;
+            torque_s += torque_per_volt(b, sun / r, k) * drive;
         }
         c.transpose() * torque_s + self.external_torque_sp_nm
     }
@@ -339,7 +339,7 @@ impl ReducedPlant {
         let c = self.c_s_sp(t, self.euler);
         let w_s = c * self.model.body_rate(self.euler, self.rate);
         let sun = hub / hub.length();
-        let k = mapping::simplified_force_per_volt(&self.cfg.model, hub.length());
+        let k = simplified_force_per_volt(&self.cfg.model, hub.length());
         state.n_main = n as u32;
         state.n_nodes = n as u32 + 1;
         state.dt_s = self.cfg.dt_s;

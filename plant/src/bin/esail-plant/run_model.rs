@@ -6,8 +6,9 @@
 //! them).
 
 use esail_bus::PlantState;
-use esail_controllers::config::{Limits, SailModel};
+use esail_controllers::config::Limits;
 use esail_controllers::reduced::{ReducedPlant, ReducedPlantConfig};
+use esail_geometry::SailModel;
 use esail_plant::config::{ForceModelKind, PlantModel, WindProfileKind};
 use esail_plant::math::AU_M;
 use esail_plant::{ActuatorInput, Faults, Plant, SailConfig};
@@ -190,11 +191,10 @@ mod tests {
             let l = DVec3::from_array(*b).length();
             assert!((l - cfg.main_tether.length_m).abs() < 1e-6, "lever {l} m");
         }
-        let c_s_o =
-            esail_estimator::frames::orbital_frame(DVec3::from_array(state.hub_pos_helio_m))
-                .unwrap();
+        let c_s_o = esail_geometry::frames::orbital_frame(DVec3::from_array(state.hub_pos_helio_m))
+            .unwrap();
         let axis = c_s_o.transpose() * DVec3::from_array(state.spin_axis_true);
-        let (a, d) = esail_estimator::frames::sail_clock_from_axis(axis);
+        let (a, d) = esail_geometry::frames::sail_clock_from_axis(axis);
         assert!((a.to_degrees() - 30.0).abs() < 1e-9, "sail angle {a}");
         assert!((d.to_degrees() - 90.0).abs() < 1e-9, "clock angle {d}");
         // The orbit radius of the file (1 au by default).

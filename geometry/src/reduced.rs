@@ -1,4 +1,5 @@
-//! The reduced-order attitude model (physics.md §5), exact axisymmetric form.
+//! The reduced-order attitude model (physics.md §5), exact axisymmetric form: the rigid
+//! spinning disc the sliding-mode law is derived from and the reduced plant integrates.
 //!
 //! State: Euler angles Φ = (φ, θ, ψ) of the spin-plane frame sp in the orbital frame O and
 //! their rates. With E(Φ) = [[cθ cψ, sψ, 0], [−cθ sψ, cψ, 0], [sθ, 0, 1]]:
@@ -8,9 +9,9 @@
 //! (d(Cᵀ w)/dt = −ω_sp/o × Cᵀ w) gives Φ̈ = F(Φ, Φ̇) + G(Φ) τ with
 //! F = E⁻¹[−I⁻¹ (ω_f × I ω) + ω_sp/o × Cᵀ w − Ė Φ̇] and G = E⁻¹ I⁻¹, singular at θ = ±90°.
 
-use crate::config::SailModel;
+use crate::frames;
 use crate::math::{DMat3, DVec3};
-use esail_estimator::frames;
+use crate::sail::SailModel;
 
 /// The rigid axisymmetric sail: inertia, nominal spin and orbital rate.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,7 +1,7 @@
 //! Shape measures on synthetic sails with known shapes.
 
-use esail_estimator::frames::dcm_from_euler;
-use esail_estimator::shape::*;
+use esail_geometry::frames::dcm_from_euler;
+use esail_geometry::shape::*;
 use glam::DVec3;
 use std::f64::consts::PI;
 

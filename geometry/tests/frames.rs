@@ -1,6 +1,6 @@
 //! Frames and attitude conversions against the worked values of physics.md §1.
 
-use esail_estimator::frames::*;
+use esail_geometry::frames::*;
 use glam::{DMat3, DVec3};
 use std::f64::consts::PI;
 
