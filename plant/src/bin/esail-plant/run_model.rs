@@ -169,7 +169,7 @@ mod tests {
 
     #[test]
     fn the_library_plant_refuses_the_reduced_model_with_a_clear_error() {
-        let err = Plant::new(&reduced_sail("")).err().expect("refused");
+        let err = Plant::new(&reduced_sail("")).expect_err("refused");
         let text = err.to_string();
         assert!(
             text.contains("model") && text.contains("esail-plant run"),
@@ -243,7 +243,10 @@ mod tests {
             "run_model.rs",
         )
         .unwrap();
-        let err = PlantKind::new(&cfg).err().expect("refused").to_string();
+        let Err(err) = PlantKind::new(&cfg) else {
+            panic!("the reduced plant accepted sail angle 90°")
+        };
+        let err = err.to_string();
         assert!(err.contains("reduced"), "{err}");
     }
 }
