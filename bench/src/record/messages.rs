@@ -4,17 +4,21 @@
 
 use crate::metrics::truth::Truth;
 use esail_bus::{Command, Estimate, MAX_MAIN_TETHERS, PlantState, Vec3};
+use schemars::JsonSchema;
+use serde::Serialize;
 use serde_json::{Value, json};
 
-/// What the recorder keeps of a plant state (the first `n_main` entries are meaningful;
-/// node positions are not recorded).
-#[derive(Debug, Clone, Copy)]
+/// What the recorder keeps of a plant state with the bench's truth (the per-tether lists hold
+/// the first `n_main` entries; node positions are not recorded).
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[schemars(title = "Plant state (decimated) with the bench's truth")]
 pub struct StateRecord {
     /// `header.seq`.
     pub seq: u64,
     /// Simulated time, s.
     pub t_s: f64,
-    /// Publish time, ns (CLOCK_MONOTONIC).
+    /// Publish time, ns (CLOCK_MONOTONIC): the MCAP publish time, not in the message.
+    #[serde(skip)]
     pub publish_ns: u64,
     /// Number of main tethers.
     pub n_main: u32,
@@ -33,18 +37,18 @@ pub struct StateRecord {
     /// Largest distance from the mean plane, m.
     pub coplanarity_max_m: f64,
     /// Coning angle per tether, degrees.
-    pub coning_deg: [f64; MAX_MAIN_TETHERS],
-    /// Remote unit positions relative to the hub, m.
-    pub ru_pos_rel_hub_m: [Vec3; MAX_MAIN_TETHERS],
+    pub coning_deg: Vec<f64>,
+    /// Remote unit positions relative to the hub, m (S axes).
+    pub ru_pos_rel_hub_m: Vec<Vec3>,
     /// Root tension per main tether, N.
-    pub tension_main_root_n: [f64; MAX_MAIN_TETHERS],
+    pub tension_main_root_n: Vec<f64>,
     /// Tension per auxiliary tether, N.
-    pub tension_aux_n: [f64; MAX_MAIN_TETHERS],
+    pub tension_aux_n: Vec<f64>,
     /// Applied voltage per tether, V.
-    pub voltage_applied_v: [f64; MAX_MAIN_TETHERS],
-    /// Applied remote-unit forces, N.
-    pub ru_force_applied_n: [Vec3; MAX_MAIN_TETHERS],
-    /// Total propulsive force, N.
+    pub voltage_applied_v: Vec<f64>,
+    /// Applied remote-unit forces, N (S axes).
+    pub ru_force_applied_n: Vec<Vec3>,
+    /// Total propulsive force, N (S axes).
     pub thrust_n: Vec3,
     /// Solar-wind speed, m/s.
     pub solar_wind_speed_m_s: f64,
@@ -52,16 +56,16 @@ pub struct StateRecord {
     pub energy_internal_j: f64,
     /// Slack elements.
     pub slack_elements: u32,
-    /// Watchdog active (0/1).
-    pub watchdog_active: u32,
-    /// Applied hub torque, N·m.
+    /// Whether the watchdog had replaced the controller's command.
+    pub watchdog_active: bool,
+    /// Applied hub torque, N·m (S axes).
     pub hub_torque_applied_nm: Vec3,
-    /// The rigid hub's attitude and rates (`None` without a rigid hub).
+    /// The rigid hub's attitude and rates (null without a rigid hub).
     pub hub: Option<HubRecord>,
 }
 
 /// What the recorder keeps of a rigid hub.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct HubRecord {
     /// Hub axis, S axes.
     pub axis: Vec3,
@@ -70,10 +74,10 @@ pub struct HubRecord {
     /// Nutation, degrees.
     pub nutation_deg: f64,
     /// In-plane libration per main tether, degrees.
-    pub libration_deg: [f64; MAX_MAIN_TETHERS],
-    /// Centre of mass and centre of thrust relative to the hub, m.
+    pub libration_deg: Vec<f64>,
+    /// Centre of mass relative to the hub, m (S axes).
     pub centre_of_mass_m: Vec3,
-    /// Centre of thrust (3.81), m.
+    /// Centre of thrust (3.81) relative to the hub, m (S axes).
     pub centre_of_thrust_m: Vec3,
     /// Propulsive disturbance torque (3.83), N·m.
     pub disturbance_torque_nm: Vec3,
@@ -84,11 +88,12 @@ pub struct HubRecord {
 impl StateRecord {
     /// The record of a state and its truth.
     pub fn of(s: &PlantState, t: &Truth) -> Self {
+        let n = t.n_main.min(MAX_MAIN_TETHERS);
         StateRecord {
             seq: s.header.seq,
             t_s: s.header.sim_time_s,
             publish_ns: s.header.publish_time_ns,
-            n_main: t.n_main as u32,
+            n_main: n as u32,
             sail_angle_deg: t.sail_angle_deg,
             clock_angle_deg: t.clock_angle_deg,
             spin_rate_rad_s: t.spin_rate_rad_s,
@@ -96,23 +101,26 @@ impl StateRecord {
             hub_pos_helio_m: s.hub_pos_helio_m,
             adjacent_dev_max_deg: t.adjacent_dev_max_deg,
             coplanarity_max_m: t.coplanarity_max_m,
-            coning_deg: t.coning_deg,
-            ru_pos_rel_hub_m: s.ru_pos_rel_hub_m,
-            tension_main_root_n: s.tension_main_root_n,
-            tension_aux_n: s.tension_aux_n,
-            voltage_applied_v: s.voltage_applied_v,
-            ru_force_applied_n: s.ru_force_applied_n,
+            coning_deg: t.coning_deg[..n].to_vec(),
+            ru_pos_rel_hub_m: s.ru_pos_rel_hub_m[..n].to_vec(),
+            tension_main_root_n: s.tension_main_root_n[..n].to_vec(),
+            tension_aux_n: s.tension_aux_n[..n].to_vec(),
+            voltage_applied_v: s.voltage_applied_v[..n].to_vec(),
+            ru_force_applied_n: s.ru_force_applied_n[..n].to_vec(),
             thrust_n: s.thrust_n,
             solar_wind_speed_m_s: s.solar_wind_speed_m_s,
             energy_internal_j: s.energy_internal_j,
             slack_elements: s.slack_elements,
-            watchdog_active: s.watchdog_active,
+            watchdog_active: s.watchdog_active != 0,
             hub_torque_applied_nm: s.hub_torque_applied_nm,
             hub: (s.rigid_hub == 1).then(|| HubRecord {
                 axis: s.hub_axis,
                 angular_velocity_hub_rad_s: s.hub_angular_velocity_hub_rad_s,
                 nutation_deg: s.nutation_rad.to_degrees(),
-                libration_deg: s.libration_rad.map(f64::to_degrees),
+                libration_deg: s.libration_rad[..n]
+                    .iter()
+                    .map(|l| l.to_degrees())
+                    .collect(),
                 centre_of_mass_m: s.centre_of_mass_m,
                 centre_of_thrust_m: s.centre_of_thrust_m,
                 disturbance_torque_nm: s.disturbance_torque_nm,
@@ -122,14 +130,116 @@ impl StateRecord {
     }
 }
 
+/// What the recorder keeps of an estimate.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[schemars(title = "Spin-vector estimate")]
+pub struct EstimateRecord {
+    /// `header.seq`.
+    pub seq: u64,
+    /// Simulated time of the state estimated, s.
+    pub t_s: f64,
+    /// `header.seq` of that state.
+    pub state_seq: u64,
+    /// Whether the estimate is valid.
+    pub valid: bool,
+    /// Estimated spin axis, S axes.
+    pub spin_axis: Vec3,
+    /// Sail angle, degrees.
+    pub sail_angle_deg: f64,
+    /// Clock angle, degrees.
+    pub clock_angle_deg: f64,
+    /// Spin rate, rad/s.
+    pub spin_rate_rad_s: f64,
+    /// Euler angles (φ, θ, ψ) of the spin plane in the orbital frame, degrees.
+    pub euler_deg: Vec3,
+    /// Their rates, rad/s.
+    pub euler_rate_rad_s: Vec3,
+    /// Coning angle per tether, degrees.
+    pub coning_deg: Vec<f64>,
+    /// Distance of each remote unit from the spin plane, m.
+    pub coplanarity_m: Vec<f64>,
+    /// The hub gyro's spin rate, rad/s (null without a rigid hub).
+    pub hub_spin_rate_rad_s: Option<f64>,
+    /// Nutation against the estimated axis, degrees.
+    pub nutation_deg: f64,
+}
+
+impl EstimateRecord {
+    /// The record of an estimate.
+    pub fn of(e: &Estimate) -> Self {
+        let n = (e.n_main as usize).min(MAX_MAIN_TETHERS);
+        EstimateRecord {
+            seq: e.header.seq,
+            t_s: e.header.sim_time_s,
+            state_seq: e.source.state_seq,
+            valid: e.valid != 0,
+            spin_axis: e.spin_axis,
+            sail_angle_deg: e.sail_angle_rad.to_degrees(),
+            clock_angle_deg: e.clock_angle_rad.to_degrees(),
+            spin_rate_rad_s: e.spin_rate_rad_s,
+            euler_deg: e.euler_rad.map(f64::to_degrees),
+            euler_rate_rad_s: e.euler_rate_rad_s,
+            coning_deg: e.coning_rad[..n].iter().map(|c| c.to_degrees()).collect(),
+            coplanarity_m: e.coplanarity_m[..n].to_vec(),
+            hub_spin_rate_rad_s: (e.hub_rate_valid == 1)
+                .then_some(e.hub_angular_velocity_hub_rad_s[2]),
+            nutation_deg: e.nutation_rad.to_degrees(),
+        }
+    }
+}
+
+/// What the recorder keeps of a command.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[schemars(title = "Controller command")]
+pub struct CommandRecord {
+    /// `header.seq`.
+    pub seq: u64,
+    /// Simulated time of the state answered, s.
+    pub t_s: f64,
+    /// `header.seq` of that state.
+    pub state_seq: u64,
+    /// `header.seq` of the estimate the command was computed from.
+    pub estimate_seq: u64,
+    /// Actuator bits (`esail_bus::actuators`).
+    pub actuators: u32,
+    /// Remote-unit thrust per tether, N (S axes).
+    pub ru_force_n: Vec<Vec3>,
+    /// Voltage per tether, V.
+    pub voltage_v: Vec<f64>,
+    /// Hub torque, N·m (S axes).
+    pub hub_torque_nm: Vec3,
+    /// Whether the law was at an actuator limit.
+    pub saturated: bool,
+}
+
+impl CommandRecord {
+    /// The record of a command.
+    pub fn of(c: &Command) -> Self {
+        let n = (c.n_main as usize).min(MAX_MAIN_TETHERS);
+        CommandRecord {
+            seq: c.header.seq,
+            t_s: c.header.sim_time_s,
+            state_seq: c.source.state_seq,
+            estimate_seq: c.estimate_seq,
+            actuators: c.actuators,
+            ru_force_n: c.ru_force_n[..n].to_vec(),
+            voltage_v: c.voltage_v[..n].to_vec(),
+            hub_torque_nm: c.hub_torque_nm,
+            saturated: c.saturated != 0,
+        }
+    }
+}
+
 /// Per-tick timing facts from a plant state.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, JsonSchema)]
+#[schemars(title = "Per-tick timing")]
 pub struct TimingRecord {
     /// `header.seq` of the state.
     pub seq: u64,
     /// Simulated time, s.
     pub t_s: f64,
-    /// Publish time, ns.
+    /// Publish time, ns (CLOCK_MONOTONIC): the MCAP publish time, not in the message.
+    #[serde(skip)]
     pub publish_ns: u64,
     /// Tick lateness, µs (`None` in lockstep).
     pub tick_lateness_us: Option<f64>,
@@ -173,7 +283,8 @@ impl TimingRecord {
 }
 
 /// Something that happened during the run (a scenario event, a process event, a crash).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[schemars(title = "Scenario and process event")]
 pub struct EventRecord {
     /// Simulated time, s.
     pub t_s: f64,
@@ -244,183 +355,46 @@ impl RecordMessage {
         }
     }
 
-    /// The message as JSON.
-    pub fn to_json(&self) -> Value {
+    /// Writes the message as JSON (the form its topic's schema in [`schemas`] describes).
+    pub fn write_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
         match self {
-            RecordMessage::State(s) => state_json(s),
-            RecordMessage::Estimate(e) => estimate_json(e),
-            RecordMessage::Command(c) => command_json(c),
-            RecordMessage::Timing(t) => json!({
-                "seq": t.seq, "t_s": t.t_s,
-                "tick_lateness_us": t.tick_lateness_us,
-                "loop_latency_us": t.loop_latency_us,
-                "hops_us": t.hops_us,
-                "command_state_seq": t.command_state_seq,
-                "command_age_ticks": t.command_age_ticks,
-                "late": t.late,
-                "deadline_misses": t.deadline_misses,
-                "watchdog_trips": t.watchdog_trips,
-            }),
-            RecordMessage::Event(e) => json!({
-                "t_s": e.t_s, "wall_ns": e.wall_ns, "kind": e.kind, "detail": e.detail,
-            }),
-            RecordMessage::Metrics(v) => v.clone(),
+            RecordMessage::State(s) => serde_json::to_writer(out, s),
+            RecordMessage::Estimate(e) => serde_json::to_writer(out, &EstimateRecord::of(e)),
+            RecordMessage::Command(c) => serde_json::to_writer(out, &CommandRecord::of(c)),
+            RecordMessage::Timing(t) => serde_json::to_writer(out, t),
+            RecordMessage::Event(e) => serde_json::to_writer(out, e),
+            RecordMessage::Metrics(v) => serde_json::to_writer(out, v),
         }
+    }
+
+    /// The message as a JSON value.
+    pub fn to_json(&self) -> Value {
+        let mut buf = Vec::new();
+        self.write_json(&mut buf).expect("records encode as JSON");
+        serde_json::from_slice(&buf).expect("the encoder writes valid JSON")
     }
 }
 
-fn vecs(v: &[Vec3]) -> Value {
-    Value::Array(v.iter().map(|x| json!(x)).collect())
-}
-
-fn state_json(s: &StateRecord) -> Value {
-    let n = s.n_main as usize;
-    json!({
-        "seq": s.seq, "t_s": s.t_s, "n_main": s.n_main,
-        "sail_angle_deg": s.sail_angle_deg, "clock_angle_deg": s.clock_angle_deg,
-        "spin_rate_rad_s": s.spin_rate_rad_s, "spin_axis": s.spin_axis,
-        "hub_pos_helio_m": s.hub_pos_helio_m,
-        "adjacent_dev_max_deg": s.adjacent_dev_max_deg,
-        "coplanarity_max_m": s.coplanarity_max_m,
-        "coning_deg": &s.coning_deg[..n],
-        "ru_pos_rel_hub_m": vecs(&s.ru_pos_rel_hub_m[..n]),
-        "tension_main_root_n": &s.tension_main_root_n[..n],
-        "tension_aux_n": &s.tension_aux_n[..n],
-        "voltage_applied_v": &s.voltage_applied_v[..n],
-        "ru_force_applied_n": vecs(&s.ru_force_applied_n[..n]),
-        "thrust_n": s.thrust_n,
-        "solar_wind_speed_m_s": s.solar_wind_speed_m_s,
-        "energy_internal_j": s.energy_internal_j,
-        "slack_elements": s.slack_elements,
-        "watchdog_active": s.watchdog_active != 0,
-        "hub_torque_applied_nm": s.hub_torque_applied_nm,
-        "hub": s.hub.map(|h| json!({
-            "axis": h.axis,
-            "angular_velocity_hub_rad_s": h.angular_velocity_hub_rad_s,
-            "nutation_deg": h.nutation_deg,
-            "libration_deg": &h.libration_deg[..n],
-            "centre_of_mass_m": h.centre_of_mass_m,
-            "centre_of_thrust_m": h.centre_of_thrust_m,
-            "disturbance_torque_nm": h.disturbance_torque_nm,
-            "tether_torque_nm": h.tether_torque_nm,
-        })),
-    })
-}
-
-fn estimate_json(e: &Estimate) -> Value {
-    let n = (e.n_main as usize).min(MAX_MAIN_TETHERS);
-    json!({
-        "seq": e.header.seq, "t_s": e.header.sim_time_s, "state_seq": e.source.state_seq,
-        "valid": e.valid != 0, "spin_axis": e.spin_axis,
-        "sail_angle_deg": e.sail_angle_rad.to_degrees(),
-        "clock_angle_deg": e.clock_angle_rad.to_degrees(),
-        "spin_rate_rad_s": e.spin_rate_rad_s,
-        "euler_deg": e.euler_rad.map(f64::to_degrees),
-        "euler_rate_rad_s": e.euler_rate_rad_s,
-        "coning_deg": e.coning_rad[..n].iter().map(|c| c.to_degrees()).collect::<Vec<_>>(),
-        "coplanarity_m": &e.coplanarity_m[..n],
-        "hub_spin_rate_rad_s": (e.hub_rate_valid == 1).then_some(e.hub_angular_velocity_hub_rad_s[2]),
-        "nutation_deg": e.nutation_rad.to_degrees(),
-    })
-}
-
-fn command_json(c: &Command) -> Value {
-    let n = (c.n_main as usize).min(MAX_MAIN_TETHERS);
-    json!({
-        "seq": c.header.seq, "t_s": c.header.sim_time_s, "state_seq": c.source.state_seq,
-        "estimate_seq": c.estimate_seq, "actuators": c.actuators,
-        "ru_force_n": vecs(&c.ru_force_n[..n]), "voltage_v": &c.voltage_v[..n],
-        "hub_torque_nm": c.hub_torque_nm, "saturated": c.saturated != 0,
-    })
-}
-
-fn num() -> Value {
-    json!({"type": "number"})
-}
-fn nums() -> Value {
-    json!({"type": "array", "items": {"type": "number"}})
-}
-fn vec3() -> Value {
-    json!({"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3})
-}
-fn vec3s() -> Value {
-    json!({"type": "array", "items": vec3()})
-}
-fn opt(v: Value) -> Value {
-    json!({"anyOf": [v, {"type": "null"}]})
+/// The JSON schema of a record type (draft 2020-12), derived from its definition: the field
+/// names, types and doc comments (units) are those of the struct, so message and schema
+/// cannot drift apart.
+fn schema_of<T: JsonSchema>() -> Value {
+    serde_json::to_value(schemars::schema_for!(T)).expect("schemas encode as JSON")
 }
 
 /// `(schema name, JSON schema)` of each topic of [`TOPICS`].
 pub fn schemas() -> [(&'static str, Value); 6] {
-    let object = |title: &str, props: Value| {
-        json!({"$schema": "https://json-schema.org/draft/2020-12/schema",
-               "title": title, "type": "object", "properties": props})
-    };
     [
-        (
-            "esail.State",
-            object(
-                "Plant state (decimated) with the bench's truth",
-                json!({"seq": num(), "t_s": num(), "n_main": num(), "sail_angle_deg": num(),
-                "clock_angle_deg": num(), "spin_rate_rad_s": num(), "spin_axis": vec3(),
-                "hub_pos_helio_m": vec3(), "adjacent_dev_max_deg": num(),
-                "coplanarity_max_m": num(), "coning_deg": nums(), "ru_pos_rel_hub_m": vec3s(),
-                "tension_main_root_n": nums(), "tension_aux_n": nums(),
-                "voltage_applied_v": nums(), "ru_force_applied_n": vec3s(), "thrust_n": vec3(),
-                "solar_wind_speed_m_s": num(), "energy_internal_j": num(),
-                "slack_elements": num(), "watchdog_active": {"type": "boolean"},
-                "hub_torque_applied_nm": vec3(),
-                "hub": opt(json!({"type": "object", "properties": {
-                    "axis": vec3(), "angular_velocity_hub_rad_s": vec3(),
-                    "nutation_deg": num(), "libration_deg": nums(),
-                    "centre_of_mass_m": vec3(), "centre_of_thrust_m": vec3(),
-                    "disturbance_torque_nm": vec3(), "tether_torque_nm": vec3()}}))}),
-            ),
-        ),
-        (
-            "esail.Estimate",
-            object(
-                "Spin-vector estimate",
-                json!({"seq": num(), "t_s": num(), "state_seq": num(),
-                "valid": {"type": "boolean"}, "spin_axis": vec3(), "sail_angle_deg": num(),
-                "clock_angle_deg": num(), "spin_rate_rad_s": num(), "euler_deg": vec3(),
-                "euler_rate_rad_s": vec3(), "coning_deg": nums(), "coplanarity_m": nums(),
-                "hub_spin_rate_rad_s": opt(num()), "nutation_deg": num()}),
-            ),
-        ),
-        (
-            "esail.Command",
-            object(
-                "Controller command",
-                json!({"seq": num(), "t_s": num(), "state_seq": num(), "estimate_seq": num(),
-                "actuators": num(), "ru_force_n": vec3s(), "voltage_v": nums(),
-                "hub_torque_nm": vec3(), "saturated": {"type": "boolean"}}),
-            ),
-        ),
-        (
-            "esail.Timing",
-            object(
-                "Per-tick timing",
-                json!({"seq": num(), "t_s": num(), "tick_lateness_us": opt(num()),
-                "loop_latency_us": opt(num()), "hops_us": opt(nums()),
-                "command_state_seq": opt(num()), "command_age_ticks": opt(num()),
-                "late": {"type": "boolean"}, "deadline_misses": num(),
-                "watchdog_trips": num()}),
-            ),
-        ),
-        (
-            "esail.Event",
-            object(
-                "Scenario and process event",
-                json!({"t_s": num(), "wall_ns": num(), "kind": {"type": "string"},
-                "detail": {"type": "string"}}),
-            ),
-        ),
+        ("esail.State", schema_of::<StateRecord>()),
+        ("esail.Estimate", schema_of::<EstimateRecord>()),
+        ("esail.Command", schema_of::<CommandRecord>()),
+        ("esail.Timing", schema_of::<TimingRecord>()),
+        ("esail.Event", schema_of::<EventRecord>()),
         (
             "esail.Metrics",
             json!({"$schema": "https://json-schema.org/draft/2020-12/schema",
                    "title": "Final metrics by report key (docs/report.md)", "type": "object",
-                   "additionalProperties": opt(num())}),
+                   "additionalProperties": {"anyOf": [{"type": "number"}, {"type": "null"}]}}),
         ),
     ]
 }

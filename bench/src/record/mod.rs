@@ -20,7 +20,10 @@
 
 mod messages;
 
-pub use messages::{EventRecord, RecordMessage, StateRecord, TOPICS, TimingRecord, schemas};
+pub use messages::{
+    CommandRecord, EstimateRecord, EventRecord, HubRecord, RecordMessage, StateRecord, TOPICS,
+    TimingRecord, schemas,
+};
 
 use crossbeam_channel::{Receiver, Sender, TrySendError, bounded};
 use std::collections::BTreeMap;
@@ -175,7 +178,7 @@ fn write_loop<W: Write + Seek>(
     for msg in rx.iter() {
         let topic = msg.topic_index();
         buf.clear();
-        if let Err(source) = serde_json::to_writer(&mut buf, &msg.to_json()) {
+        if let Err(source) = msg.write_json(&mut buf) {
             result = Err(RecordError::Encode {
                 topic: TOPICS[topic],
                 source,

@@ -127,3 +127,88 @@ fn a_recorder_dropped_without_finish_still_leaves_a_readable_file() {
     let topics = read_back(&path);
     assert_eq!(topics["/state"].len(), 10);
 }
+
+/// The property names a schema object lists, following a `$ref` into `$defs` and the
+/// nullable forms (`anyOf` / a `type` list) schemars writes for an `Option`.
+fn schema_properties<'a>(
+    root: &'a serde_json::Value,
+    node: &'a serde_json::Value,
+) -> Vec<(&'a str, &'a serde_json::Value)> {
+    if let Some(r) = node.get("$ref").and_then(|r| r.as_str()) {
+        let name = r.rsplit('/').next().unwrap();
+        return schema_properties(root, &root["$defs"][name]);
+    }
+    if let Some(any) = node.get("anyOf").and_then(|a| a.as_array()) {
+        return any
+            .iter()
+            .flat_map(|n| schema_properties(root, n))
+            .collect();
+    }
+    node.get("properties")
+        .and_then(|p| p.as_object())
+        .map(|p| p.iter().map(|(k, v)| (k.as_str(), v)).collect())
+        .unwrap_or_default()
+}
+
+/// Every key a message carries is in its schema and every schema property is in the message,
+/// recursively through objects (the derived schema and the encoder come from one struct; this
+/// catches a `serde(skip)` or rename on one side only).
+fn assert_message_matches_schema(
+    topic: &str,
+    root: &serde_json::Value,
+    node: &serde_json::Value,
+    message: &serde_json::Value,
+) {
+    let object = message
+        .as_object()
+        .unwrap_or_else(|| panic!("{topic}: not an object"));
+    let props = schema_properties(root, node);
+    let mut listed: Vec<&str> = props.iter().map(|(k, _)| *k).collect();
+    let mut carried: Vec<&str> = object.keys().map(String::as_str).collect();
+    listed.sort_unstable();
+    carried.sort_unstable();
+    assert_eq!(
+        listed, carried,
+        "{topic}: schema properties vs message keys"
+    );
+    for (key, sub) in props {
+        if object[key].is_object() {
+            assert_message_matches_schema(&format!("{topic}.{key}"), root, sub, &object[key]);
+        }
+    }
+}
+
+#[test]
+fn every_message_carries_exactly_the_fields_its_schema_lists() {
+    let mut s = synthetic_state(12, 1e4, DVec3::X, 0.004, 0.1, DVec3::new(1.5e11, 0.0, 0.0));
+    s.rigid_hub = 1;
+    s.last_command = esail_bus::CommandTiming::NONE;
+    let mut e = Estimate::zeroed();
+    e.n_main = 12;
+    e.hub_rate_valid = 1;
+    let mut c = Command::zeroed();
+    c.n_main = 12;
+    let messages = [
+        RecordMessage::State(Box::new(StateRecord::of(&s, &Truth::of(&s)))),
+        RecordMessage::Estimate(Box::new(e)),
+        RecordMessage::Command(Box::new(c)),
+        RecordMessage::Timing(TimingRecord::of(&s)),
+        RecordMessage::Event(EventRecord {
+            t_s: 0.5,
+            wall_ns: 7,
+            kind: "setpoint".into(),
+            detail: String::new(),
+        }),
+    ];
+    let schemas = schemas();
+    for message in &messages {
+        let (name, schema) = &schemas[message.topic_index()];
+        let json = message.to_json();
+        assert!(json["hub"].is_object() || *name != "esail.State", "{json}");
+        assert_message_matches_schema(name, schema, schema, &json);
+        assert_eq!(
+            schema["$schema"], "https://json-schema.org/draft/2020-12/schema",
+            "{name}"
+        );
+    }
+}
