@@ -164,7 +164,7 @@ pub enum GyroscopicTerm {
     /// large term h × Φ̇ (h = I_z Ω ≈ 1.4e7 N·m·s) is computed from the smooth reference,
     /// and the estimated rates reach the torque only through the J-scale terms
     /// (J k₂ S, J Λ ė, some 30× smaller): rate noise and the flexible sail's tilt dynamics
-    /// no longer drive the torque (**Choice**, see docs/architecture.md).
+    /// no longer drive the torque (**Choice**, see docs/findings/smc-voltage-on-npfem.md).
     Reference,
 }
 

@@ -289,7 +289,7 @@ fn smc_thrust_scenario_1_converges_within_3_days() {
 /// (configs/scenarios/study-7.2-smc-1-voltage.toml): model drift at the reference rates,
 /// ψ not controlled (voltages cannot produce an axial torque of their own), Euler rates
 /// through a 50 s low-pass filter and k₂ = 6e-4 (damping of the remote-unit plane's whirl
-/// at 2Ω, docs/architecture.md).
+/// at 2Ω, docs/findings/smc-voltage-on-npfem.md).
 fn smc_voltage_config() -> LawConfig {
     let mut cfg = LawConfig {
         actuation: Actuation::Voltage,
@@ -349,7 +349,7 @@ fn smc_voltage_short_follows_the_target_only_with_the_reference_gyroscopic_term(
 
 /// Validation: scenario 1, SMC, voltage modulation (`simplified` model, 20 kV baseline), 3 days,
 /// with [`smc_voltage_config`]. The study's law as written does not converge on this plant
-/// (docs/architecture.md, "SMC with voltage modulation").
+/// (docs/findings/smc-voltage-on-npfem.md).
 #[test]
 #[ignore = "validation run: 3 simulated days (several minutes)"]
 fn smc_voltage_scenario_1_converges_within_3_days() {
