@@ -118,7 +118,8 @@ impl Layout {
             if f.offset - end >= f.align {
                 return fail(format!(
                     "{} bytes before field {} (offset {}) are more than alignment padding: \
-                     a field is missing from the description",
+                     a field is missing from the description, or the fields are not listed in \
+                     declaration order",
                     f.offset - end,
                     f.name,
                     f.offset
@@ -176,7 +177,8 @@ macro_rules! describe {
                 // Compile-time completeness: this pattern names every field of the struct and
                 // has no `..`. If it fails to compile, add the new field's name to the
                 // `describe!` line in bindgen/src/payloads.rs (in declaration order), then run
-                // `cargo run -p esail-bindgen -- --write`.
+                // `cargo run -p esail-bindgen -- --write`. Do not add `..` (rustc suggests it
+                // when a field is missing): it would let the bindings miss the field.
                 #[allow(dead_code)]
                 fn every_field_is_listed(value: &$t) {
                     let $t { $($f: _),+ } = value;
