@@ -36,6 +36,7 @@ pub mod payload;
 pub mod process;
 pub mod runtime;
 pub mod schedule;
+pub mod serve;
 pub mod services;
 
 pub use payload::*;

@@ -26,6 +26,8 @@ mod laws;
 pub mod mapping;
 pub mod math;
 pub mod reduced;
+mod serve;
+pub use serve::LawResponder;
 
 pub use config::{Actuation, LawConfig, LawError};
 pub use laws::{OpenLoopLaw, SailAnglePdLaw, SlidingModeLaw, SpinRateLaw};

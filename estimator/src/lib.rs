@@ -40,6 +40,7 @@ mod config;
 mod estimator;
 pub mod frames;
 pub mod math;
+mod serve;
 pub mod shape;
 
 pub use config::{ConfigError, EstimatorConfig, Method};

@@ -1,18 +1,17 @@
-//! esail-controller: hosts one control law (`--law`) on the bus. It wakes on each estimate,
-//! writes the command straight into a loaned shared-memory sample and notifies the plant.
+//! esail-controller: hosts one control law (`--law`) on the bus. The loop is
+//! `esail_bus::serve` (stage `ControllerStage`): it wakes on each estimate, writes the
+//! command straight into a loaned shared-memory sample and notifies the plant; a timed
+//! setpoint or command delay takes effect at the first estimate of a state at its time.
 //! The command service admits one publisher: a second controller is refused.
 
 use anyhow::Context;
 use clap::Parser;
-use esail_bus::connect::{Bus, Join, Role, Stream};
-use esail_bus::events::TimedEvents;
-use esail_bus::process::{GapCounter, Heartbeat, StatusReport, answer_header, loan_in_place};
-use esail_bus::runtime::{install_termination_handler, monotonic_ns, termination_requested};
-use esail_bus::{BenchControl, Command, ControlKind, Estimate, Phase, ProcessKind, SourceRef};
-use esail_controllers::{ControlLaw, LawConfig, Setpoint, law_by_name};
-use iceoryx2::prelude::*;
+use esail_bus::connect::{Bus, Join, Role};
+use esail_bus::runtime::install_termination_handler;
+use esail_bus::serve::{ControllerStage, Echo, ServeOptions, serve};
+use esail_controllers::{ControlLaw, LawConfig, LawResponder, Setpoint, law_by_name};
+use iceoryx2::prelude::{LogLevel, set_log_level_from_env_or};
 use std::path::PathBuf;
-use std::time::Duration;
 
 /// The controller process of esail-bench.
 #[derive(Debug, Parser)]
@@ -98,125 +97,25 @@ fn law_from(args: &Args) -> anyhow::Result<Option<Box<dyn ControlLaw>>> {
 }
 
 fn run(args: Args) -> anyhow::Result<()> {
-    let mut law = law_from(&args)?;
-    let mut setpoint = setpoint_from(&args);
+    let law = law_from(&args)?;
+    let setpoint = setpoint_from(&args);
     for warning in esail_bus::runtime::apply_realtime(args.fifo, args.cpu, false).warnings {
         eprintln!("esail-controller: warning: {warning}");
     }
     let bus = Bus::open(&args.prefix, Role::Controller, Join::existing())?;
-    let estimates = bus.subscriber::<Estimate>()?;
-    let estimate_ready = bus.listener(Stream::Estimate)?;
-    let control = bus.subscriber::<BenchControl>()?;
-    let control_ready = bus.listener(Stream::Control)?;
-    // Last: the plant treats a command publisher as "the controller is connected".
-    let commands = bus.publisher::<Command>()?;
-    let command_ready = bus.notifier(Stream::Command)?;
-    let mut heartbeat = Heartbeat::new(&bus, ProcessKind::Controller)?;
-    let mut report = StatusReport::new(Phase::Ready);
-    heartbeat.publish(&report);
-    eprintln!(
-        "esail-controller: joined run {:?} ({} mode), law {}",
-        args.prefix,
-        bus.mode(),
-        law.as_ref().map_or("echo", |l| l.name())
-    );
-
-    let waitset = WaitSetBuilder::new()
-        .signal_handling_mode(SignalHandlingMode::Disabled)
-        .create::<ipc::Service>()?;
-    let _estimate_guard = waitset.attach_notification(&estimate_ready)?;
-    let _control_guard = waitset.attach_notification(&control_ready)?;
-    let mut events = TimedEvents::with_capacity(64);
-    let mut gaps = GapCounter::default();
-    let mut seq = 0u64;
-    let mut delay = Duration::ZERO;
-    let mut plant_seen = false;
-    let outcome: anyhow::Result<()> = 'run: loop {
-        let _ = waitset.wait_and_process_once_with_timeout(
-            |_| CallbackProgression::Continue,
-            Duration::from_nanos(esail_bus::process::HEARTBEAT_PERIOD_NS),
-        );
-        if termination_requested() {
-            break Ok(());
-        }
-        let _ = control_ready.try_wait(|_| {});
-        let _ = estimate_ready.try_wait(|_| {});
-        // Control first: events published before an estimate are queued before it is used.
-        while let Some(message) = control.receive()? {
-            match message.kind() {
-                Ok(ControlKind::Stop) => break 'run Ok(()),
-                Ok(ControlKind::Start) => {
-                    heartbeat.run_id = message.header.run_id;
-                    report.phase = Phase::Running;
-                    heartbeat.publish(&report);
-                }
-                Ok(ControlKind::Setpoint) => events.push(*message),
-                Ok(ControlKind::InjectDelay) if message.index == 2 => events.push(*message),
-                _ => {}
-            }
-        }
-        while let Some(estimate) = estimates.receive()? {
-            let received_ns = monotonic_ns();
-            gaps.observe(estimate.header.seq);
-            // Timed events take effect at the first estimate of a state at or after their time.
-            while let Some(event) = events.pop_due(estimate.header.sim_time_s) {
-                match event.kind() {
-                    Ok(ControlKind::Setpoint) => {
-                        setpoint = Setpoint {
-                            sail_angle_rad: event.values[0],
-                            clock_angle_rad: event.values[1],
-                            spin_rate_rad_s: event.values[2],
-                        }
-                    }
-                    Ok(ControlKind::InjectDelay) => {
-                        delay = Duration::from_secs_f64(event.values[0].max(0.0))
-                    }
-                    _ => {}
-                }
-            }
-            let mut sample = loan_in_place(&commands)?;
-            let out = sample.payload_mut();
-            if let Some(law) = law.as_mut() {
-                law.compute(&estimate, &setpoint, out);
-            } else {
-                out.n_main = estimate.n_main;
-                out.actuators = 0;
-                out.saturated = 0;
-            }
-            out.reserved = 0;
-            let compute_ns = monotonic_ns() - received_ns;
-            out.source = SourceRef {
-                state_seq: estimate.source.state_seq,
-                state_publish_time_ns: estimate.source.state_publish_time_ns,
-                received_time_ns: received_ns,
-                compute_ns,
-            };
-            out.estimate_seq = estimate.header.seq;
-            out.estimate_publish_time_ns = estimate.header.publish_time_ns;
-            out.estimator_source = estimate.source;
-            if !delay.is_zero() {
-                std::thread::sleep(delay);
-            }
-            out.header = answer_header(&estimate.header, seq);
-            sample.send()?;
-            command_ready.notify()?;
-            seq += 1;
-            if report.answered(&estimate.header, seq, gaps.lost) {
-                heartbeat.publish(&report);
-            }
-        }
-        let plants = bus.publisher_count(Stream::State);
-        plant_seen |= plants > 0;
-        if plant_seen && plants == 0 {
-            eprintln!("esail-controller: the plant has gone, stopping");
-            break Ok(());
-        }
-        heartbeat.tick(&report);
-    };
-    heartbeat.finish(&mut report, outcome.is_ok());
+    let options = ServeOptions::default();
+    let outcome = match law {
+        Some(law) => serve(
+            &bus,
+            ControllerStage,
+            &mut LawResponder::new(law, setpoint),
+            options,
+        ),
+        None => serve(&bus, ControllerStage, &mut Echo, options),
+    }?;
     eprintln!(
         "esail-controller: {} commands, {} estimates lost",
-        report.handled, report.dropped
+        outcome.answered, outcome.lost
     );
-    outcome
+    Ok(())
 }

@@ -1,16 +1,14 @@
-//! esail-estimator: wraps `esail_estimator::Estimator` on the bus. It wakes on each plant
-//! state, writes the estimate straight into a loaned shared-memory sample and notifies the
-//! controller.
+//! esail-estimator: wraps `esail_estimator::Estimator` on the bus. The loop is
+//! `esail_bus::serve` (stage `EstimatorStage`): it wakes on each plant state, writes the
+//! estimate straight into a loaned shared-memory sample and notifies the controller.
 
 use anyhow::Context;
 use clap::Parser;
-use esail_bus::connect::{Bus, Join, Role, Stream};
-use esail_bus::process::{GapCounter, Heartbeat, StatusReport, answer_header, loan_in_place};
-use esail_bus::runtime::{install_termination_handler, monotonic_ns, termination_requested};
-use esail_bus::{BenchControl, ControlKind, Estimate, Phase, PlantState, ProcessKind, SourceRef};
+use esail_bus::connect::{Bus, Join, Role};
+use esail_bus::runtime::install_termination_handler;
+use esail_bus::serve::{Echo, EstimatorStage, ServeOptions, serve};
 use esail_estimator::{Estimator, EstimatorConfig, Method};
-use iceoryx2::prelude::*;
-use std::time::Duration;
+use iceoryx2::prelude::{LogLevel, set_log_level_from_env_or};
 
 /// The geometric spin-vector estimator process of esail-bench.
 #[derive(Debug, Parser)]
@@ -82,7 +80,7 @@ fn run(args: Args) -> anyhow::Result<()> {
         anyhow::ensure!(unit >= 1, "--units are 1-based, got {unit}");
         *slot = unit - 1;
     }
-    let mut estimator = if args.echo {
+    let estimator = if args.echo {
         None
     } else {
         let config = EstimatorConfig {
@@ -98,99 +96,14 @@ fn run(args: Args) -> anyhow::Result<()> {
         eprintln!("esail-estimator: warning: {warning}");
     }
     let bus = Bus::open(&args.prefix, Role::Estimator, Join::existing())?;
-    let states = bus.subscriber::<PlantState>()?;
-    let state_ready = bus.listener(Stream::State)?;
-    let control = bus.subscriber::<BenchControl>()?;
-    let control_ready = bus.listener(Stream::Control)?;
-    let estimates = bus.publisher::<Estimate>()?;
-    let estimate_ready = bus.notifier(Stream::Estimate)?;
-    let mut heartbeat = Heartbeat::new(&bus, ProcessKind::Estimator)?;
-    let mut report = StatusReport::new(Phase::Ready);
-    heartbeat.publish(&report);
-    eprintln!(
-        "esail-estimator: joined run {:?} ({} mode){}",
-        args.prefix,
-        bus.mode(),
-        if args.echo { ", echo" } else { "" }
-    );
-
-    let waitset = WaitSetBuilder::new()
-        .signal_handling_mode(SignalHandlingMode::Disabled)
-        .create::<ipc::Service>()?;
-    let _state_guard = waitset.attach_notification(&state_ready)?;
-    let _control_guard = waitset.attach_notification(&control_ready)?;
-    let mut gaps = GapCounter::default();
-    let mut seq = 0u64;
-    let mut delay = Duration::ZERO;
-    let mut plant_seen = false;
-    let outcome: anyhow::Result<()> = 'run: loop {
-        // Wakes on a state or control event, or after one heartbeat period.
-        let _ = waitset.wait_and_process_once_with_timeout(
-            |_| CallbackProgression::Continue,
-            Duration::from_nanos(esail_bus::process::HEARTBEAT_PERIOD_NS),
-        );
-        if termination_requested() {
-            break Ok(());
-        }
-        let _ = control_ready.try_wait(|_| {});
-        let _ = state_ready.try_wait(|_| {});
-        // Control first: events published before a state are handled before it.
-        while let Some(message) = control.receive()? {
-            match message.kind() {
-                Ok(ControlKind::Stop) => break 'run Ok(()),
-                Ok(ControlKind::Start) => {
-                    heartbeat.run_id = message.header.run_id;
-                    report.phase = Phase::Running;
-                    heartbeat.publish(&report);
-                }
-                Ok(ControlKind::InjectDelay) if message.index == 1 => {
-                    delay = Duration::from_secs_f64(message.values[0].max(0.0));
-                }
-                _ => {}
-            }
-        }
-        while let Some(state) = states.receive()? {
-            let received_ns = monotonic_ns();
-            gaps.observe(state.header.seq);
-            let mut sample = loan_in_place(&estimates)?;
-            let out = sample.payload_mut();
-            if let Some(estimator) = estimator.as_mut() {
-                estimator.update(&state, out);
-            } else {
-                out.n_main = state.n_main;
-                out.valid = 0;
-            }
-            let compute_ns = monotonic_ns() - received_ns;
-            out.source = SourceRef {
-                state_seq: state.header.seq,
-                state_publish_time_ns: state.header.publish_time_ns,
-                received_time_ns: received_ns,
-                compute_ns,
-            };
-            if !delay.is_zero() {
-                std::thread::sleep(delay);
-            }
-            out.header = answer_header(&state.header, seq);
-            sample.send()?;
-            estimate_ready.notify()?;
-            seq += 1;
-            if report.answered(&state.header, seq, gaps.lost) {
-                heartbeat.publish(&report);
-            }
-        }
-        // A plant that has gone ends the run (started by hand, the plant finishes alone).
-        let plants = bus.publisher_count(Stream::State);
-        plant_seen |= plants > 0;
-        if plant_seen && plants == 0 {
-            eprintln!("esail-estimator: the plant has gone, stopping");
-            break Ok(());
-        }
-        heartbeat.tick(&report);
-    };
-    heartbeat.finish(&mut report, outcome.is_ok());
+    let options = ServeOptions::default();
+    let outcome = match estimator {
+        Some(mut estimator) => serve(&bus, EstimatorStage, &mut estimator, options),
+        None => serve(&bus, EstimatorStage, &mut Echo, options),
+    }?;
     eprintln!(
         "esail-estimator: {} estimates, {} states lost",
-        report.handled, report.dropped
+        outcome.answered, outcome.lost
     );
-    outcome
+    Ok(())
 }

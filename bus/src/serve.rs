@@ -1,0 +1,381 @@
+//! The serve loop of the answering processes (estimator, controller): wake on an input
+//! sample or a control message, answer each input with one output written in place in a
+//! loaned sample, apply timed events when the input's simulated time reaches them, publish
+//! status and heartbeat, stop on Stop, SIGINT/SIGTERM or when the plant has gone.
+//!
+//! The process supplies the work as a [`Responder`] (the estimator, a control law, or
+//! [`Echo`]); the [`Stage`] says which streams it joins and how an answer is linked to its
+//! input (header, `source` and timing fields the plant and the bench read). The loop does
+//! no allocation per sample and keeps the processes' wake-up pattern: one WaitSet on the
+//! input and control events with the heartbeat period as timeout.
+//!
+//! Timed events ([`ControlKind::InjectDelay`] on the stage's own output stream, and the kinds
+//! the responder [handles](Responder::handles)) are queued in [`TimedEvents`] and take
+//! effect at the first input sample whose `header.sim_time_s` is at or after their time, as
+//! in the plant; Start and Stop act at once.
+//!
+//! The loop runs on any thread against any [`Bus`] (a test opens one under a unique prefix
+//! and publishes the plant's states itself); it reads the process-wide termination flag of
+//! [`crate::runtime`] but installs no signal handler.
+
+use crate::connect::{Bus, ConnectError, Payload, Role, Stream};
+use crate::events::TimedEvents;
+use crate::process::{
+    GapCounter, HEARTBEAT_PERIOD_NS, Heartbeat, StatusReport, answer_header, loan_in_place,
+};
+use crate::runtime::{monotonic_ns, termination_requested};
+use crate::{
+    BenchControl, Command, ControlKind, Estimate, Header, Phase, PlantState, ProcessKind, SourceRef,
+};
+use iceoryx2::prelude::*;
+use std::time::Duration;
+
+/// One answering hop of the loop: its input and output payloads and how an output is
+/// linked to the input it answers.
+pub trait Stage {
+    /// The sample answered.
+    type In: Payload;
+    /// The answer.
+    type Out: Payload;
+    /// Role on the bus.
+    const ROLE: Role;
+    /// Process kind in the status stream.
+    const PROCESS: ProcessKind;
+    /// `BenchControl::index` of an [`ControlKind::InjectDelay`] on this stage's output.
+    const DELAY_INDEX: u32;
+    /// Process name in log lines.
+    const NAME: &'static str;
+    /// Header of an input sample.
+    fn input_header(input: &Self::In) -> &Header;
+    /// The no-work answer of [`Echo`]: counts copied, nothing computed.
+    fn echo(input: &Self::In, out: &mut Self::Out);
+    /// Fills the fields linking `out` to `input`: `source` and the upstream timing, with
+    /// `input` received at `received_ns` and `compute_ns` spent answering it.
+    fn link(input: &Self::In, out: &mut Self::Out, received_ns: u64, compute_ns: u64);
+    /// Sets the header of `out` (last, just before it is sent).
+    fn set_header(out: &mut Self::Out, header: Header);
+}
+
+/// The estimator: plant state → estimate.
+#[derive(Debug, Clone, Copy)]
+pub struct EstimatorStage;
+
+impl Stage for EstimatorStage {
+    type In = PlantState;
+    type Out = Estimate;
+    const ROLE: Role = Role::Estimator;
+    const PROCESS: ProcessKind = ProcessKind::Estimator;
+    const DELAY_INDEX: u32 = 1;
+    const NAME: &'static str = "esail-estimator";
+
+    fn input_header(input: &PlantState) -> &Header {
+        &input.header
+    }
+
+    fn echo(input: &PlantState, out: &mut Estimate) {
+        out.n_main = input.n_main;
+        out.valid = 0;
+    }
+
+    fn link(input: &PlantState, out: &mut Estimate, received_ns: u64, compute_ns: u64) {
+        out.source = SourceRef {
+            state_seq: input.header.seq,
+            state_publish_time_ns: input.header.publish_time_ns,
+            received_time_ns: received_ns,
+            compute_ns,
+        };
+    }
+
+    fn set_header(out: &mut Estimate, header: Header) {
+        out.header = header;
+    }
+}
+
+/// The controller: estimate → command.
+#[derive(Debug, Clone, Copy)]
+pub struct ControllerStage;
+
+impl Stage for ControllerStage {
+    type In = Estimate;
+    type Out = Command;
+    const ROLE: Role = Role::Controller;
+    const PROCESS: ProcessKind = ProcessKind::Controller;
+    const DELAY_INDEX: u32 = 2;
+    const NAME: &'static str = "esail-controller";
+
+    fn input_header(input: &Estimate) -> &Header {
+        &input.header
+    }
+
+    fn echo(input: &Estimate, out: &mut Command) {
+        out.n_main = input.n_main;
+        out.actuators = 0;
+        out.saturated = 0;
+    }
+
+    fn link(input: &Estimate, out: &mut Command, received_ns: u64, compute_ns: u64) {
+        out.reserved = 0;
+        out.source = SourceRef {
+            state_seq: input.source.state_seq,
+            state_publish_time_ns: input.source.state_publish_time_ns,
+            received_time_ns: received_ns,
+            compute_ns,
+        };
+        out.estimate_seq = input.header.seq;
+        out.estimate_publish_time_ns = input.header.publish_time_ns;
+        out.estimator_source = input.source;
+    }
+
+    fn set_header(out: &mut Command, header: Header) {
+        out.header = header;
+    }
+}
+
+/// The work of a serve loop: one answer per input, and the timed events it handles.
+pub trait Responder<In, Out> {
+    /// Writes the answer to `input` into `out`, a loaned sample holding whatever the chunk
+    /// held before: overwrite every field consumers read, except `header` and the fields
+    /// [`Stage::link`] fills.
+    fn respond(&mut self, input: &In, out: &mut Out);
+
+    /// True for the event kinds [`on_event`](Self::on_event) acts on (queued to their time).
+    fn handles(&self, _kind: ControlKind) -> bool {
+        false
+    }
+
+    /// A timed event of a kind it [handles](Self::handles), due now (before the answer to
+    /// the input that made it due).
+    fn on_event(&mut self, _event: &BenchControl) {}
+
+    /// What it is, for the log line at start ("law spin-rate", "echo").
+    fn label(&self) -> &str;
+}
+
+/// The no-work relay (`--echo`): answers each input at once with an empty output.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Echo;
+
+impl Responder<PlantState, Estimate> for Echo {
+    fn respond(&mut self, input: &PlantState, out: &mut Estimate) {
+        EstimatorStage::echo(input, out);
+    }
+    fn label(&self) -> &str {
+        "echo"
+    }
+}
+
+impl Responder<Estimate, Command> for Echo {
+    fn respond(&mut self, input: &Estimate, out: &mut Command) {
+        ControllerStage::echo(input, out);
+    }
+    fn label(&self) -> &str {
+        "echo"
+    }
+}
+
+/// Settings of a serve loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ServeOptions {
+    /// End when the plant, once seen, has no state publisher any more (the processes: a
+    /// plant started by hand finishes alone). Default true.
+    pub stop_when_plant_gone: bool,
+    /// Log the start line and the end reason on stderr. Default true.
+    pub log: bool,
+}
+
+impl Default for ServeOptions {
+    fn default() -> Self {
+        ServeOptions {
+            stop_when_plant_gone: true,
+            log: true,
+        }
+    }
+}
+
+/// Why a serve loop ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ServeEnd {
+    /// A Stop message.
+    Stopped,
+    /// SIGINT/SIGTERM.
+    Terminated,
+    /// The plant had gone.
+    PlantGone,
+}
+
+/// How a serve loop ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ServeOutcome {
+    /// Why.
+    pub end: ServeEnd,
+    /// Inputs answered.
+    pub answered: u64,
+    /// Inputs lost upstream (gaps in their `header.seq`).
+    pub lost: u64,
+}
+
+/// Why a serve loop failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ServeError {
+    /// A port could not be created.
+    #[error(transparent)]
+    Connect(#[from] ConnectError),
+    /// An iceoryx2 call failed in the loop.
+    #[error("{what}: {source}")]
+    Ipc {
+        /// What was being done.
+        what: &'static str,
+        /// iceoryx2 error.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+}
+
+fn ipc_err<E: std::error::Error + Send + Sync + 'static>(
+    what: &'static str,
+) -> impl Fn(E) -> ServeError {
+    move |e| ServeError::Ipc {
+        what,
+        source: Box::new(e),
+    }
+}
+
+/// Runs stage `S` on `bus` (opened with role `S::ROLE`) with `responder` until Stop,
+/// SIGINT/SIGTERM or the plant's end; the last status (Finished or Failed) is published
+/// before it returns.
+///
+/// Ports are created in the order input, control, output: the plant takes a command
+/// publisher as "the controller is connected", so the controller is ready to answer by then.
+pub fn serve<S: Stage, R: Responder<S::In, S::Out>>(
+    bus: &Bus,
+    _stage: S,
+    responder: &mut R,
+    options: ServeOptions,
+) -> Result<ServeOutcome, ServeError> {
+    let inputs = bus.subscriber::<S::In>()?;
+    let input_ready = bus.listener(S::In::STREAM)?;
+    let control = bus.subscriber::<BenchControl>()?;
+    let control_ready = bus.listener(Stream::Control)?;
+    let outputs = bus.publisher::<S::Out>()?;
+    let output_ready = bus.notifier(S::Out::STREAM)?;
+    let mut heartbeat = Heartbeat::new(bus, S::PROCESS)?;
+    let mut report = StatusReport::new(Phase::Ready);
+    heartbeat.publish(&report);
+    if options.log {
+        eprintln!(
+            "{}: joined run {:?} ({} mode), {}",
+            S::NAME,
+            bus.names().prefix,
+            bus.mode(),
+            responder.label()
+        );
+    }
+
+    let waitset = WaitSetBuilder::new()
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<ipc::Service>()
+        .map_err(ipc_err("creating the wait set"))?;
+    let _input_guard = waitset
+        .attach_notification(&input_ready)
+        .map_err(ipc_err("attaching the input event"))?;
+    let _control_guard = waitset
+        .attach_notification(&control_ready)
+        .map_err(ipc_err("attaching the control event"))?;
+    let mut events = TimedEvents::with_capacity(64);
+    let mut gaps = GapCounter::default();
+    let mut seq = 0u64;
+    let mut delay = Duration::ZERO;
+    let mut plant_seen = false;
+    let outcome: Result<ServeEnd, ServeError> = 'run: loop {
+        // Wakes on an input or control event, or after one heartbeat period.
+        let _ = waitset.wait_and_process_once_with_timeout(
+            |_| CallbackProgression::Continue,
+            Duration::from_nanos(HEARTBEAT_PERIOD_NS),
+        );
+        if termination_requested() {
+            break Ok(ServeEnd::Terminated);
+        }
+        let _ = control_ready.try_wait(|_| {});
+        let _ = input_ready.try_wait(|_| {});
+        // Control first: events published before an input are queued before it is answered.
+        loop {
+            let message = match control.receive() {
+                Ok(Some(message)) => message,
+                Ok(None) => break,
+                Err(e) => break 'run Err(ipc_err("receiving control")(e)),
+            };
+            match message.kind() {
+                Ok(ControlKind::Stop) => break 'run Ok(ServeEnd::Stopped),
+                Ok(ControlKind::Start) => {
+                    heartbeat.run_id = message.header.run_id;
+                    report.phase = Phase::Running;
+                    heartbeat.publish(&report);
+                }
+                Ok(ControlKind::InjectDelay) if message.index == S::DELAY_INDEX => {
+                    events.push(*message)
+                }
+                Ok(kind) if responder.handles(kind) => events.push(*message),
+                _ => {}
+            }
+        }
+        loop {
+            let sample_in = match inputs.receive() {
+                Ok(Some(sample)) => sample,
+                Ok(None) => break,
+                Err(e) => break 'run Err(ipc_err("receiving input")(e)),
+            };
+            let received_ns = monotonic_ns();
+            let input: &S::In = &sample_in;
+            let upstream = S::input_header(input);
+            gaps.observe(upstream.seq);
+            // Timed events take effect at the first input of a state at or after their time.
+            while let Some(event) = events.pop_due(upstream.sim_time_s) {
+                match event.kind() {
+                    Ok(ControlKind::InjectDelay) if event.index == S::DELAY_INDEX => {
+                        delay = Duration::from_secs_f64(event.values[0].max(0.0));
+                    }
+                    _ => responder.on_event(&event),
+                }
+            }
+            let mut sample = match loan_in_place(&outputs) {
+                Ok(sample) => sample,
+                Err(e) => break 'run Err(ipc_err("loaning an output sample")(e)),
+            };
+            let out = sample.payload_mut();
+            responder.respond(input, out);
+            let compute_ns = monotonic_ns() - received_ns;
+            S::link(input, out, received_ns, compute_ns);
+            if !delay.is_zero() {
+                std::thread::sleep(delay);
+            }
+            S::set_header(out, answer_header(upstream, seq));
+            if let Err(e) = sample.send() {
+                break 'run Err(ipc_err("sending the output")(e));
+            }
+            if let Err(e) = output_ready.notify() {
+                break 'run Err(ipc_err("notifying the output")(e));
+            }
+            seq += 1;
+            if report.answered(upstream, seq, gaps.lost) {
+                heartbeat.publish(&report);
+            }
+        }
+        if options.stop_when_plant_gone {
+            let plants = bus.publisher_count(Stream::State);
+            plant_seen |= plants > 0;
+            if plant_seen && plants == 0 {
+                break Ok(ServeEnd::PlantGone);
+            }
+        }
+        heartbeat.tick(&report);
+    };
+    heartbeat.finish(&mut report, outcome.is_ok());
+    let end = outcome?;
+    if options.log && end == ServeEnd::PlantGone {
+        eprintln!("{}: the plant has gone, stopping", S::NAME);
+    }
+    Ok(ServeOutcome {
+        end,
+        answered: report.handled,
+        lost: report.dropped,
+    })
+}
