@@ -55,6 +55,7 @@ pub mod propulsion;
 pub mod rigid_hub;
 pub mod sparse;
 mod state_out;
+pub mod ticks;
 pub mod validation;
 pub mod wind;
 

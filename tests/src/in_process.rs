@@ -1,13 +1,15 @@
 //! The closed loop in one process, with no IPC: the same plant, estimator and law as the
-//! three processes, with the same control-tick semantics (`esail_bus::schedule`, lockstep).
+//! three processes, with the same control-tick bookkeeping as the plant process
+//! (`esail_plant::ticks::CommandLedger`, in the lockstep order).
 //! Comparing its states with those of a lockstep run on the bus proves that the bus changes
 //! no semantics.
 
-use esail_bus::schedule::{DelayLine, TickSchedule};
+use esail_bus::schedule::TickSchedule;
 use esail_bus::{Command, Estimate, Header, PlantState, SourceRef};
 use esail_controllers::{ControlLaw, LawConfig, Setpoint, law_by_name};
 use esail_estimator::{Estimator, EstimatorConfig};
-use esail_plant::{ActuationLimits, ActuatorInput, Plant, SailConfig, validate_command};
+use esail_plant::ticks::CommandLedger;
+use esail_plant::{Plant, SailConfig};
 
 /// What a closed loop is made of (the processes' command-line defaults).
 #[derive(Debug, Clone)]
@@ -49,17 +51,10 @@ impl LoopConfig {
 /// Plant → estimator → law → plant, one control tick at a time, in one process.
 pub struct InProcessLoop {
     plant: Plant,
-    limits: ActuationLimits,
-    safe: ActuatorInput,
-    active: ActuatorInput,
-    scratch: ActuatorInput,
-    active_state_seq: u64,
-    schedule: TickSchedule,
-    line: DelayLine<Command>,
+    commands: CommandLedger,
     estimator: Estimator,
     law: Box<dyn ControlLaw>,
     setpoint: Setpoint,
-    run_id: u64,
     state: Box<PlantState>,
     estimate: Box<Estimate>,
     command: Box<Command>,
@@ -75,17 +70,10 @@ impl InProcessLoop {
             config.actuation_delay_ticks,
         )?;
         Ok(InProcessLoop {
-            limits: ActuationLimits::from_config(&config.sail),
-            safe: ActuatorInput::safe(&config.sail),
-            active: ActuatorInput::safe(&config.sail),
-            scratch: ActuatorInput::safe(&config.sail),
-            active_state_seq: u64::MAX,
-            line: DelayLine::with_capacity(config.actuation_delay_ticks as usize + 8),
-            schedule,
+            commands: CommandLedger::new(Some(&config.sail), schedule, config.run_id, None),
             estimator: Estimator::new(config.estimator.clone())?,
             law: law_by_name(&config.law, &config.law_config)?,
             setpoint: config.setpoint,
-            run_id: config.run_id,
             plant,
             state: Box::new(PlantState::zeroed()),
             estimate: Box::new(Estimate::zeroed()),
@@ -95,14 +83,7 @@ impl InProcessLoop {
 
     /// The tick schedule.
     pub fn schedule(&self) -> TickSchedule {
-        self.schedule
-    }
-
-    fn activate_due(&mut self, tick: u64) {
-        if let Some(command) = self.line.pop_due(tick) {
-            let _ = validate_command(&command, &self.limits, &mut self.active);
-            self.active_state_seq = command.source.state_seq;
-        }
+        self.commands.schedule()
     }
 
     /// Runs `duration_s` of simulated time, calling `on_state` with the state of every
@@ -112,21 +93,19 @@ impl InProcessLoop {
         duration_s: f64,
         mut on_state: impl FnMut(&PlantState),
     ) -> anyhow::Result<()> {
-        let ticks = self
-            .schedule
-            .control_ticks_in(duration_s, self.plant.dt_s());
-        let steps = self.schedule.steps_per_control_tick();
+        let schedule = self.commands.schedule();
+        let ticks = schedule.control_ticks_in(duration_s, self.plant.dt_s());
+        let steps = schedule.steps_per_control_tick();
         for tick in 0..=ticks {
-            self.activate_due(tick);
+            self.commands.activate_due(tick);
             self.plant.write_state(&mut self.state);
-            self.state.header = Header {
-                run_id: self.run_id,
-                seq: tick,
-                sim_time_s: self.plant.time_s(),
-                step: self.plant.step_index(),
-                publish_time_ns: 0,
-            };
-            self.state.active_command_state_seq = self.active_state_seq;
+            self.commands.write_state(
+                &mut self.state,
+                tick,
+                self.plant.time_s(),
+                self.plant.step_index(),
+            );
+            self.state.header.publish_time_ns = 0;
             on_state(&self.state);
             if tick == ticks {
                 break;
@@ -147,17 +126,10 @@ impl InProcessLoop {
                 ..self.state.header
             };
             self.command.source = self.estimate.source;
-            let verdict = validate_command(&self.command, &self.limits, &mut self.scratch);
-            if verdict.rejected.is_none() {
-                self.line
-                    .push(self.schedule.activation_tick(tick), *self.command);
-            }
-            self.activate_due(tick);
-            let input = if self.active_state_seq == u64::MAX {
-                &self.safe
-            } else {
-                &self.active
-            };
+            self.commands.receive(&self.command, 0);
+            self.commands.activate_due(tick);
+            self.commands.close_tick(tick);
+            let input = self.commands.input().expect("the loop has a model");
             for _ in 0..steps {
                 self.plant.step(input)?;
             }

@@ -147,10 +147,10 @@ impl Ports {
             phase,
             sim_time_s: core.time_s(),
             step: core.step,
-            handled: core.counters.commands_received,
-            dropped: core.counters.deadline_misses,
+            handled: core.commands.counters.commands_received,
+            dropped: core.commands.counters.deadline_misses,
             error_code: 0,
-            plant: core.counters,
+            plant: core.commands.counters,
         }
     }
 }
@@ -205,7 +205,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     );
     report.error_code = outcome.is_err() as u32;
     ports.heartbeat.publish(&report);
-    let c = core.counters;
+    let c = core.commands.counters;
     eprintln!(
         "esail-plant: t = {:.2} s, {} steps, commands {} received / {} rejected / {} values clamped, \
          {} deadline misses, {} late, {} watchdog trips, {} overruns",

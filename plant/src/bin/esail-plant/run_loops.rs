@@ -22,7 +22,7 @@ pub fn run_loops(
     }
     let report = ports.report(core, Phase::Running);
     ports.heartbeat.publish(&report);
-    let ticks = core.schedule.control_ticks_in(args.duration_s, dt_s);
+    let ticks = core.schedule().control_ticks_in(args.duration_s, dt_s);
     match args.mode {
         Mode::Lockstep => lockstep(ports, core, ticks, args.busy_poll),
         Mode::Realtime => realtime(args, ports, core, ticks, dt_s),
@@ -68,7 +68,7 @@ fn lockstep(
     ticks: u64,
     busy_poll: bool,
 ) -> anyhow::Result<()> {
-    let steps = core.schedule.steps_per_control_tick();
+    let steps = core.schedule().steps_per_control_tick();
     for tick in 0..=ticks {
         let wake_ns = monotonic_ns();
         ports.drain(core)?;
@@ -78,10 +78,10 @@ fn lockstep(
         if tick == ticks {
             break;
         }
-        while core.newest_answered.is_none_or(|n| n < tick) {
+        while !core.answered(tick) {
             if busy_poll {
                 ports.drain_commands(core)?;
-                if core.newest_answered.is_some_and(|n| n >= tick) {
+                if core.answered(tick) {
                     break;
                 }
                 std::hint::spin_loop();
@@ -122,11 +122,11 @@ fn realtime(
     ticks: u64,
     dt_s: f64,
 ) -> anyhow::Result<()> {
-    let steps_per_tick = core.schedule.steps_per_control_tick();
+    let steps_per_tick = core.schedule().steps_per_control_tick();
     let total_steps = ticks * steps_per_tick;
     let period_ns = (dt_s / args.rtf * 1e9).round().max(1.0) as u64;
     let t0 = monotonic_ns() + 1_000_000;
-    let delay_zero = core.schedule.actuation_delay_ticks() == 0;
+    let delay_zero = core.schedule().actuation_delay_ticks() == 0;
     for k in 0..=total_steps {
         let deadline = t0 + k * period_ns;
         if !wait_until(args, ports, core, deadline)? {
@@ -134,13 +134,13 @@ fn realtime(
         }
         let wake_ns = monotonic_ns();
         if wake_ns > deadline + period_ns {
-            core.counters.overruns += 1;
+            core.commands.counters.overruns += 1;
         }
         ports.drain(core)?;
         if core.stop_requested {
             return Ok(());
         }
-        if let Some(tick) = core.schedule.control_tick_at(k) {
+        if let Some(tick) = core.schedule().control_tick_at(k) {
             core.apply_due_events();
             core.activate_due(tick);
             ports.publish_state(core, tick, deadline, wake_ns)?;
@@ -202,7 +202,7 @@ fn wait_for_answer(
 ) -> anyhow::Result<bool> {
     loop {
         ports.drain_commands(core)?;
-        if core.newest_answered.is_some_and(|n| n >= tick) {
+        if core.answered(tick) {
             return Ok(true);
         }
         if termination_requested() {

@@ -1,0 +1,323 @@
+//! The command bookkeeping of the control ticks (docs/architecture.md "Control tick
+//! semantics"), with no IO: which command is in force at each tick (actuation delay through
+//! [`esail_bus::schedule`]), validation on receipt, the watchdog, late commands and deadline
+//! misses, the plant counters and the command timeline a state carries. The plant process
+//! and the in-process closed loop (esail-tests) both drive it, so that both apply the same
+//! command at the same step.
+//!
+//! Per control tick `tick`, in this order:
+//! 1. [`receive`](CommandLedger::receive) each command as it arrives;
+//! 2. [`activate_due`](CommandLedger::activate_due)`(tick)` before the state of `tick` is
+//!    written ([`write_state`](CommandLedger::write_state)) and again once the command
+//!    answering it may have come;
+//! 3. [`close_tick`](CommandLedger::close_tick)`(tick)`, then step the model with
+//!    [`input`](CommandLedger::input) until the next tick.
+//!
+//! ```
+//! use esail_bus::schedule::TickSchedule;
+//! use esail_bus::{Command, PlantState};
+//! use esail_plant::ticks::CommandLedger;
+//! // No model (echo): commands are counted and scheduled, not validated.
+//! let schedule = TickSchedule::new(0.01, 10.0, 1).unwrap();
+//! let mut ledger = CommandLedger::new(None, schedule, 0, None);
+//! let mut command = Command::zeroed();
+//! command.source.state_seq = 0;
+//! ledger.receive(&command, 123);
+//! ledger.activate_due(0);
+//! assert!(ledger.on_safe_input()); // one tick of actuation delay
+//! ledger.close_tick(0);
+//! ledger.activate_due(1);
+//! let mut state = PlantState::zeroed();
+//! ledger.write_state(&mut state, 1, 0.1, 10);
+//! assert_eq!(state.active_command_state_seq, 0);
+//! assert_eq!(state.last_command.plant_received_ns, 123);
+//! ```
+
+use crate::{ActuationLimits, ActuatorInput, SailConfig, validate_command};
+use esail_bus::schedule::{DelayLine, TickSchedule, Watchdog, WatchdogTransition};
+use esail_bus::{Command, CommandTiming, PlantCounters, PlantState};
+
+/// The actuator inputs of a model: limits, the safe input, the one in force, and scratch
+/// for validating on receipt.
+#[derive(Debug, Clone)]
+struct Actuation {
+    limits: ActuationLimits,
+    safe: ActuatorInput,
+    active: ActuatorInput,
+    scratch: ActuatorInput,
+}
+
+/// Commands received, queued to their activation tick and in force, with the counters.
+#[derive(Debug, Clone)]
+pub struct CommandLedger {
+    actuation: Option<Actuation>,
+    schedule: TickSchedule,
+    run_id: u64,
+    /// Counters since the start of the run (the caller counts `steps` and `overruns`).
+    pub counters: PlantCounters,
+    watchdog: Option<Watchdog>,
+    last_command: CommandTiming,
+    active_state_seq: u64,
+    newest_answered: Option<u64>,
+    received_since_tick: bool,
+    next_open_tick: u64,
+    line: DelayLine<Command>,
+}
+
+impl CommandLedger {
+    /// The ledger of a run of the sail `config` (`None`: no model, commands are not
+    /// validated), on `schedule`, accepting commands of `run_id`, with `watchdog` if any.
+    pub fn new(
+        config: Option<&SailConfig>,
+        schedule: TickSchedule,
+        run_id: u64,
+        watchdog: Option<Watchdog>,
+    ) -> Self {
+        CommandLedger {
+            actuation: config.map(|cfg| Actuation {
+                limits: ActuationLimits::from_config(cfg),
+                safe: ActuatorInput::safe(cfg),
+                active: ActuatorInput::safe(cfg),
+                scratch: ActuatorInput::safe(cfg),
+            }),
+            schedule,
+            run_id,
+            counters: PlantCounters::default(),
+            watchdog,
+            last_command: CommandTiming::NONE,
+            active_state_seq: u64::MAX,
+            newest_answered: None,
+            received_since_tick: false,
+            next_open_tick: 0,
+            line: DelayLine::with_capacity(schedule.actuation_delay_ticks() as usize + 8),
+        }
+    }
+
+    /// The tick schedule.
+    pub fn schedule(&self) -> TickSchedule {
+        self.schedule
+    }
+
+    /// Run id the commands must carry (and the states are written with).
+    pub fn run_id(&self) -> u64 {
+        self.run_id
+    }
+
+    /// Sets the run id (Start of a bench-driven run).
+    pub fn set_run_id(&mut self, run_id: u64) {
+        self.run_id = run_id;
+    }
+
+    /// Highest `source.state_seq` among the commands received (valid or not).
+    pub fn newest_answered(&self) -> Option<u64> {
+        self.newest_answered
+    }
+
+    /// True once a command answering state `tick` (or a later one) has arrived.
+    pub fn answered(&self, tick: u64) -> bool {
+        self.newest_answered.is_some_and(|n| n >= tick)
+    }
+
+    /// `source.state_seq` of the command in force, `u64::MAX` on the safe input.
+    pub fn active_command_state_seq(&self) -> u64 {
+        if self.on_safe_input() {
+            u64::MAX
+        } else {
+            self.active_state_seq
+        }
+    }
+
+    /// A command received at `received_ns`: counted, validated (rejected ones are dropped,
+    /// the command in force is held), queued to its activation tick.
+    pub fn receive(&mut self, command: &Command, received_ns: u64) {
+        self.counters.commands_received += 1;
+        let seq = command.source.state_seq;
+        let due = self.schedule.activation_tick(seq);
+        let late = due < self.next_open_tick;
+        self.last_command = CommandTiming::from_command(command, received_ns, late);
+        self.newest_answered = Some(self.newest_answered.map_or(seq, |n| n.max(seq)));
+        if command.header.run_id != self.run_id {
+            self.counters.commands_rejected += 1;
+            return;
+        }
+        if let Some(a) = self.actuation.as_mut() {
+            let verdict = validate_command(command, &a.limits, &mut a.scratch);
+            if verdict.rejected.is_some() {
+                self.counters.commands_rejected += 1;
+                return;
+            }
+            self.counters.values_clamped += verdict.clamped_values as u64;
+        }
+        if late {
+            self.counters.late_commands += 1;
+        }
+        self.received_since_tick = true;
+        if let Some(w) = self.watchdog.as_mut() {
+            w.command_received();
+        }
+        // A late command is the freshest there is: it applies from the next open tick.
+        self.line.push(due.max(self.next_open_tick), *command);
+    }
+
+    /// Makes the newest command due at `tick` the one in force.
+    pub fn activate_due(&mut self, tick: u64) {
+        if let Some(command) = self.line.pop_due(tick) {
+            if let Some(a) = self.actuation.as_mut() {
+                // Validated on receipt: this only converts it (counted once, on receipt).
+                let _ = validate_command(&command, &a.limits, &mut a.active);
+            }
+            self.active_state_seq = command.source.state_seq;
+        }
+    }
+
+    /// Closes control tick `tick`: a deadline miss if its command had not come, the
+    /// watchdog's tick (its transition is returned; a trip is counted).
+    pub fn close_tick(&mut self, tick: u64) -> WatchdogTransition {
+        if let Some(due) = self.schedule.state_due_at(tick)
+            && self.newest_answered.is_none_or(|n| n < due)
+        {
+            self.counters.deadline_misses += 1;
+        }
+        let transition = match self.watchdog.as_mut() {
+            Some(w) => w.control_tick(self.received_since_tick),
+            None => WatchdogTransition::None,
+        };
+        if transition == WatchdogTransition::Tripped {
+            self.counters.watchdog_trips += 1;
+        }
+        self.received_since_tick = false;
+        self.next_open_tick = tick + 1;
+        transition
+    }
+
+    /// True while the safe input replaces the commands (none in force yet, or the watchdog
+    /// tripped).
+    pub fn on_safe_input(&self) -> bool {
+        self.active_state_seq == u64::MAX || self.watchdog.is_some_and(|w| w.is_active())
+    }
+
+    /// The input in force (`None` without a model).
+    pub fn input(&self) -> Option<&ActuatorInput> {
+        let safe = self.on_safe_input();
+        self.actuation
+            .as_ref()
+            .map(|a| if safe { &a.safe } else { &a.active })
+    }
+
+    /// Writes the bookkeeping of the state of control tick `tick` at simulated time
+    /// `sim_time_s` after `step` steps: the header (but `publish_time_ns`), counters,
+    /// watchdog flag, command in force and the last command's timeline.
+    pub fn write_state(&self, out: &mut PlantState, tick: u64, sim_time_s: f64, step: u64) {
+        out.header.run_id = self.run_id;
+        out.header.seq = tick;
+        out.header.sim_time_s = sim_time_s;
+        out.header.step = step;
+        out.counters = self.counters;
+        out.watchdog_active = self.watchdog.is_some_and(|w| w.is_active()) as u32;
+        out.active_command_state_seq = self.active_command_state_seq();
+        out.last_command = self.last_command;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn command_for(state_seq: u64) -> Command {
+        let mut c = Command::zeroed();
+        c.source.state_seq = state_seq;
+        c.header.seq = state_seq;
+        c
+    }
+
+    fn ledger(delay: u64, watchdog_ticks: Option<u64>) -> CommandLedger {
+        let schedule = TickSchedule::new(0.01, 10.0, delay).unwrap();
+        CommandLedger::new(None, schedule, 0, watchdog_ticks.map(Watchdog::new))
+    }
+
+    #[test]
+    fn command_activates_delay_ticks_after_its_state() {
+        let mut l = ledger(2, None);
+        l.receive(&command_for(0), 1);
+        for tick in 0..2 {
+            l.activate_due(tick);
+            assert!(l.on_safe_input(), "tick {tick}");
+            l.close_tick(tick);
+        }
+        l.activate_due(2);
+        assert_eq!(l.active_command_state_seq(), 0);
+        // No command for state 1 arrived by tick 3: a miss, the command of state 0 is held.
+        l.close_tick(2);
+        l.activate_due(3);
+        l.close_tick(3);
+        assert_eq!(l.counters.deadline_misses, 1);
+        assert_eq!(l.active_command_state_seq(), 0);
+        // It arrives now: late, recorded, applied from the next open tick.
+        l.receive(&command_for(1), 2);
+        assert_eq!(l.counters.late_commands, 1);
+        assert_eq!(l.last_command.late, 1);
+        l.activate_due(4);
+        assert_eq!(l.active_command_state_seq(), 1);
+    }
+
+    #[test]
+    fn wrong_run_id_is_rejected_and_counted() {
+        let mut l = ledger(0, None);
+        let mut c = command_for(0);
+        c.header.run_id = 7;
+        l.receive(&c, 1);
+        assert_eq!(l.counters.commands_received, 1);
+        assert_eq!(l.counters.commands_rejected, 1);
+        l.activate_due(0);
+        assert!(l.on_safe_input());
+    }
+
+    #[test]
+    fn watchdog_trips_after_silence_and_resumes_on_a_command() {
+        let mut l = ledger(0, Some(3));
+        l.receive(&command_for(0), 1);
+        l.activate_due(0);
+        l.close_tick(0);
+        let mut transitions = Vec::new();
+        for tick in 1..4 {
+            l.activate_due(tick);
+            transitions.push(l.close_tick(tick));
+        }
+        assert_eq!(transitions.last(), Some(&WatchdogTransition::Tripped));
+        assert_eq!(l.counters.watchdog_trips, 1);
+        assert!(l.on_safe_input());
+        assert_eq!(l.active_command_state_seq(), u64::MAX);
+        l.receive(&command_for(4), 2);
+        l.activate_due(4);
+        l.close_tick(4);
+        assert!(!l.on_safe_input());
+        assert_eq!(l.active_command_state_seq(), 4);
+        assert_eq!(l.counters.watchdog_trips, 1);
+    }
+
+    #[test]
+    fn a_rejected_command_holds_the_one_in_force() {
+        let cfg = SailConfig::from_toml_str(
+            "[mesh]\nmain-tethers = 4\nelements-per-main-tether = 2\nelements-per-aux-tether = 1",
+            "ticks.rs",
+        )
+        .unwrap();
+        let schedule = TickSchedule::new(cfg.integrator.dt_s, 10.0, 0).unwrap();
+        let mut l = CommandLedger::new(Some(&cfg), schedule, 0, None);
+        let mut good = command_for(0);
+        good.n_main = 4;
+        l.receive(&good, 1);
+        l.activate_due(0);
+        assert_eq!(l.active_command_state_seq(), 0);
+        l.close_tick(0);
+        let mut bad = command_for(1);
+        bad.n_main = 4;
+        bad.voltage_v[0] = f64::NAN;
+        bad.actuators = u32::MAX;
+        l.receive(&bad, 2);
+        l.activate_due(1);
+        assert_eq!(l.counters.commands_rejected, 1);
+        assert_eq!(l.active_command_state_seq(), 0);
+        assert!(l.input().is_some());
+    }
+}
