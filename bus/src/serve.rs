@@ -17,6 +17,16 @@
 //! The loop runs on any thread against any [`Bus`] (a test opens one under a unique prefix
 //! and publishes the plant's states itself); it reads the process-wide termination flag of
 //! [`crate::runtime`] but installs no signal handler.
+//!
+//! ```no_run
+//! use esail_bus::connect::{Bus, Join, Role};
+//! use esail_bus::serve::{Echo, EstimatorStage, ServeOptions, serve};
+//! // The estimator process in echo mode: answer every state of run "demo" until it ends.
+//! let bus = Bus::open("demo", Role::Estimator, Join::existing())?;
+//! let outcome = serve(&bus, EstimatorStage, &mut Echo, ServeOptions::default())?;
+//! eprintln!("{} answered, {} lost upstream", outcome.answered, outcome.lost);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use crate::connect::{Bus, ConnectError, Payload, Role, Stream};
 use crate::events::TimedEvents;
@@ -221,7 +231,7 @@ pub enum ServeError {
     #[error(transparent)]
     Connect(#[from] ConnectError),
     /// An iceoryx2 call failed in the loop.
-    #[error("{what}: {source}")]
+    #[error("{what}")]
     Ipc {
         /// What was being done.
         what: &'static str,
