@@ -28,6 +28,7 @@
 
 mod config;
 mod estimator;
+mod serve;
 
 pub use config::{ConfigError, EstimatorConfig, Method};
 pub use estimator::Estimator;
