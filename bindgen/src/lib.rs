@@ -21,6 +21,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod docs;
 pub mod payloads;
 pub mod reflect;
 pub mod render;

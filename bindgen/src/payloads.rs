@@ -242,6 +242,8 @@ pub struct Model {
     pub structs: Vec<Layout>,
     /// The five payloads.
     pub payloads: Vec<PayloadInfo>,
+    /// The doc comments of the structs and fields.
+    pub docs: crate::docs::Docs,
 }
 
 impl Model {
@@ -304,6 +306,7 @@ pub fn model() -> Model {
             payload::<BenchControl>(),
             payload::<Status>(),
         ],
+        docs: crate::docs::Docs::of_payloads(),
     }
 }
 

@@ -1,5 +1,6 @@
 //! Renders the [`Model`] as a C header and as a Python `ctypes` module.
 
+use crate::docs::wrap;
 use crate::payloads::{Model, PayloadInfo};
 use crate::reflect::{Layout, Ty};
 use core::fmt::Write;
@@ -61,8 +62,20 @@ fn c_decl(ty: &Ty, name: &str) -> String {
     }
 }
 
-fn c_struct(out: &mut String, layout: &Layout, payload: Option<&PayloadInfo>) {
+fn c_comment(out: &mut String, indent: &str, text: &str) {
+    let lines = wrap(text, 94 - indent.len());
+    for (i, line) in lines.iter().enumerate() {
+        let open = if i == 0 { "/* " } else { "   " };
+        let close = if i + 1 == lines.len() { " */" } else { "" };
+        writeln!(out, "{indent}{open}{line}{close}").unwrap();
+    }
+}
+
+fn c_struct(out: &mut String, model: &Model, layout: &Layout, payload: Option<&PayloadInfo>) {
     let name = layout.name;
+    if let Some(doc) = model.docs.of_struct(name) {
+        c_comment(out, "", doc);
+    }
     match payload {
         Some(p) => writeln!(
             out,
@@ -78,6 +91,9 @@ fn c_struct(out: &mut String, layout: &Layout, payload: Option<&PayloadInfo>) {
     .unwrap();
     writeln!(out, "typedef struct esail_{name} {{").unwrap();
     for f in &layout.fields {
+        if let Some(doc) = model.docs.of_field(name, f.name) {
+            c_comment(out, "    ", doc);
+        }
         writeln!(
             out,
             "    {}; /* offset {} */",
@@ -223,10 +239,10 @@ pub fn c_header(model: &Model) -> String {
 
     writeln!(o, "\n/* Types. */\ntypedef double esail_Vec3[3];\n").unwrap();
     for layout in &model.structs {
-        c_struct(&mut o, layout, None);
+        c_struct(&mut o, model, layout, None);
     }
     for p in &model.payloads {
-        c_struct(&mut o, &p.layout, Some(p));
+        c_struct(&mut o, model, &p.layout, Some(p));
     }
     writeln!(o, "#endif /* ESAIL_BUS_H */").unwrap();
     o
@@ -248,24 +264,29 @@ fn py_type(ty: &Ty) -> String {
     }
 }
 
-fn py_struct(o: &mut String, layout: &Layout, payload: Option<&PayloadInfo>) {
+fn py_struct(o: &mut String, model: &Model, layout: &Layout, payload: Option<&PayloadInfo>) {
     let name = layout.name;
     writeln!(o, "\nclass {name}(ctypes.Structure):").unwrap();
-    match payload {
-        Some(p) => writeln!(
-            o,
-            "    \"\"\"{name}: iceoryx2 type name {:?}, service {:?}; {} bytes, alignment {}.\"\"\"\n",
+    let summary = match payload {
+        Some(p) => format!(
+            "iceoryx2 type name {:?}, service {:?}; {} bytes, alignment {}.",
             p.type_name, p.service_pattern, layout.size, layout.align
         ),
-        None => writeln!(
-            o,
-            "    \"\"\"{name}: {} bytes, alignment {}.\"\"\"\n",
-            layout.size, layout.align
-        ),
+        None => format!("{} bytes, alignment {}.", layout.size, layout.align),
+    };
+    let doc = model.docs.of_struct(name).unwrap_or(name);
+    writeln!(o, "    \"\"\"").unwrap();
+    for line in wrap(doc, 88) {
+        writeln!(o, "    {line}").unwrap();
     }
-    .unwrap();
+    writeln!(o, "\n    {summary}\n    \"\"\"\n").unwrap();
     writeln!(o, "    _fields_ = [").unwrap();
     for f in &layout.fields {
+        if let Some(doc) = model.docs.of_field(name, f.name) {
+            for line in wrap(doc, 82) {
+                writeln!(o, "        # {line}").unwrap();
+            }
+        }
         writeln!(o, "        ({:?}, {}),", f.name, py_type(&f.ty)).unwrap();
     }
     writeln!(o, "    ]").unwrap();
@@ -370,10 +391,10 @@ pub fn python_module(model: &Model) -> String {
     }
     writeln!(o, "}}\n\nVec3 = ctypes.c_double * 3\n\"\"\"Three components, in the frame and unit the field name says.\"\"\"\n").unwrap();
     for layout in &model.structs {
-        py_struct(&mut o, layout, None);
+        py_struct(&mut o, model, layout, None);
     }
     for p in &model.payloads {
-        py_struct(&mut o, &p.layout, Some(p));
+        py_struct(&mut o, model, &p.layout, Some(p));
     }
     let names: Vec<String> = model
         .payloads
