@@ -26,7 +26,7 @@ use std::path::PathBuf;
     stops on Stop, SIGINT/SIGTERM, or when the plant has gone."
 )]
 struct Args {
-    /// Run prefix (services under esail/<prefix>/).
+    /// Run prefix (services under esail/PREFIX/).
     #[arg(long)]
     prefix: String,
     /// Control law.

@@ -23,7 +23,7 @@ use iceoryx2::prelude::{LogLevel, set_log_level_from_env_or};
     when the plant has gone."
 )]
 struct Args {
-    /// Run prefix (services under esail/<prefix>/).
+    /// Run prefix (services under esail/PREFIX/).
     #[arg(long)]
     prefix: String,
     /// Three remote units of the three-point estimate, 1-based, counter-clockwise.

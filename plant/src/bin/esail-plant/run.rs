@@ -29,7 +29,7 @@ use std::path::PathBuf;
     Without --wait-for-start the plant starts once an estimator subscribes to its state and a\n\
     controller publishes commands on the same --prefix.")]
 pub struct RunArgs {
-    /// Run prefix (services under esail/<prefix>/).
+    /// Run prefix (services under esail/PREFIX/).
     #[arg(long)]
     pub prefix: String,
     /// Sail definition (TOML). Optional with --echo.
