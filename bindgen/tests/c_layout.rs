@@ -103,3 +103,43 @@ fn c_header_layout_matches_rust() {
         actual.len()
     );
 }
+
+/// The header says it is also valid C++11: a translation unit that includes it compiles
+/// warning-free with the system C++ compiler (`$CXX`, else `c++`), static assertions included.
+#[test]
+fn c_header_compiles_as_cpp11() {
+    let cxx = std::env::var("CXX").unwrap_or_else(|_| "c++".to_string());
+    if !support::have(&cxx) {
+        eprintln!("SKIPPED c_header_compiles_as_cpp11: no C++ compiler ({cxx}) found");
+        return;
+    }
+    let header = support::checked_in(esail_bindgen::C_HEADER);
+    let dir = tempfile::tempdir().expect("temp dir");
+    let source = dir.path().join("include.cpp");
+    std::fs::write(
+        &source,
+        "#include \"esail_bus.h\"\nint main() { esail_Command c = {}; return (int)c.n_main; }\n",
+    )
+    .expect("write include.cpp");
+    let out = Command::new(&cxx)
+        .args([
+            "-std=c++11",
+            "-Wall",
+            "-Wextra",
+            "-pedantic",
+            "-Werror",
+            "-I",
+        ])
+        .arg(header.parent().expect("include dir"))
+        .arg(&source)
+        .arg("-o")
+        .arg(dir.path().join("include"))
+        .output()
+        .expect("run the C++ compiler");
+    assert!(
+        out.status.success(),
+        "{} does not compile as C++11:\n{}",
+        header.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
