@@ -81,7 +81,7 @@ fn python_module_layout_matches_rust() {
         .expect("sdk/python");
     let model = model();
     let mut child = Command::new("python3")
-        .args(["-I", "-", &package_root.display().to_string()])
+        .args(["-I", "-B", "-", &package_root.display().to_string()])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
