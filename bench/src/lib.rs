@@ -10,8 +10,10 @@
 //! | [`record`] | the MCAP recorder thread (JSON schema + JSON, zstd chunks) |
 //! | [`report`] | the report keys (docs/report.md), `report.json`, the terminal summary |
 //! | [`plots`] | SVG plots (plotters; no system fonts needed) |
+//! | [`sweep`] | parameter sweeps: keys set by dotted path, the plan, the table of results |
 //!
-//! The `esail-bench` binary wires it to the processes: `check`, `run`, `calibrate`, `validate`.
+//! The `esail-bench` binary wires it to the processes: `check`, `run`, `calibrate`, `validate`,
+//! `sweep`.
 //!
 //! ```
 //! use esail_bench::metrics::{Metrics, MetricsParams, truth::synthetic_state};
@@ -35,3 +37,4 @@ pub mod plots;
 pub mod record;
 pub mod report;
 pub mod scenario;
+pub mod sweep;

@@ -9,6 +9,7 @@
 //! ```
 
 mod history;
+pub mod sweep;
 
 pub use history::{History, HistoryPoint};
 

@@ -5,6 +5,7 @@ mod children;
 mod environment;
 mod ports;
 mod run;
+mod sweep;
 mod validate;
 
 use clap::{Parser, Subcommand};
@@ -21,7 +22,8 @@ use std::process::ExitCode;
     esail-bench check configs/scenarios/*.toml\n  \
     esail-bench calibrate --duration-s 10\n  \
     esail-bench validate                 # every fast scenario, a table of verdicts\n  \
-    esail-bench validate --long --filter solar-wind"
+    esail-bench validate --long --filter solar-wind\n  \
+    esail-bench sweep configs/scenarios/quickstart.toml --set duration-s=20 --set actuation-delay-ticks=0,1,2"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -43,6 +45,9 @@ enum Command {
     Calibrate(CalibrateArgs),
     /// Run every shipped scenario (or those matching --filter) and print a table of verdicts.
     Validate(validate::ValidateArgs),
+    /// Run a scenario over a grid or Monte Carlo samples of key values, one run per point, and
+    /// gather a table of verdicts and metrics (docs/sweeps.md).
+    Sweep(sweep::SweepArgs),
 }
 
 /// Arguments of `esail-bench calibrate`.
@@ -178,6 +183,7 @@ fn main() -> ExitCode {
         Command::Check { scenarios } => Ok(check(&scenarios)),
         Command::Calibrate(args) => calibrate_command(args),
         Command::Validate(args) => validate::validate(args),
+        Command::Sweep(args) => sweep::sweep(args),
     };
     let code = match result {
         Ok(code) => code,
