@@ -68,6 +68,8 @@ pub struct Missing {
     pub at: String,
     /// The keys present there.
     pub present: String,
+    /// Every segment created below it, `(table, name)`, the first one's included.
+    pub created: Vec<(String, String)>,
 }
 
 /// Set `value` at `path` below `table`; intermediate tables that are absent are created (the
@@ -86,13 +88,15 @@ pub fn set_in(
     for (i, seg) in path.iter().enumerate() {
         let last = i + 1 == path.len();
         if !node.contains_key(&seg.name) {
-            if missing.is_none() {
-                missing = Some(Missing {
+            missing
+                .get_or_insert_with(|| Missing {
                     name: seg.name.clone(),
                     at: at.clone(),
                     present: listing(node),
-                });
-            }
+                    created: Vec::new(),
+                })
+                .created
+                .push((at.clone(), seg.name.clone()));
             if seg.index.is_some() {
                 return Err(SweepError::BadKey {
                     key: key.into(),
@@ -396,6 +400,30 @@ mod tests {
         assert!(e.unwrap_err().to_string().contains("has 1 entries"));
         let e = set_in(&mut t, &key("a.b"), v, "a.b", "");
         assert!(e.unwrap_err().to_string().contains("not a table"));
+    }
+
+    #[test]
+    fn keys_into_named_files_override_a_copy_and_point_the_scenario_at_it() {
+        let repo = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+        let base = table(
+            "sail = \"../sails/small.toml\"\nduration-s = 5\n[controller]\nlaw = \"spin-rate\"\n",
+        );
+        let file = repo.join("configs/scenarios/x.toml");
+        let v = toml::Value::Integer(6);
+        let f = point_files(&base, &file, &[("sail.mesh.main-tethers", &v)]).unwrap();
+        let sail: toml::Table = toml::from_str(f.sail.as_deref().unwrap()).unwrap();
+        assert_eq!(sail["mesh"]["main-tethers"].as_integer(), Some(6));
+        assert!(
+            f.scenario.contains("sail = \"sail.toml\""),
+            "{}",
+            f.scenario
+        );
+        // Without a key into the sail, the scenario names the original file, absolute.
+        let d = toml::Value::Integer(9);
+        let f = point_files(&base, &file, &[("duration-s", &d)]).unwrap();
+        assert!(f.sail.is_none());
+        let doc: toml::Table = toml::from_str(&f.scenario).unwrap();
+        assert!(Path::new(doc["sail"].as_str().unwrap()).is_absolute());
     }
 
     #[test]

@@ -172,19 +172,26 @@ pub fn check_keys(plan: &Plan, base: &toml::Table, scratch: &Path) -> Result<(),
             continue;
         };
         let text = error_chain(&e);
-        if text.contains(&format!("unknown field `{}`", missing.name)) {
+        let unknown = missing
+            .created
+            .iter()
+            .find(|(_, name)| text.contains(&format!("unknown field `{name}`")));
+        if let Some((at, name)) = unknown {
             let expected = text.find("expected one of").map(|at| {
-                text[at + "expected one of ".len()..]
-                    .lines()
-                    .next()
-                    .unwrap_or("")
-                    .to_string()
+                let list = &text[at + "expected one of ".len()..];
+                let end = list.find([':', '\n']).unwrap_or(list.len());
+                list[..end].trim().to_string()
             });
+            let present = if *name == missing.name {
+                missing.present.clone()
+            } else {
+                "nothing there (the table is absent: defaults)".into()
+            };
             return Err(SweepError::UnknownKey {
                 key: key.to_string(),
-                name: missing.name,
-                at: missing.at,
-                present: missing.present,
+                name: name.clone(),
+                at: at.clone(),
+                present,
                 expected,
             });
         }
