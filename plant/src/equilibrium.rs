@@ -11,8 +11,8 @@
 //! solution, then Newton steps with a central-difference Jacobian drive the residual of the
 //! full mesh to round-off.
 
-use crate::dynamics::Model;
 use crate::math::DVec3;
+use crate::model::Model;
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 
@@ -93,30 +93,74 @@ pub fn planar_positions(model: &Model, sector: &SectorShape, pos: &mut [DVec3]) 
     }
 }
 
-struct Problem<'a> {
-    model: &'a Model,
-    spin_rate_rad_s: f64,
-    pos: Vec<DVec3>,
-    zero_vel: Vec<DVec3>,
-    force: Vec<DVec3>,
-    inertial: Vec<DVec3>,
-    /// (sector node: index into main ++ aux, axis) of each unknown.
+/// Place a sector shape in 3-D: the N sectors rotated about n, the in-plane shape in the
+/// (e1, e2) plane, the cone map p → |p| (cos β p̂ + sin β n) about the hub centre, then an
+/// axial offset along n (the rigid hub's attachment plane; 0 for the lumped hub). The hub
+/// (node 0) stays at the origin.
+pub(crate) fn place(
+    model: &Model,
+    sector: &SectorShape,
+    axes: &crate::initial::SpinPlaneAxes,
+    coning_rad: f64,
+    axial_m: f64,
+    pos: &mut [DVec3],
+) {
+    planar_positions(model, sector, pos);
+    let (sb, cb) = coning_rad.sin_cos();
+    for p in pos.iter_mut().skip(1) {
+        let radius = p.truncate().length();
+        let inplane = axes.e1 * p.x + axes.e2 * p.y;
+        *p = inplane * cb + axes.n * (radius * sb + axial_m);
+    }
+    pos[0] = DVec3::ZERO;
+}
+
+/// The unknowns of a sector solve: the in-plane coordinates of main tether 1's nodes and
+/// auxiliary tether 1's interior nodes (index into main ++ aux, axis), but remote unit 1's
+/// tangential coordinate (the rotational zero mode; the mirror symmetry of each sector).
+#[derive(Debug, Clone)]
+pub(crate) struct SectorDofs {
+    per_main: usize,
     dofs: Vec<(usize, usize)>,
 }
 
-impl Problem<'_> {
-    fn sector_node(&self, k: usize) -> usize {
-        let mesh = &self.model.mesh;
-        if k < mesh.per_main {
-            mesh.main_node(0, k)
-        } else {
-            mesh.aux_node(0, k - mesh.per_main)
+impl SectorDofs {
+    /// The unknowns of a mesh's sector.
+    pub(crate) fn new(mesh: &crate::mesh::Mesh) -> SectorDofs {
+        let n_m = mesh.per_main;
+        let n_aux = mesh.per_aux.saturating_sub(1);
+        let mut dofs = Vec::new();
+        for k in 0..n_m + n_aux {
+            dofs.push((k, 0));
+            if k != n_m - 1 {
+                dofs.push((k, 1));
+            }
+        }
+        SectorDofs {
+            per_main: n_m,
+            dofs,
         }
     }
 
-    fn shape(&self, base: &SectorShape, u: &DVector<f64>) -> SectorShape {
+    /// The unknowns' values in a shape.
+    pub(crate) fn values(&self, s: &SectorShape) -> DVector<f64> {
+        let n_m = self.per_main;
+        DVector::from_iterator(
+            self.dofs.len(),
+            self.dofs.iter().map(|&(k, axis)| {
+                if k < n_m {
+                    s.main[k][axis]
+                } else {
+                    s.aux[k - n_m][axis]
+                }
+            }),
+        )
+    }
+
+    /// `base` with the unknowns set to `u`.
+    pub(crate) fn shape(&self, base: &SectorShape, u: &DVector<f64>) -> SectorShape {
         let mut s = base.clone();
-        let n_m = s.main.len();
+        let n_m = self.per_main;
         for (d, &(k, axis)) in self.dofs.iter().enumerate() {
             if k < n_m {
                 s.main[k][axis] = u[d];
@@ -127,9 +171,40 @@ impl Problem<'_> {
         s
     }
 
+    /// Mesh node of sector node `k` (index into main ++ aux).
+    pub(crate) fn node(&self, mesh: &crate::mesh::Mesh, k: usize) -> usize {
+        if k < self.per_main {
+            mesh.main_node(0, k)
+        } else {
+            mesh.aux_node(0, k - self.per_main)
+        }
+    }
+
+    /// The unknowns' components of nodal forces `force`.
+    pub(crate) fn residual(&self, mesh: &crate::mesh::Mesh, force: &[DVec3]) -> DVector<f64> {
+        DVector::from_iterator(
+            self.dofs.len(),
+            self.dofs
+                .iter()
+                .map(|&(k, axis)| force[self.node(mesh, k)][axis]),
+        )
+    }
+}
+
+struct Problem<'a> {
+    model: &'a Model,
+    spin_rate_rad_s: f64,
+    pos: Vec<DVec3>,
+    zero_vel: Vec<DVec3>,
+    force: Vec<DVec3>,
+    inertial: Vec<DVec3>,
+    dofs: SectorDofs,
+}
+
+impl Problem<'_> {
     /// Residual F_el + Ω² M x at every node; returns (sector residual vector, max over mesh).
     fn residual(&mut self, base: &SectorShape, u: &DVector<f64>) -> (DVector<f64>, f64) {
-        let shape = self.shape(base, u);
+        let shape = self.dofs.shape(base, u);
         planar_positions(self.model, &shape, &mut self.pos);
         self.model
             .elastic_forces(&self.pos, &self.zero_vel, &mut self.force);
@@ -140,13 +215,7 @@ impl Problem<'_> {
             self.force[i] += w2 * self.inertial[i];
             max = max.max(self.force[i].abs().max_element());
         }
-        let r = DVector::from_iterator(
-            self.dofs.len(),
-            self.dofs
-                .iter()
-                .map(|&(k, axis)| self.force[self.sector_node(k)][axis]),
-        );
-        (r, max)
+        (self.dofs.residual(&self.model.mesh, &self.force), max)
     }
 }
 
@@ -175,14 +244,6 @@ pub fn equilibrium_sector(
             ru[1] + w * (ru_next[1] - ru[1]) + bulge * outward[1],
         ];
     }
-    let n_m = mesh.per_main;
-    let mut dofs = Vec::new();
-    for k in 0..n_m + base.aux.len() {
-        dofs.push((k, 0));
-        if k != n_m - 1 {
-            dofs.push((k, 1));
-        }
-    }
     let mut problem = Problem {
         model,
         spin_rate_rad_s,
@@ -190,21 +251,11 @@ pub fn equilibrium_sector(
         zero_vel: vec![DVec3::ZERO; mesh.n_nodes],
         force: vec![DVec3::ZERO; mesh.n_nodes],
         inertial: vec![DVec3::ZERO; mesh.n_nodes],
-        dofs,
+        dofs: SectorDofs::new(mesh),
     };
-    let get = |s: &SectorShape, (k, axis): (usize, usize)| {
-        if k < n_m {
-            s.main[k][axis]
-        } else {
-            s.aux[k - n_m][axis]
-        }
-    };
-    let mut u = DVector::from_iterator(
-        problem.dofs.len(),
-        problem.dofs.iter().map(|&d| get(&base, d)),
-    );
+    let mut u = problem.dofs.values(&base);
     let (relaxation_iterations, _) = relax(&mut problem, &base, &mut u);
-    let (newton_iterations, residual_n) = newton(&mut problem, &base, &mut u);
+    let (newton_iterations, residual_n) = newton(|u| problem.residual(&base, u), &mut u);
     let report = EquilibriumReport {
         relaxation_iterations,
         newton_iterations,
@@ -217,7 +268,7 @@ pub fn equilibrium_sector(
             target_n: EQUILIBRIUM_TARGET_N,
         });
     }
-    Ok((problem.shape(&base, &u), report))
+    Ok((problem.dofs.shape(&base, &u), report))
 }
 
 /// Dynamic relaxation with kinetic damping: pseudo-time steps of 1 with fictitious masses
@@ -233,8 +284,9 @@ fn relax(problem: &mut Problem, base: &SectorShape, u: &mut DVector<f64>) -> (us
     }
     let mass: Vec<f64> = problem
         .dofs
+        .dofs
         .iter()
-        .map(|&(k, _)| stiffness[problem.sector_node(k)])
+        .map(|&(k, _)| stiffness[problem.dofs.node(mesh, k)])
         .collect();
     let mut v = DVector::zeros(u.len());
     let mut last_kinetic = 0.0;
@@ -260,10 +312,15 @@ fn relax(problem: &mut Problem, base: &SectorShape, u: &mut DVector<f64>) -> (us
     (200_000, max)
 }
 
-/// Newton iterations on the sector residual, Jacobian by central differences, with a
-/// backtracking line search on the residual norm.
-fn newton(problem: &mut Problem, base: &SectorShape, u: &mut DVector<f64>) -> (usize, f64) {
-    let (mut r, mut max) = problem.residual(base, u);
+/// Newton iterations on a sector residual (`residual(u)`: the residual vector and the largest
+/// nodal residual over the mesh, N) until the largest is 1e-2 of the target, Jacobian by
+/// central differences, with a backtracking line search on the residual norm. Returns the
+/// iterations done and the largest residual reached.
+pub(crate) fn newton(
+    mut residual: impl FnMut(&DVector<f64>) -> (DVector<f64>, f64),
+    u: &mut DVector<f64>,
+) -> (usize, f64) {
+    let (mut r, mut max) = residual(u);
     let n = u.len();
     for it in 0..50 {
         if max <= EQUILIBRIUM_TARGET_N * 1e-2 {
@@ -274,9 +331,9 @@ fn newton(problem: &mut Problem, base: &SectorShape, u: &mut DVector<f64>) -> (u
             let h = 1e-6 * u[d].abs().max(1.0);
             let mut up = u.clone();
             up[d] += h;
-            let (rp, _) = problem.residual(base, &up);
+            let (rp, _) = residual(&up);
             up[d] -= 2.0 * h;
-            let (rm, _) = problem.residual(base, &up);
+            let (rm, _) = residual(&up);
             jac.set_column(d, &((rp - rm) / (2.0 * h)));
         }
         let Some(step) = jac.lu().solve(&(-&r)) else {
@@ -287,7 +344,7 @@ fn newton(problem: &mut Problem, base: &SectorShape, u: &mut DVector<f64>) -> (u
         let mut improved = false;
         for _ in 0..30 {
             let trial = &*u + lambda * &step;
-            let (rt, mt) = problem.residual(base, &trial);
+            let (rt, mt) = residual(&trial);
             if rt.norm() < norm {
                 *u = trial;
                 r = rt;

@@ -13,9 +13,10 @@
 
 use crate::actuation::ActuatorInput;
 use crate::config::{ForceModelKind, GravityModel};
-use crate::dynamics::{ForceTotals, Model, TidalFrame};
 use crate::math::DVec3;
+use crate::model::Model;
 use crate::propulsion::{ForceCoefficients, scale_exponent};
+use crate::tidal::TidalFrame;
 
 mod at;
 mod elastic;
@@ -24,6 +25,15 @@ mod one_by_one;
 
 use elastic::ElasticLanes;
 use lanes::{ElementOut, Lanes3, LawConstants, MainLanes};
+
+/// What one force evaluation also reports.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ForceTotals {
+    /// Total propulsive force, N.
+    pub thrust_n: DVec3,
+    /// Number of slack elements.
+    pub slack_elements: u32,
+}
 
 /// Work space of the force evaluation, allocated once per plant.
 #[derive(Debug, Clone)]

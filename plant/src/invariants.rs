@@ -2,8 +2,8 @@
 //! 3.3 item 2), with the same mass matrix as the dynamics: for linear elements
 //! ∫ρ x × v ds = Σ_ij M_ij x_i × v_j and ∫ρ v²/2 ds = ½ Σ_ij M_ij v_i · v_j exactly.
 
-use crate::dynamics::Model;
 use crate::math::DVec3;
+use crate::model::Model;
 
 /// Centre of mass and the internal invariants of a state.
 #[derive(Debug, Clone, Copy, PartialEq)]

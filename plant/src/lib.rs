@@ -9,7 +9,7 @@
 //! Choices made where physics.md leaves room (each documented in its module):
 //! - positions are integrated relative to a reference Keplerian orbit whose heliocentric
 //!   state is carried in compensated (double-f64) sums and re-centred on the hub now and
-//!   then ([`orbit`], [`plant`]); gravity enters in tidal form ([`dynamics::TidalFrame`]);
+//!   then ([`orbit`], [`plant`]); gravity enters in tidal form ([`tidal::TidalFrame`]);
 //! - gravity is by default evaluated at the nodes and interpolated over the elements
 //!   (`mesh.gravity = "nodal"`), which equals the Gauss quadrature of 3.42 to 1e-18 m/s²;
 //!   `"quadrature"` is the literal element quadrature (a test checks they agree);
@@ -46,15 +46,18 @@ pub mod dynamics;
 pub mod equilibrium;
 pub mod forces;
 pub mod initial;
+pub mod integrator;
 pub mod invariants;
 pub mod math;
 pub mod mesh;
+pub mod model;
 pub mod orbit;
 pub mod plant;
 pub mod propulsion;
 pub mod rigid_hub;
 pub mod sparse;
 mod state_out;
+pub mod tidal;
 pub mod validation;
 pub mod wind;
 

@@ -1,12 +1,19 @@
-//! The plant: state, initial conditions and the fixed-step RK4 stepper.
+//! The plant: state, initial conditions, and its steps through the RK4 integrator
+//! ([`crate::integrator`]) with the model's dynamics (lumped hub: [`crate::dynamics`], rigid
+//! hub: [`crate::rigid_hub`]).
 
 use crate::actuation::{ActuatorInput, Faults};
 use crate::config::{ConfigError, InitialShape, SailConfig};
-use crate::dynamics::{ForceTotals, Model, TidalFrame};
-use crate::equilibrium::{EquilibriumError, EquilibriumReport, SectorShape};
+use crate::dynamics::{LumpedDynamics, StepContext};
+use crate::equilibrium::{EquilibriumError, EquilibriumReport};
+use crate::forces::ForceTotals;
+use crate::integrator::{NonFiniteNode, Rk4};
 use crate::math::{DVec3, MU_SUN_M3_S2};
+use crate::model::Model;
 use crate::orbit::{DoubleVec3, ReferenceOrbit};
+use crate::rigid_hub::RigidHubDynamics;
 use crate::sparse::NotPositiveDefinite;
+use crate::tidal::TidalFrame;
 use crate::wind::SolarWind;
 
 /// Why a plant could not be built or stepped.
@@ -43,26 +50,20 @@ pub enum PlantError {
     },
 }
 
-/// RK4 work space, allocated once.
+/// Work space of the force evaluations outside the steps (state, diagnostics), allocated
+/// once; the steps use the integrator's.
 #[derive(Debug, Clone)]
 pub(crate) struct Scratch {
-    pub stage_pos: Vec<DVec3>,
-    pub stage_vel: Vec<DVec3>,
-    pub acc: Vec<DVec3>,
-    pub sum_vel: Vec<DVec3>,
-    pub sum_acc: Vec<DVec3>,
+    /// Nodal forces of the last evaluation, N.
+    pub force: Vec<DVec3>,
+    /// Tensions and the force evaluation's work space (also the lumped model's in the steps).
     pub buffers: crate::forces::ForceBuffers,
 }
 
 impl Scratch {
     fn new(model: &Model) -> Scratch {
-        let v = vec![DVec3::ZERO; model.mesh.n_nodes];
         Scratch {
-            stage_pos: v.clone(),
-            stage_vel: v.clone(),
-            acc: v.clone(),
-            sum_vel: v.clone(),
-            sum_acc: v,
+            force: vec![DVec3::ZERO; model.mesh.n_nodes],
             buffers: crate::forces::ForceBuffers::new(model),
         }
     }
@@ -86,6 +87,8 @@ pub struct Plant {
     /// The input really applied in the last step (faults included).
     pub(crate) applied: ActuatorInput,
     pub(crate) scratch: Scratch,
+    /// The RK4 integrator and its stage buffers (the work length of the model).
+    pub(crate) rk4: Rk4,
     pub(crate) equilibrium: Option<EquilibriumReport>,
     pub(crate) recenterings: u64,
     /// The rigid hub of `model = "rigid-hub"` (physics.md §4); `None` for the lumped hub.
@@ -124,13 +127,8 @@ impl Plant {
         let axes = crate::initial::spin_plane_axes(cfg, hub_pos);
         let mut pos = vec![DVec3::ZERO; n_nodes];
         let mut vel = vec![DVec3::ZERO; n_nodes];
-        place(
-            &model,
-            &sector,
-            &axes,
-            cfg.initial.coning_deg.to_radians(),
-            &mut pos,
-        );
+        let coning = cfg.initial.coning_deg.to_radians();
+        crate::equilibrium::place(&model, &sector, &axes, coning, 0.0, &mut pos);
         for i in 0..n_nodes {
             vel[i] = spin * axes.n.cross(pos[i]);
         }
@@ -149,6 +147,7 @@ impl Plant {
             faults: Faults::none(cfg.mesh.main_tethers),
             applied: ActuatorInput::safe(cfg),
             scratch: Scratch::new(&model),
+            rk4: Rk4::new(n_nodes, n_nodes),
             equilibrium,
             recenterings: 0,
             model,
@@ -163,11 +162,6 @@ impl Plant {
     /// One RK4 step of dt with `input` (faults applied on top). On a non-finite result the
     /// state stays that before the step and the error names the step and an element.
     pub fn step(&mut self, input: &ActuatorInput) -> Result<(), PlantError> {
-        if let Some(mut hub) = self.rigid_hub.take() {
-            let result = hub.step(self, input);
-            self.rigid_hub = Some(hub);
-            return result;
-        }
         let n_main = self.model.mesh.n_main;
         if input.n_main() != n_main || input.ru_force_n.len() != n_main {
             return Err(PlantError::InputSize {
@@ -178,94 +172,43 @@ impl Plant {
         self.faults.apply(input, &mut self.applied);
         let h = self.dt_s;
         let t0 = self.time_s();
-        let (stage_ref, next_ref) = self.reference.rk4_stage_positions(h);
-        let stage_time = [t0, t0 + 0.5 * h, t0 + 0.5 * h, t0 + h];
-        let stage_factor = [0.5 * h, 0.5 * h, h];
-        let weight = [1.0, 2.0, 2.0, 1.0];
-        let s = &mut self.scratch;
-        let model = &self.model;
-        s.stage_pos.copy_from_slice(&self.pos);
-        s.stage_vel.copy_from_slice(&self.vel);
-        for stage in 0..4 {
-            let frame = TidalFrame::new(stage_ref[stage]);
-            let wind = self
-                .wind_override_m_s
-                .unwrap_or_else(|| self.wind.speed_m_s(stage_time[stage]));
-            model.accelerations(
-                &frame,
-                &s.stage_pos,
-                &s.stage_vel,
-                wind,
-                &self.applied,
-                &mut s.acc,
-                &mut s.buffers,
-            );
-            // Accumulate this stage's slopes and form the next stage's state in one sweep:
-            // the next stage's position is pos + f·(this stage's velocity), its velocity
-            // vel + f·(this stage's acceleration).
-            let (w, f) = (
-                weight[stage],
-                if stage < 3 { stage_factor[stage] } else { 0.0 },
-            );
-            let state = s.stage_pos.iter_mut().zip(s.stage_vel.iter_mut());
-            let sums = s.sum_vel.iter_mut().zip(s.sum_acc.iter_mut());
-            let start = self.pos.iter().zip(&self.vel);
-            for (((sp, sv), (sum_v, sum_a)), (a, (p0, v0))) in
-                state.zip(sums).zip(s.acc.iter().zip(start))
-            {
-                if stage == 0 {
-                    (*sum_v, *sum_a) = (*sv, *a);
-                } else {
-                    *sum_v += w * *sv;
-                    *sum_a += w * *a;
-                }
-                if stage < 3 {
-                    *sp = *p0 + f * *sv;
-                    *sv = *v0 + f * *a;
-                }
+        let ctx = StepContext::new(
+            h,
+            &mut self.reference,
+            &mut self.recenterings,
+            self.cfg.integrator.recenter_distance_m,
+            &self.wind,
+            self.wind_override_m_s,
+            &self.applied,
+        );
+        let (pos, vel) = (&mut self.pos, &mut self.vel);
+        let result = match self.rigid_hub.as_deref_mut() {
+            None => {
+                let buffers = &mut self.scratch.buffers;
+                let mut lumped = LumpedDynamics {
+                    model: &self.model,
+                    buffers,
+                    ctx,
+                };
+                self.rk4.step(&mut lumped, pos, vel, (), t0, h)
             }
-        }
-        let mut check = 0.0;
-        let sixth = h / 6.0;
-        let state = s.stage_pos.iter_mut().zip(s.stage_vel.iter_mut());
-        let sums = s.sum_vel.iter().zip(&s.sum_acc);
-        for (((sp, sv), (sum_v, sum_a)), (p0, v0)) in
-            state.zip(sums).zip(self.pos.iter().zip(&self.vel))
-        {
-            *sp = *p0 + sixth * *sum_v;
-            *sv = *v0 + sixth * *sum_a;
-            check += sp.element_sum() + sv.element_sum();
-        }
-        if !check.is_finite() {
-            let node = (0..s.acc.len())
-                .find(|&i| !(s.stage_pos[i].is_finite() && s.stage_vel[i].is_finite()))
-                .unwrap_or(0);
+            Some(hub) => {
+                let attitude = hub.attitude_state();
+                let model = &self.model;
+                let mut rigid = RigidHubDynamics { model, hub, ctx };
+                self.rk4.step(&mut rigid, pos, vel, attitude, t0, h)
+            }
+        };
+        if let Err(NonFiniteNode { node }) = result {
             return Err(PlantError::NonFinite {
                 step: self.step_index,
                 time_s: t0,
                 node,
-                element: model.mesh.element_at_node(node),
+                element: self.model.mesh.element_at_node(node),
             });
         }
-        std::mem::swap(&mut self.pos, &mut s.stage_pos);
-        std::mem::swap(&mut self.vel, &mut s.stage_vel);
-        self.reference = next_ref;
         self.step_index += 1;
-        if self.pos[0].length() > self.cfg.integrator.recenter_distance_m {
-            self.recenter();
-        }
         Ok(())
-    }
-
-    /// Move the reference point onto the hub (exact in the relative coordinates' precision).
-    fn recenter(&mut self) {
-        let (dx, dv) = (self.pos[0], self.vel[0]);
-        self.reference.shift(dx, dv);
-        for i in 0..self.pos.len() {
-            self.pos[i] -= dx;
-            self.vel[i] -= dv;
-        }
-        self.recenterings += 1;
     }
 
     /// Simulated time, s (step index × dt).
@@ -387,27 +330,9 @@ impl Plant {
             &self.vel,
             wind,
             &self.applied,
-            &mut s.acc,
+            &mut s.force,
             &mut s.buffers,
         )
-    }
-}
-
-/// Place a sector shape in 3-D: sectors rotated about n, the in-plane shape in the (e1, e2)
-/// plane, then the cone map p → |p| (cos β p̂ + sin β n).
-fn place(
-    model: &Model,
-    sector: &SectorShape,
-    axes: &crate::initial::SpinPlaneAxes,
-    coning_rad: f64,
-    pos: &mut [DVec3],
-) {
-    crate::equilibrium::planar_positions(model, sector, pos);
-    let (sb, cb) = coning_rad.sin_cos();
-    for p in pos.iter_mut() {
-        let radius = p.truncate().length();
-        let inplane = axes.e1 * p.x + axes.e2 * p.y;
-        *p = inplane * cb + axes.n * (radius * sb);
     }
 }
 

@@ -140,7 +140,7 @@ pub(crate) fn pow1p(q: f64, p: f64) -> f64 {
     if q.abs() < 1e-5 {
         pow1p_series(q, p)
     } else {
-        crate::dynamics::far_power(q, p)
+        crate::tidal::far_power(q, p)
     }
 }
 

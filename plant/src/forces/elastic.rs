@@ -6,9 +6,9 @@
 
 use super::at::{At, for_pairs};
 use super::lanes::Lanes3;
-use crate::dynamics::ElementRecord;
 use crate::math::DVec3;
 use crate::math::pair::Pair;
+use crate::model::ElementRecord;
 
 /// Constants and work lanes of a run of elements.
 #[derive(Debug, Clone, Default)]

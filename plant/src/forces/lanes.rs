@@ -4,17 +4,18 @@
 //! [`main_elements`] computes, for the `pic` law under the 2-point rule, every main element's
 //! elastic and propulsive nodal forces in passes over all elements, in the common case of
 //! every evaluation: all midpoints near the reference (|q| < 1e-5, where the series of
-//! [`crate::dynamics`] and [`crate::propulsion`] apply), arguments of the exponential in
+//! [`crate::tidal`] and [`crate::propulsion`] apply), arguments of the exponential in
 //! 0.25..700, the element not parallel to the wind and its tether at V > 0. It reports
 //! whether any element is outside that case; [`super`] then recomputes those element by
 //! element. The expressions are those of the per-element code, in the same order, so both
 //! round identically (a unit test in [`super`] holds them together).
 
 use super::at::{At, for_pairs};
-use crate::dynamics::{ElementRecord, TidalFrame};
 use crate::math::DVec3;
 use crate::math::pair::Pair;
+use crate::model::ElementRecord;
 use crate::propulsion::PIC_EXPONENT_PER_LN_R;
+use crate::tidal::TidalFrame;
 use esail_bus::MAX_MAIN_TETHERS;
 
 /// Three coordinates of one vector per element.

@@ -5,10 +5,10 @@ use super::lanes::{Lanes3, LawConstants, MainLanes};
 use super::{ForceBuffers, PropulsionLaw, THIRD, node_mut};
 use crate::actuation::ActuatorInput;
 use crate::config::ForceModelKind;
-use crate::dynamics::inv_sqrt_1p_series;
-use crate::dynamics::{Model, TidalFrame};
 use crate::math::{DVec3, exp_in_range};
+use crate::model::Model;
 use crate::propulsion::{PIC_EXPONENT_PER_LN_R, ln1p, ln1p_series, pow1p};
+use crate::tidal::{TidalFrame, inv_sqrt_1p_series};
 
 impl Model {
     /// Propulsive forces on the main tether elements (3.43), from the midpoints of pass 1;

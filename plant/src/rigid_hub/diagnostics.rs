@@ -66,35 +66,29 @@ impl Plant {
     /// difference is the propulsive nodal force), which leaves the charged evaluation's
     /// attachment points and tensions in place as `evaluate_now` would.
     pub fn hub_loads(&mut self) -> Option<HubLoadsNow> {
-        let mut hub = self.rigid_hub.take()?;
-        let (loads, _) = self.hub_loads_with(&mut hub);
-        self.rigid_hub = Some(hub);
-        Some(loads)
+        self.hub_loads_now().map(|(loads, _)| loads)
     }
 
     /// The forces at the current state (as `evaluate_now`) and, with the rigid hub, its
     /// loads from the same charged evaluation: what `write_state` needs, evaluated once.
     pub(crate) fn evaluate_with_hub_loads(&mut self) -> (ForceTotals, Option<HubLoadsNow>) {
-        let Some(mut hub) = self.rigid_hub.take() else {
-            return (self.evaluate_now(), None);
-        };
-        let (loads, totals) = self.hub_loads_with(&mut hub);
-        self.rigid_hub = Some(hub);
-        (totals, Some(loads))
+        match self.hub_loads_now() {
+            Some((loads, totals)) => (totals, Some(loads)),
+            None => (self.evaluate_now(), None),
+        }
     }
 
-    fn hub_loads_with(&mut self, hub: &mut super::RigidHub) -> (HubLoadsNow, ForceTotals) {
-        let n = self.model.mesh.n_nodes;
+    /// The hub loads and the charged evaluation's totals; `None` for the lumped hub.
+    fn hub_loads_now(&mut self) -> Option<(HubLoadsNow, ForceTotals)> {
         let wind = self.solar_wind_speed_m_s();
+        let hub = self.rigid_hub.as_deref_mut()?;
+        let n = self.model.mesh.n_nodes;
         let helio_ref = self.reference.pos_m.value();
-        let view = |wind_speed_m_s: f64, plant: &mut Plant, hub: &mut super::RigidHub| {
-            let state = (plant.pos.as_slice(), plant.vel.as_slice(), helio_ref);
-            let tensions = &mut plant.scratch.buffers.tension_n;
-            hub.evaluate_at(state, wind_speed_m_s, &plant.applied, tensions)
-        };
-        let _ = view(0.0, self, hub);
+        let state = (self.pos.as_slice(), self.vel.as_slice(), helio_ref);
+        let tensions = &mut self.scratch.buffers.tension_n;
+        let _ = hub.evaluate_at(state, 0.0, &self.applied, tensions);
         hub.quiet_acc.copy_from_slice(&hub.acc);
-        let (totals, loads) = view(wind, self, hub);
+        let (totals, loads) = hub.evaluate_at(state, wind, &self.applied, tensions);
         let (x0, mesh) = (self.pos[0], &self.model.mesh);
         let cm = self.model.invariants(&self.pos, &self.vel).centre_of_mass_m - x0;
         // Propulsive nodal forces: the charged evaluation minus the uncharged one, on every
@@ -111,7 +105,7 @@ impl Plant {
         let mut tether_torque = DVec3::ZERO;
         for t in 0..mesh.n_main {
             let (k, att) = (mesh.main_element(t, 0), hub.pos[n + t]);
-            let el = &hub.force_model.elements[k];
+            let el = &hub.forces.model.elements[k];
             let root_dir = (hub.pos[el.node_b as usize] - att).normalize_or_zero();
             tether_torque += (att - x0).cross(self.scratch.buffers.tension_n[k] * root_dir);
         }
@@ -125,14 +119,14 @@ impl Plant {
             gravity_gradient_torque_nm: loads.gravity_gradient_nm,
             applied_torque_nm: loads.applied_nm,
         };
-        (now, totals)
+        Some((now, totals))
     }
 
     /// The rigid hub's diagnostics at the current state; `None` for the lumped-hub model.
     /// Re-evaluates the forces (hence `&mut`).
     pub fn hub_diagnostics(&mut self) -> Option<HubDiagnostics> {
-        let mut hub = self.rigid_hub.take()?;
-        let (loads, _) = self.hub_loads_with(&mut hub);
+        let (loads, _) = self.hub_loads_now()?;
+        let hub = self.rigid_hub.as_deref()?;
         let mesh = &self.model.mesh;
         let inv = self.model.invariants(&self.pos, &self.vel);
         let h_total = inv.angular_momentum_nms + hub.spin_angular_momentum_nms();
@@ -140,9 +134,9 @@ impl Plant {
         let rot = hub.rotation();
         let hub_axis = rot.z_axis;
         let libration_deg = (0..mesh.n_main)
-            .map(|t| libration_rad(&hub, rot, &self.pos, mesh, t).to_degrees())
+            .map(|t| libration_rad(hub, rot, &self.pos, mesh, t).to_degrees())
             .collect();
-        let strain = hub.force_model.strain_energy_j(&hub.pos);
+        let strain = hub.forces.model.strain_energy_j(&hub.pos);
         let diagnostics = HubDiagnostics {
             angular_velocity_hub_rad_s: hub.omega_hub_rad_s,
             hub_axis,
@@ -153,7 +147,6 @@ impl Plant {
             angular_momentum_total_nms: h_total,
             energy_internal_j: inv.kinetic_j + hub.rotational_energy_j() + strain,
         };
-        self.rigid_hub = Some(hub);
         Some(diagnostics)
     }
 }
@@ -173,7 +166,7 @@ impl Plant {
     /// The rigid hub's parameters (inertia, attachment points, torque limit); `None` for the
     /// lumped hub.
     pub fn hub_body(&self) -> Option<&super::HubBody> {
-        self.rigid_hub.as_ref().map(|hub| &hub.body)
+        self.rigid_hub.as_ref().map(|hub| &hub.forces.body)
     }
 }
 
@@ -189,7 +182,7 @@ fn libration_rad(
 ) -> f64 {
     let hub_axis = rot.z_axis;
     let att = hub.pos[mesh.n_nodes + t];
-    let r_body = hub.body.attachment_hub_m[t];
+    let r_body = hub.forces.body.attachment_hub_m[t];
     let radial = (rot * DVec3::new(r_body.x, r_body.y, 0.0)).normalize_or_zero();
     let chord = pos[mesh.remote_unit(t)] - att;
     let inplane = chord - chord.dot(hub_axis) * hub_axis;
@@ -256,7 +249,7 @@ impl Plant {
         if let Some(hub) = &self.rigid_hub {
             inv.angular_momentum_nms += hub.spin_angular_momentum_nms();
             inv.kinetic_j += hub.rotational_energy_j();
-            inv.strain_j = hub.force_model.strain_energy_j(&hub.pos);
+            inv.strain_j = hub.forces.model.strain_energy_j(&hub.pos);
         }
     }
 }

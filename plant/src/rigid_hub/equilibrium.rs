@@ -11,15 +11,17 @@
 //! central-difference Jacobian on one sector's coordinates finish it.
 
 use super::RigidHub;
-use crate::config::{InitialShape, SailConfig};
-use crate::dynamics::Model;
+use crate::config::InitialShape;
 use crate::equilibrium::{
-    EQUILIBRIUM_TARGET_N, EquilibriumError, EquilibriumReport, SectorShape, planar_positions,
+    EQUILIBRIUM_TARGET_N, EquilibriumError, EquilibriumReport, SectorDofs, SectorShape, newton,
+    place, planar_positions,
 };
+use crate::integrator::Rk4;
 use crate::math::{DMat3, DVec3};
+use crate::model::Model;
 use crate::plant::{Plant, PlantError};
 use glam::DQuat;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 /// Give `plant` (just built by the NPFEM constructor from a `rigid-hub` config) its rigid
 /// hub, and place the sail in the rigid-hub initial state.
@@ -49,10 +51,12 @@ pub(crate) fn attach(plant: &mut Plant) -> Result<(), PlantError> {
         }
     };
     let axial = cfg.hub.attachment.axial_offset_m(cfg.hub.height_m);
-    place(&plant.model, &sector, &axes, &cfg, axial, &mut plant.pos);
+    let coning = cfg.initial.coning_deg.to_radians();
+    place(&plant.model, &sector, &axes, coning, axial, &mut plant.pos);
     for (v, p) in plant.vel.iter_mut().zip(&plant.pos) {
         *v = spin * axes.n.cross(*p);
     }
+    plant.rk4 = Rk4::new(plant.model.mesh.n_nodes, hub.work_len());
     plant.rigid_hub = Some(Box::new(hub));
     Ok(())
 }
@@ -70,26 +74,6 @@ fn moved_out(sector: &SectorShape, r_s: f64) -> SectorShape {
     }
 }
 
-/// Sector positions in 3-D: rotated into the spin plane, the cone map about the hub centre
-/// p → |p| (cos β p̂ + sin β n), then the attachment plane's axial offset.
-fn place(
-    model: &Model,
-    sector: &SectorShape,
-    axes: &crate::initial::SpinPlaneAxes,
-    cfg: &SailConfig,
-    axial_m: f64,
-    pos: &mut [DVec3],
-) {
-    planar_positions(model, sector, pos);
-    let (sb, cb) = cfg.initial.coning_deg.to_radians().sin_cos();
-    for p in pos.iter_mut().skip(1) {
-        let radius = p.truncate().length();
-        let inplane = axes.e1 * p.x + axes.e2 * p.y;
-        *p = inplane * cb + axes.n * (radius * sb + axial_m);
-    }
-    pos[0] = DVec3::ZERO;
-}
-
 /// The rigid-hub equilibrium residual on one sector's in-plane coordinates.
 struct Solver<'a> {
     model: &'a Model,
@@ -99,23 +83,12 @@ struct Solver<'a> {
     zero_vel: Vec<DVec3>,
     force: Vec<DVec3>,
     inertial: Vec<DVec3>,
-    /// (index into main ++ aux, axis) of each unknown; remote unit 1's tangential
-    /// coordinate is held at 0 (the mirror symmetry of each sector).
-    dofs: Vec<(usize, usize)>,
+    dofs: SectorDofs,
 }
 
 impl<'a> Solver<'a> {
     fn new(model: &'a Model, hub: &'a RigidHub, spin_rate_rad_s: f64) -> Solver<'a> {
-        let n_ext = hub.force_model.mesh.n_nodes;
-        let n_m = model.mesh.per_main;
-        let n_aux = model.mesh.per_aux.saturating_sub(1);
-        let mut dofs = Vec::new();
-        for k in 0..n_m + n_aux {
-            dofs.push((k, 0));
-            if k != n_m - 1 {
-                dofs.push((k, 1));
-            }
-        }
+        let n_ext = hub.work_len();
         Solver {
             model,
             hub,
@@ -124,42 +97,21 @@ impl<'a> Solver<'a> {
             zero_vel: vec![DVec3::ZERO; n_ext],
             force: vec![DVec3::ZERO; n_ext],
             inertial: vec![DVec3::ZERO; model.mesh.n_nodes],
-            dofs,
+            dofs: SectorDofs::new(&model.mesh),
         }
     }
 
-    fn shape(&self, base: &SectorShape, u: &DVector<f64>) -> SectorShape {
-        let mut s = base.clone();
-        let n_m = s.main.len();
-        for (d, &(k, axis)) in self.dofs.iter().enumerate() {
-            if k < n_m {
-                s.main[k][axis] = u[d];
-            } else {
-                s.aux[k - n_m][axis] = u[d];
-            }
-        }
-        s
-    }
-
-    fn sector_node(&self, k: usize) -> usize {
-        let mesh = &self.model.mesh;
-        if k < mesh.per_main {
-            mesh.main_node(0, k)
-        } else {
-            mesh.aux_node(0, k - mesh.per_main)
-        }
-    }
-
-    /// (sector residual, largest nodal residual over the mesh, N).
+    /// (sector residual, largest nodal residual over the mesh but the hub, N).
     fn residual(&mut self, base: &SectorShape, u: &DVector<f64>) -> (DVector<f64>, f64) {
-        let shape = self.shape(base, u);
+        let shape = self.dofs.shape(base, u);
         let n = self.model.mesh.n_nodes;
         planar_positions(self.model, &shape, &mut self.pos[..n]);
-        for (t, r) in self.hub.body.attachment_hub_m.iter().enumerate() {
+        for (t, r) in self.hub.forces.body.attachment_hub_m.iter().enumerate() {
             self.pos[n + t] = DVec3::new(r.x, r.y, 0.0);
         }
         self.hub
-            .force_model
+            .forces
+            .model
             .elastic_forces(&self.pos, &self.zero_vel, &mut self.force);
         self.model.mass.mul_vec3(&self.pos[..n], &mut self.inertial);
         let w2 = self.spin_rate_rad_s * self.spin_rate_rad_s;
@@ -168,63 +120,15 @@ impl<'a> Solver<'a> {
             self.force[i] += w2 * self.inertial[i];
             max = max.max(self.force[i].abs().max_element());
         }
-        let r = DVector::from_iterator(
-            self.dofs.len(),
-            self.dofs
-                .iter()
-                .map(|&(k, axis)| self.force[self.sector_node(k)][axis]),
-        );
-        (r, max)
+        (self.dofs.residual(&self.model.mesh, &self.force), max)
     }
 
     fn solve(
         &mut self,
         base: SectorShape,
     ) -> Result<(SectorShape, EquilibriumReport), EquilibriumError> {
-        let n_m = base.main.len();
-        let get = |(k, axis): (usize, usize)| {
-            if k < n_m {
-                base.main[k][axis]
-            } else {
-                base.aux[k - n_m][axis]
-            }
-        };
-        let mut u = DVector::from_iterator(self.dofs.len(), self.dofs.iter().map(|&d| get(d)));
-        let (mut r, mut max) = self.residual(&base, &u);
-        let n = u.len();
-        let mut iterations = 0;
-        while iterations < 50 && max > EQUILIBRIUM_TARGET_N * 1e-2 {
-            iterations += 1;
-            let mut jac = DMatrix::zeros(n, n);
-            for d in 0..n {
-                let h = 1e-6 * u[d].abs().max(1.0);
-                let mut up = u.clone();
-                up[d] += h;
-                let (rp, _) = self.residual(&base, &up);
-                up[d] -= 2.0 * h;
-                let (rm, _) = self.residual(&base, &up);
-                jac.set_column(d, &((rp - rm) / (2.0 * h)));
-            }
-            let Some(step) = jac.lu().solve(&(-&r)) else {
-                break;
-            };
-            let norm = r.norm();
-            let mut lambda = 1.0;
-            let mut improved = false;
-            for _ in 0..30 {
-                let trial = &u + lambda * &step;
-                let (rt, mt) = self.residual(&base, &trial);
-                if rt.norm() < norm {
-                    (u, r, max) = (trial, rt, mt);
-                    improved = true;
-                    break;
-                }
-                lambda *= 0.5;
-            }
-            if !improved {
-                break;
-            }
-        }
+        let mut u = self.dofs.values(&base);
+        let (iterations, max) = newton(|u| self.residual(&base, u), &mut u);
         if max.is_nan() || max > EQUILIBRIUM_TARGET_N {
             return Err(EquilibriumError {
                 residual_n: max,
@@ -237,6 +141,6 @@ impl<'a> Solver<'a> {
             newton_iterations: iterations,
             residual_n: max,
         };
-        Ok((self.shape(&base, &u), report))
+        Ok((self.dofs.shape(&base, &u), report))
     }
 }

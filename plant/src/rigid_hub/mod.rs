@@ -58,11 +58,12 @@ mod step;
 
 pub use diagnostics::{HubDiagnostics, HubLoadsNow};
 pub(crate) use equilibrium::attach;
+pub(crate) use step::RigidHubDynamics;
 
 use crate::config::SailConfig;
-use crate::dynamics::Model;
 use crate::forces::ForceBuffers;
 use crate::math::{DMat3, DVec3};
+use crate::model::Model;
 use glam::DQuat;
 
 /// The rigid hub's constant parameters.
@@ -109,23 +110,29 @@ impl HubBody {
     }
 }
 
-/// The rigid hub's state and work space, owned by a [`crate::Plant`] built with
-/// `model = "rigid-hub"`.
+/// The rigid hub's force model: its constant parameters, the plant's model with the
+/// attachment points and the force evaluation's work space.
 #[derive(Debug, Clone)]
-pub struct RigidHub {
+pub(crate) struct HubForces {
     pub(crate) body: HubBody,
     /// The force model: the plant's model with N extra nodes (the attachment points, numbered
     /// after the mesh's nodes) at the root ends of the main tethers. Its mass matrix is the
     /// plant's (order n, without the attachment nodes): only its force evaluation is used.
-    pub(crate) force_model: Model,
+    pub(crate) model: Model,
     pub(crate) buffers: ForceBuffers,
-    /// Stage positions and velocities of every node, then of the attachment points, m, m/s.
+}
+
+/// The rigid hub's state and work space, owned by a [`crate::Plant`] built with
+/// `model = "rigid-hub"`.
+#[derive(Debug, Clone)]
+pub struct RigidHub {
+    pub(crate) forces: HubForces,
+    /// The last evaluation at the current state (`write_state`, diagnostics; the steps use
+    /// the integrator's stage buffers): positions and velocities of every node, then of the
+    /// attachment points, m, m/s, and the forces, N (hub entry: with the root forces).
     pub(crate) pos: Vec<DVec3>,
     pub(crate) vel: Vec<DVec3>,
-    /// Forces, then accelerations (first n), m/s².
     pub(crate) acc: Vec<DVec3>,
-    pub(crate) sum_vel: Vec<DVec3>,
-    pub(crate) sum_acc: Vec<DVec3>,
     /// The uncharged evaluation's forces, for the propulsive nodal forces of the diagnostics.
     pub(crate) quiet_acc: Vec<DVec3>,
     /// Attitude: hub frame → S.
@@ -145,20 +152,24 @@ impl RigidHub {
     ) -> RigidHub {
         let force_model = attached_model(model);
         let n_ext = force_model.mesh.n_nodes;
-        let n = model.mesh.n_nodes;
         RigidHub {
-            body: HubBody::from_config(cfg),
-            buffers: ForceBuffers::new(&force_model),
-            force_model,
+            forces: HubForces {
+                body: HubBody::from_config(cfg),
+                buffers: ForceBuffers::new(&force_model),
+                model: force_model,
+            },
             pos: vec![DVec3::ZERO; n_ext],
             vel: vec![DVec3::ZERO; n_ext],
             acc: vec![DVec3::ZERO; n_ext],
-            sum_vel: vec![DVec3::ZERO; n],
-            sum_acc: vec![DVec3::ZERO; n],
             quiet_acc: vec![DVec3::ZERO; n_ext],
             attitude,
             omega_hub_rad_s,
         }
+    }
+
+    /// Nodes and attachment points: the work length of the integrator's stage buffers.
+    pub(crate) fn work_len(&self) -> usize {
+        self.forces.model.mesh.n_nodes
     }
 
     /// Hub frame → S rotation matrix.
@@ -168,14 +179,14 @@ impl RigidHub {
 
     /// Angular momentum of the hub's rotation about its centre of mass, N·m·s, S axes.
     pub fn spin_angular_momentum_nms(&self) -> DVec3 {
-        self.rotation() * (self.body.inertia_kg_m2 * self.omega_hub_rad_s)
+        self.rotation() * (self.forces.body.inertia_kg_m2 * self.omega_hub_rad_s)
     }
 
     /// Rotational kinetic energy of the hub, J.
     pub fn rotational_energy_j(&self) -> f64 {
         0.5 * self
             .omega_hub_rad_s
-            .dot(self.body.inertia_kg_m2 * self.omega_hub_rad_s)
+            .dot(self.forces.body.inertia_kg_m2 * self.omega_hub_rad_s)
     }
 }
 

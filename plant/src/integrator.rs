@@ -1,0 +1,248 @@
+//! The fixed-step classical RK4 integrator of every plant model (physics.md "Integrator").
+//!
+//! [`Rk4`] owns the stage buffers (allocated once) and steps any model through the
+//! [`Dynamics`] trait. The state is second order, x'' = a(t, x, x'), on a list of 3-vectors
+//! (the NPFEM nodes, or the reduced model's Euler angles), plus a small first-order part
+//! ([`Dynamics::Extra`], the rigid hub's attitude) carried through the same stages.
+//!
+//! One step from (x₀, v₀, e₀) at t₀ with step h, for stages s = 0..4 at times
+//! t₀ + (0, h/2, h/2, h) and weights (1, 2, 2, 1):
+//! the model writes the stage accelerations a_s and returns the stage slope of the first-order
+//! part; the slopes are summed with their weights, and the next stage's state is formed in the
+//! same sweep, x = x₀ + f v_s, v = v₀ + f a_s with f = (h/2, h/2, h). The result is
+//! x₀ + h/6 Σ w v_s, v₀ + h/6 Σ w a_s, e₀ + h/6 Σ w ė_s. A non-finite result leaves the state
+//! as it was and names the first non-finite node; otherwise [`Dynamics::after_step`] sees the
+//! new state (re-centring, normalising a quaternion) before it is kept.
+//!
+//! ```
+//! use esail_plant::integrator::{Dynamics, Rk4, Stage};
+//! use esail_plant::math::DVec3;
+//! /// x'' = −x: a harmonic oscillator on one 3-vector.
+//! struct Spring;
+//! impl Dynamics for Spring {
+//!     type Extra = ();
+//!     fn derivative(&mut self, _: Stage, pos: &mut [DVec3], _: &mut [DVec3], _: (), acc: &mut [DVec3]) {
+//!         acc[0] = -pos[0];
+//!     }
+//!     fn after_step(&mut self, _: &mut [DVec3], _: &mut [DVec3], _: ()) {}
+//! }
+//! let mut rk4 = Rk4::new(1, 1);
+//! let (mut pos, mut vel) = (vec![DVec3::X], vec![DVec3::ZERO]);
+//! let h = 1e-3;
+//! for i in 0..1000 {
+//!     rk4.step(&mut Spring, &mut pos, &mut vel, (), i as f64 * h, h).unwrap();
+//! }
+//! assert!((pos[0].x - 1f64.cos()).abs() < 1e-12);
+//! ```
+
+use crate::math::DVec3;
+use glam::DVec4;
+
+/// One RK4 stage: its index (0 to 3) and time, s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stage {
+    /// 0, 1, 2, 3.
+    pub index: usize,
+    /// t₀, t₀ + h/2, t₀ + h/2, t₀ + h.
+    pub time_s: f64,
+}
+
+/// The first-order part of a state, integrated by the same stages as the nodes
+/// (`()` for none). Each operation is component by component.
+pub trait ExtraState: Copy {
+    /// All components zero.
+    const ZERO: Self;
+    /// self + f · slope.
+    fn add_scaled(self, f: f64, slope: Self) -> Self;
+    /// Sum of the components (the finiteness check).
+    fn element_sum(self) -> f64;
+}
+
+impl ExtraState for () {
+    const ZERO: Self = ();
+    #[inline(always)]
+    fn add_scaled(self, _: f64, _: Self) -> Self {}
+    #[inline(always)]
+    fn element_sum(self) -> f64 {
+        0.0
+    }
+}
+
+/// An attitude: quaternion components (x, y, z, w, not normalised during the stages) and
+/// body rates, rad/s (the rigid hub's first-order state).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Attitude {
+    /// Quaternion (hub frame → S) as a 4-vector.
+    pub q: DVec4,
+    /// Angular velocity in the hub frame, rad/s.
+    pub omega: DVec3,
+}
+
+impl ExtraState for Attitude {
+    const ZERO: Self = Attitude {
+        q: DVec4::ZERO,
+        omega: DVec3::ZERO,
+    };
+    #[inline(always)]
+    fn add_scaled(self, f: f64, slope: Self) -> Self {
+        Attitude {
+            q: self.q + f * slope.q,
+            omega: self.omega + f * slope.omega,
+        }
+    }
+    #[inline(always)]
+    fn element_sum(self) -> f64 {
+        self.q.element_sum() + self.omega.element_sum()
+    }
+}
+
+/// A model the integrator can step.
+pub trait Dynamics {
+    /// The first-order part of the state (`()` for none).
+    type Extra: ExtraState;
+
+    /// The time derivative at one stage: accelerations of the first n nodes into `acc[..n]`,
+    /// the first-order part's slope returned. `pos` and `vel` hold the stage state in their
+    /// first n entries; all three slices have the integrator's work length
+    /// ([`Rk4::new`]), and the model may use the entries beyond n as its own scratch space
+    /// (the rigid hub's attachment points).
+    fn derivative(
+        &mut self,
+        stage: Stage,
+        pos: &mut [DVec3],
+        vel: &mut [DVec3],
+        extra: Self::Extra,
+        acc: &mut [DVec3],
+    ) -> Self::Extra;
+
+    /// After a finite step: the new node state (length n) and first-order part, before the
+    /// integrator hands the node state back (re-centring, normalisation).
+    fn after_step(&mut self, pos: &mut [DVec3], vel: &mut [DVec3], extra: Self::Extra);
+}
+
+/// A step produced a NaN or an infinity; the state was left as before the step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NonFiniteNode {
+    /// First node with a non-finite position or velocity (0 if only the first-order part is
+    /// not finite).
+    pub node: usize,
+}
+
+/// The RK4 integrator with its work space, allocated once.
+#[derive(Debug, Clone)]
+pub struct Rk4 {
+    /// Stage positions, then the step's result (work length).
+    stage_pos: Vec<DVec3>,
+    /// Stage velocities, then the step's result (work length).
+    stage_vel: Vec<DVec3>,
+    /// Stage accelerations (work length).
+    acc: Vec<DVec3>,
+    /// Weighted sums of the stage velocities and accelerations (n).
+    sum_vel: Vec<DVec3>,
+    sum_acc: Vec<DVec3>,
+}
+
+impl Rk4 {
+    /// An integrator for states of `n` nodes whose model needs `work_len` ≥ n entries in the
+    /// stage buffers.
+    pub fn new(n: usize, work_len: usize) -> Rk4 {
+        assert!(work_len >= n, "work length {work_len} < {n} nodes");
+        Rk4 {
+            stage_pos: vec![DVec3::ZERO; work_len],
+            stage_vel: vec![DVec3::ZERO; work_len],
+            acc: vec![DVec3::ZERO; work_len],
+            sum_vel: vec![DVec3::ZERO; n],
+            sum_acc: vec![DVec3::ZERO; n],
+        }
+    }
+
+    /// Number of nodes of the state.
+    pub fn n_nodes(&self) -> usize {
+        self.sum_vel.len()
+    }
+
+    /// One step of `h` from time `t0` of the state (`pos`, `vel`: n nodes; `extra`), through
+    /// `dynamics`. On success `pos` and `vel` hold the new state (the buffers may be swapped
+    /// with the integrator's, without allocating), after [`Dynamics::after_step`].
+    /// Allocation-free.
+    pub fn step<D: Dynamics>(
+        &mut self,
+        dynamics: &mut D,
+        pos: &mut Vec<DVec3>,
+        vel: &mut Vec<DVec3>,
+        extra: D::Extra,
+        t0: f64,
+        h: f64,
+    ) -> Result<(), NonFiniteNode> {
+        let n = self.sum_vel.len();
+        assert!(pos.len() == n && vel.len() == n, "state of {n} nodes");
+        let stage_time = [t0, t0 + 0.5 * h, t0 + 0.5 * h, t0 + h];
+        let stage_factor = [0.5 * h, 0.5 * h, h, 0.0];
+        let weight = [1.0, 2.0, 2.0, 1.0];
+        self.stage_pos[..n].copy_from_slice(pos);
+        self.stage_vel[..n].copy_from_slice(vel);
+        let (mut e, mut sum_e) = (extra, D::Extra::ZERO);
+        for stage in 0..4 {
+            let at = Stage {
+                index: stage,
+                time_s: stage_time[stage],
+            };
+            let slope = dynamics.derivative(
+                at,
+                &mut self.stage_pos,
+                &mut self.stage_vel,
+                e,
+                &mut self.acc,
+            );
+            let (w, f) = (weight[stage], stage_factor[stage]);
+            sum_e = sum_e.add_scaled(w, slope);
+            e = extra.add_scaled(f, slope);
+            // Accumulate this stage's slopes and form the next stage's state in one sweep:
+            // the next stage's position is pos + f·(this stage's velocity), its velocity
+            // vel + f·(this stage's acceleration).
+            let state = self.stage_pos[..n].iter_mut().zip(&mut self.stage_vel[..n]);
+            let sums = self.sum_vel.iter_mut().zip(self.sum_acc.iter_mut());
+            let start = pos.iter().zip(vel.iter());
+            for (((sp, sv), (sum_v, sum_a)), (a, (p0, v0))) in
+                state.zip(sums).zip(self.acc[..n].iter().zip(start))
+            {
+                if stage == 0 {
+                    (*sum_v, *sum_a) = (*sv, *a);
+                } else {
+                    *sum_v += w * *sv;
+                    *sum_a += w * *a;
+                }
+                if stage < 3 {
+                    *sp = *p0 + f * *sv;
+                    *sv = *v0 + f * *a;
+                }
+            }
+        }
+        let mut check = 0.0;
+        let sixth = h / 6.0;
+        let state = self.stage_pos[..n].iter_mut().zip(&mut self.stage_vel[..n]);
+        let sums = self.sum_vel.iter().zip(&self.sum_acc);
+        for (((sp, sv), (sum_v, sum_a)), (p0, v0)) in state.zip(sums).zip(pos.iter().zip(&*vel)) {
+            *sp = *p0 + sixth * *sum_v;
+            *sv = *v0 + sixth * *sum_a;
+            check += sp.element_sum() + sv.element_sum();
+        }
+        let extra_next = extra.add_scaled(sixth, sum_e);
+        check += extra_next.element_sum();
+        if !check.is_finite() {
+            let node = (0..n)
+                .find(|&i| !(self.stage_pos[i].is_finite() && self.stage_vel[i].is_finite()))
+                .unwrap_or(0);
+            return Err(NonFiniteNode { node });
+        }
+        if self.stage_pos.len() == n {
+            std::mem::swap(pos, &mut self.stage_pos);
+            std::mem::swap(vel, &mut self.stage_vel);
+        } else {
+            pos.copy_from_slice(&self.stage_pos[..n]);
+            vel.copy_from_slice(&self.stage_vel[..n]);
+        }
+        dynamics.after_step(pos, vel, extra_next);
+        Ok(())
+    }
+}
