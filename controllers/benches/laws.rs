@@ -5,9 +5,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use esail_bus::{Command, Estimate, PlantState};
 use esail_controllers::config::OpenLoopSegment;
-use esail_controllers::reduced::{ReducedPlant, ReducedPlantConfig};
 use esail_controllers::{Actuation, LawConfig, Setpoint, law_by_name};
 use esail_estimator::{Estimator, EstimatorConfig, Method};
+use esail_plant::reduced::{ReducedPlant, ReducedPlantConfig};
 use std::hint::black_box;
 
 fn inputs() -> (Box<PlantState>, Box<Estimate>) {
@@ -19,7 +19,7 @@ fn inputs() -> (Box<PlantState>, Box<Estimate>) {
         plant.write_state(&mut state);
         state.header.sim_time_s = plant.time_s();
         est.update(&state, &mut estimate);
-        plant.step();
+        plant.step().unwrap();
     }
     (state, estimate)
 }

@@ -8,8 +8,8 @@ mod counting_alloc;
 
 use common::Loop;
 use esail_controllers::config::OpenLoopSegment;
-use esail_controllers::reduced::ReducedPlantConfig;
 use esail_controllers::{Actuation, LawConfig, Setpoint, law_by_name};
+use esail_plant::reduced::ReducedPlantConfig;
 
 #[test]
 fn estimator_update_and_law_compute_do_not_allocate() {

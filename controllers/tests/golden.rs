@@ -15,8 +15,8 @@ mod common;
 use common::{Loop, setpoint_deg};
 use esail_bus::{Command, Estimate, MAX_MAIN_TETHERS};
 use esail_controllers::config::OpenLoopSegment;
-use esail_controllers::reduced::ReducedPlantConfig;
 use esail_controllers::{Actuation, LawConfig, law_by_name};
+use esail_plant::reduced::ReducedPlantConfig;
 use serde::{Deserialize, Serialize};
 
 const PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/laws.json");

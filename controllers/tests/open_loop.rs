@@ -6,8 +6,8 @@ use common::{Loop, estimate_at, setpoint_deg};
 use esail_bus::{Command, actuators};
 use esail_controllers::config::OpenLoopSegment;
 use esail_controllers::mapping::thrust_torque;
-use esail_controllers::reduced::ReducedPlantConfig;
 use esail_controllers::{ControlLaw, LawConfig, OpenLoopLaw, law_by_name};
+use esail_plant::reduced::ReducedPlantConfig;
 use glam::DVec3;
 
 fn schedule() -> LawConfig {

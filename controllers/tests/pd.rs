@@ -5,9 +5,9 @@ mod common;
 use common::{Loop, estimate_at, run_attitude, setpoint_deg};
 use esail_bus::{Command, actuators};
 use esail_controllers::mapping::thrust_torque;
-use esail_controllers::reduced::ReducedPlantConfig;
 use esail_controllers::{ControlLaw, LawConfig, SailAnglePdLaw, law_by_name};
 use esail_estimator::frames;
+use esail_plant::reduced::ReducedPlantConfig;
 use glam::DVec3;
 
 const DAY_S: f64 = 86_400.0;

@@ -1,8 +1,9 @@
 //! The reduced-order attitude model (physics.md §5): invariants and the precession rate.
 
 use esail_controllers::config::SailModel;
-use esail_controllers::reduced::{ReducedModel, ReducedPlant, ReducedPlantConfig};
+use esail_controllers::reduced::ReducedModel;
 use esail_estimator::frames;
+use esail_plant::reduced::{ReducedPlant, ReducedPlantConfig};
 use glam::DVec3;
 
 #[test]
@@ -26,7 +27,7 @@ fn torque_free_angular_momentum_is_fixed_in_inertial_space() {
     // Advance one day with no input, sampling h.
     let mut worst: f64 = 0.0;
     for _ in 0..(86_400 * 2) {
-        plant.step();
+        plant.step().unwrap();
         if (plant.time_s() as u64).is_multiple_of(600) {
             worst = worst.max((plant.angular_momentum_s() - h0).length() / h0.length());
         }
@@ -52,12 +53,12 @@ fn a_small_nutation_keeps_h_fixed() {
     // Kick: a transverse torque for 10 s, then free.
     plant.set_external_torque_sp(DVec3::new(200.0, 0.0, 0.0));
     for _ in 0..40 {
-        plant.step();
+        plant.step().unwrap();
     }
     plant.set_external_torque_sp(DVec3::ZERO);
     let h0 = plant.angular_momentum_s();
     for _ in 0..(4 * 3600 * 4) {
-        plant.step();
+        plant.step().unwrap();
     }
     let drift = (plant.angular_momentum_s() - h0).length() / h0.length();
     assert!(drift < 1e-9, "{drift}");
@@ -77,7 +78,7 @@ fn constant_transverse_torque_precesses_at_tau_over_iz_omega() {
     let n0 = plant.spin_axis_s();
     let duration = 4.0 * 3600.0; // many nutation periods (2π/(2Ω) ≈ 785 s)
     while plant.time_s() < duration {
-        plant.step();
+        plant.step().unwrap();
     }
     let angle = n0.angle_between(plant.spin_axis_s());
     let rate = angle / plant.time_s();

@@ -6,9 +6,10 @@ mod common;
 use common::{Loop, estimate_at, run_attitude, setpoint_deg};
 use esail_bus::Command;
 use esail_controllers::config::{GyroscopicTerm, SailModel};
-use esail_controllers::reduced::{ReducedModel, ReducedPlantConfig};
+use esail_controllers::reduced::ReducedModel;
 use esail_controllers::{Actuation, LawConfig, SlidingModeLaw, law_by_name};
 use esail_estimator::frames;
+use esail_plant::reduced::ReducedPlantConfig;
 use glam::DVec3;
 
 const DAY_S: f64 = 86_400.0;

@@ -4,8 +4,8 @@ mod common;
 
 use common::Loop;
 use esail_bus::{Command, actuators};
-use esail_controllers::reduced::ReducedPlantConfig;
 use esail_controllers::{ControlLaw, LawConfig, Setpoint, SpinRateLaw, law_by_name};
+use esail_plant::reduced::ReducedPlantConfig;
 use glam::DVec3;
 
 fn setpoint(spin: f64) -> Setpoint {

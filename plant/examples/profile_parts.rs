@@ -10,7 +10,7 @@ use std::time::Instant;
 fn main() {
     let cfg = SailConfig::default();
     let plant = Plant::new(&cfg).expect("default sail");
-    let model: &Model = plant.model();
+    let model: &Model = plant.model().expect("an NPFEM model");
     let n = plant.n_nodes();
     println!(
         "nodes {n}, factor non-zeros {}",

@@ -349,7 +349,7 @@ mod tests {
     /// propulsive part (the forces less those without wind) on its own scale.
     fn lanes_agree(cfg: &SailConfig, input: &ActuatorInput, shift_m: DVec3) {
         let plant = Plant::new(cfg).unwrap();
-        let model = plant.model();
+        let model = plant.model().expect("an NPFEM model");
         let n = plant.n_nodes();
         let (mut pos, mut vel) = (vec![DVec3::ZERO; n], vec![DVec3::ZERO; n]);
         plant.positions_rel_hub_m(&mut pos);

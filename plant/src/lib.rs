@@ -54,6 +54,7 @@ pub mod model;
 pub mod orbit;
 pub mod plant;
 pub mod propulsion;
+pub mod reduced;
 pub mod rigid_hub;
 pub mod sparse;
 mod state_out;

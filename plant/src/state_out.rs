@@ -1,9 +1,9 @@
 //! Filling the bus payload [`esail_bus::PlantState`] from the plant, in place.
 
-use crate::plant::Plant;
+use crate::plant::Npfem;
 use esail_bus::PlantState;
 
-impl Plant {
+impl Npfem {
     /// Fill every field of `state` except `header`, `counters`, `watchdog_active` and the
     /// loop-timing fields (the process owns those). Allocation-free: the ~100 KiB payload is written where it lies
     /// (a loaned shared-memory sample). Takes `&mut self` because it re-evaluates the forces

@@ -154,7 +154,7 @@ fn write_state_fills_the_payload_consistently() {
     assert_eq!((state.n_main, state.n_nodes), (12, 85));
     assert_eq!(state.dt_s, 0.01);
     assert_eq!(state.node_pos_rel_hub_m[0], [0.0; 3]);
-    let mesh = &plant.model().mesh;
+    let mesh = &plant.model().unwrap().mesh;
     for t in 0..12 {
         assert_eq!(
             state.ru_pos_rel_hub_m[t],
@@ -221,7 +221,7 @@ fn non_finite_state_is_reported_with_step_and_element_and_not_kept() {
             ..
         }) => {
             assert_eq!(step, 5);
-            let mesh = &plant.model().mesh;
+            let mesh = &plant.model().unwrap().mesh;
             assert!(node < mesh.n_nodes);
             assert!(mesh.node_a[element] as usize == node || mesh.node_b[element] as usize == node);
             let msg = plant.step(&input).unwrap_err().to_string();

@@ -79,7 +79,7 @@ fn total_thrust_at_zero_sail_angle_is_the_force_per_length_times_the_charged_len
     let cfg = SailConfig::default();
     let mut plant = Plant::new(&cfg).unwrap();
     let d = plant.diagnostics();
-    let model = plant.model();
+    let model = plant.model().expect("an NPFEM model");
     let mesh = &model.mesh;
     let mut pos = vec![glam::DVec3::ZERO; plant.n_nodes()];
     plant.positions_rel_hub_m(&mut pos);

@@ -9,14 +9,9 @@
 //! ESAIL_BLESS_GOLDEN=1 cargo test --release -p esail-plant --test golden
 //! ```
 
-#[path = "../src/bin/esail-plant/run_model.rs"]
-#[allow(dead_code)]
-mod run_model;
-
 use esail_bus::PlantState;
-use esail_plant::{ActuatorInput, SailConfig};
+use esail_plant::{ActuatorInput, Plant, SailConfig};
 use glam::DVec3;
-use run_model::PlantKind;
 
 const DIGESTS_FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/digests.txt");
 
@@ -104,7 +99,7 @@ fn exercising_input(cfg: &SailConfig) -> ActuatorInput {
 fn digests_of(model: &str, sail_file: &str, at_steps: &[u64]) -> Vec<String> {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/sails/");
     let cfg = SailConfig::from_toml_file(format!("{path}{sail_file}")).unwrap();
-    let mut plant = PlantKind::new(&cfg).unwrap();
+    let mut plant = Plant::new(&cfg).unwrap();
     let input = exercising_input(&cfg);
     let mut state = Box::new(PlantState::zeroed());
     let mut lines = Vec::new();

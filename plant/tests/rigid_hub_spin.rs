@@ -45,7 +45,7 @@ fn sail_spin_rate(plant: &Plant, axis: DVec3, pos: &mut [DVec3], vel: &mut [DVec
     plant.velocities_rel_hub_m_s(vel);
     let (mut num, mut den) = (0.0, 0.0);
     for t in 0..plant.n_main() {
-        let ru = plant.model().mesh.remote_unit(t);
+        let ru = plant.model().unwrap().mesh.remote_unit(t);
         let b = pos[ru] - axis * axis.dot(pos[ru]);
         num += axis.dot(b.cross(vel[ru]));
         den += b.length_squared();
@@ -90,7 +90,7 @@ fn run(cfg: &SailConfig, gains: Gains, duration_s: f64, sample_s: f64) -> Vec<(f
                 if let Some(k_t) = gains.remote_units {
                     let thrust = (k_t * (DESIRED_RAD_S - sail_rate)).clamp(-limit_n, limit_n);
                     for t in 0..plant.n_main() {
-                        let b = pos[plant.model().mesh.remote_unit(t)];
+                        let b = pos[plant.model().unwrap().mesh.remote_unit(t)];
                         input.ru_force_n[t] = axis.cross(b).normalize_or_zero() * thrust;
                     }
                 }

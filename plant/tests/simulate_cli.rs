@@ -112,3 +112,69 @@ fn simulate_refuses_a_bad_duration() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--duration-s"));
 }
+
+#[test]
+fn simulate_runs_the_reduced_model_with_the_same_columns() {
+    let out = tempfile::tempdir().unwrap();
+    let status = Command::new(BIN)
+        .args([
+            "simulate",
+            "--config",
+            &sail("reduced.toml"),
+            "--duration-s",
+            "20",
+            "--every-s",
+            "5",
+        ])
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let csv = std::fs::read_to_string(out.path().join("timeseries.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 1 + 5, "header and rows at 0, 5, 10, 15, 20 s");
+    let npfem = std::fs::read_to_string(sail("default.toml")).unwrap();
+    let n_main = esail_plant::SailConfig::from_toml_str(&npfem, "default.toml")
+        .unwrap()
+        .mesh
+        .main_tethers;
+    let header: Vec<&str> = lines[0].split(',').collect();
+    for column in [
+        "t_s".to_string(),
+        "sail_angle_deg".into(),
+        "clock_angle_deg".into(),
+        "spin_rate_rad_s".into(),
+        format!("coning_deg_{n_main}"),
+        format!("tension_main_root_n_{n_main}"),
+        "energy_internal_j".into(),
+        "thrust_n".into(),
+    ] {
+        assert!(header.contains(&column.as_str()), "missing column {column}");
+    }
+    // The rigid disc has no rigid hub of its own: no hub columns.
+    assert!(!header.iter().any(|c| c.starts_with("hub_")), "{header:?}");
+    let column = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    for line in &lines[1..] {
+        let fields: Vec<&str> = line.split(',').collect();
+        assert_eq!(fields.len(), header.len());
+        // The disc keeps its spin axis (no input): α = 30° and δ = 90° but for the orbital
+        // frame's turn (2e-7 rad/s, 2e-4° in 20 s), Ω = 0.004 rad/s.
+        let value = |name: &str| fields[column(name)].parse::<f64>().unwrap();
+        assert!((value("sail_angle_deg") - 30.0).abs() < 1e-3, "{line}");
+        assert!((value("clock_angle_deg") - 90.0).abs() < 1e-3, "{line}");
+        assert!((value("spin_rate_rad_s") - 0.004).abs() < 1e-9, "{line}");
+        assert_eq!(value(&format!("tension_main_root_n_{n_main}")), 0.0);
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.path().join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["steps"], 200);
+    assert_eq!(summary["nodes"], n_main + 1);
+    assert!(summary["equilibrium"].is_null());
+    assert_eq!(summary["recenterings"], 0);
+}

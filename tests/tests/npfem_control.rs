@@ -9,10 +9,10 @@
 
 use esail_bus::{Command, Estimate, PlantState};
 use esail_controllers::config::GyroscopicTerm;
-use esail_controllers::reduced::{ReducedPlant, ReducedPlantConfig};
 use esail_controllers::{Actuation, ControlLaw, LawConfig, Setpoint, law_by_name};
 use esail_estimator::{Estimator, EstimatorConfig, frames};
 use esail_plant::actuation::ActuationLimits;
+use esail_plant::reduced::{ReducedPlant, ReducedPlantConfig};
 use esail_plant::{ActuatorInput, Plant, SailConfig, validate_command};
 
 const DAY_S: f64 = 86_400.0;
@@ -117,7 +117,7 @@ fn reduced_sail_angle_after(
         estimate.header = state.header;
         law.compute(&estimate, setpoint, &mut cmd);
         assert!(plant.apply(&cmd));
-        plant.step();
+        plant.step().unwrap();
     }
     plant.sail_clock().0.to_degrees()
 }

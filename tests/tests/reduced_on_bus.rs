@@ -1,7 +1,8 @@
 //! The reduced-order model as the plant process's model (`model = "reduced"`,
 //! configs/sails/reduced.toml): the sliding-mode law with remote-unit thrust, run through the
 //! bus in lockstep, drives the sail angle from 30° towards 55° (scenario 1 of physics.md §7)
-//! exactly as the same law on `ReducedPlant` in one process with the bus's tick semantics —
+//! exactly as the same law on `esail_plant::Plant` (the same reduced model) in one process
+//! with the bus's tick semantics —
 //! the comparison the study makes between its reduced and NPFEM models (Figures 7-17/7-18)
 //! needs the reduced model behind the same bus as the NPFEM one.
 
@@ -10,11 +11,10 @@ use esail_bus::schedule::{DelayLine, TickSchedule};
 use esail_bus::{
     Command, ControlKind, Estimate, Header, Phase, PlantState, ProcessKind, SourceRef,
 };
-use esail_controllers::config::{Limits, SailModel};
-use esail_controllers::reduced::{ReducedPlant, ReducedPlantConfig};
 use esail_controllers::{LawConfig, Setpoint, law_by_name};
 use esail_estimator::{Estimator, EstimatorConfig, frames};
-use esail_plant::{ActuationLimits, ActuatorInput, SailConfig, validate_command};
+use esail_plant::reduced::ReducedPlantConfig;
+use esail_plant::{ActuationLimits, ActuatorInput, Plant, SailConfig, validate_command};
 use esail_tests::harness::Harness;
 use esail_tests::in_process::physics_digest;
 use esail_tests::procs::workspace_root;
@@ -36,37 +36,12 @@ fn sail_path() -> String {
         .to_string()
 }
 
-/// The reduced plant the sail file describes, built here from the documented mapping
-/// (`esail_plant::config::PlantModel::Reduced`), independently of the plant process.
+/// The reduced plant's settings the sail file describes (the library's translation, which
+/// the plant process and `esail_plant::Plant` use).
 fn reduced_config(sail: &SailConfig) -> ReducedPlantConfig {
-    let model = SailModel {
-        n_main: sail.mesh.main_tethers,
-        tether_length_m: sail.main_tether.length_m,
-        remote_unit_mass_kg: sail.masses.remote_unit_kg,
-        aux_tether_mass_kg: sail.aux_length_m() * sail.aux_tether.linear_density_kg_m,
-        tether_density_kg_m: sail.main_tether.linear_density_kg_m,
-        spin_rate_rad_s: sail.initial.spin_rate_rad_s,
-        mu_sun_m3_s2: esail_plant::math::MU_SUN_M3_S2,
-        solar_wind_speed_m_s: sail.solar_wind.speed_m_s,
-        // `propulsion.model = "none"`: no voltage force.
-        electron_density_1au_m3: 0.0,
-        wind_potential_v: sail.propulsion.wind_potential_v,
-        baseline_voltage_v: sail.propulsion.voltage_v,
-    };
-    ReducedPlantConfig {
-        model,
-        limits: Limits {
-            ru_force_n: sail.actuators.max_thrust_n,
-            hub_torque_nm: sail.actuators.max_hub_torque_nm,
-            voltage_min_v: sail.actuators.min_voltage_v,
-            voltage_max_v: sail.actuators.max_voltage_v,
-        },
-        initial_sail_angle_deg: sail.initial.sail_angle_deg,
-        initial_clock_angle_deg: sail.initial.clock_angle_deg,
-        initial_psi_deg: None,
-        orbit_radius_m: sail.initial.orbit_radius_au * esail_plant::math::AU_M,
-        dt_s: sail.integrator.dt_s,
-    }
+    let (cfg, warnings) = ReducedPlantConfig::from_sail(sail);
+    assert!(warnings.is_empty(), "{warnings:?}");
+    cfg
 }
 
 fn setpoint() -> Setpoint {
@@ -109,7 +84,8 @@ fn sail_angle_deg(s: &PlantState) -> f64 {
 /// Plant → estimator → SMC → plant in one process, with the lockstep tick semantics of the
 /// plant process (tests/src/in_process.rs): command of state k in force from tick k.
 fn in_process_run(sail: &SailConfig, duration_s: f64) -> Vec<Summary> {
-    let mut plant = ReducedPlant::new(&reduced_config(sail)).unwrap();
+    let mut plant = Plant::new(sail).unwrap();
+    assert!(plant.reduced().is_some(), "{sail:?}");
     let schedule = TickSchedule::new(plant.dt_s(), 10.0, 0).unwrap();
     let limits = ActuationLimits::from_config(sail);
     let safe = ActuatorInput::safe(sail);
@@ -175,8 +151,7 @@ fn in_process_run(sail: &SailConfig, duration_s: f64) -> Vec<Summary> {
             &active
         };
         for _ in 0..steps {
-            plant.set_input(&input.ru_force_n, &input.voltage_v, input.hub_torque_nm);
-            plant.step();
+            plant.step(input).unwrap();
         }
     }
     states

@@ -1,10 +1,7 @@
 //! The reduced-order attitude model (physics.md §5): the model the sliding-mode law is
-//! derived from ([`ReducedModel`]) and a plant built on it ([`ReducedPlant`]).
+//! derived from ([`ReducedModel`]). The plant built on it is `esail_plant::reduced::ReducedPlant`
+//! (and `esail_plant::Plant` with `model = "reduced"`).
 
 mod model;
-mod plant;
-#[cfg(test)]
-mod set_input_tests;
 
 pub use model::ReducedModel;
-pub use plant::{ReducedPlant, ReducedPlantConfig, ReducedPlantError};

@@ -2,9 +2,9 @@
 #![allow(dead_code)]
 
 use esail_bus::{Command, Estimate, PlantState};
-use esail_controllers::reduced::{ReducedPlant, ReducedPlantConfig};
 use esail_controllers::{ControlLaw, Setpoint};
 use esail_estimator::{Estimator, EstimatorConfig};
+use esail_plant::reduced::{ReducedPlant, ReducedPlantConfig};
 
 /// One in-process closed loop.
 pub struct Loop {
@@ -56,7 +56,7 @@ impl Loop {
             "law produced a rejected command"
         );
         for _ in 0..self.steps_per_tick {
-            self.plant.step();
+            self.plant.step().unwrap();
         }
         self.ticks += 1;
     }

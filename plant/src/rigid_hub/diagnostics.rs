@@ -4,7 +4,7 @@
 
 use crate::dynamics::ForceTotals;
 use crate::math::DVec3;
-use crate::plant::Plant;
+use crate::plant::Npfem;
 
 /// What the rigid-hub model can tell about the hub. Allocates (the libration per tether):
 /// for logs and checks, not for the hot loop ([`HubLoadsNow`] and the bus state are
@@ -60,7 +60,7 @@ pub struct HubLoadsNow {
     pub applied_torque_nm: DVec3,
 }
 
-impl Plant {
+impl Npfem {
     /// The loads on the rigid hub and the sail at the current state; `None` for the lumped
     /// hub. Allocation-free; evaluates the forces twice (uncharged, then charged: their
     /// difference is the propulsive nodal force), which leaves the charged evaluation's
@@ -151,7 +151,7 @@ impl Plant {
     }
 }
 
-impl Plant {
+impl Npfem {
     /// Hub angular velocity in the hub frame (z along the hub axis), rad/s; `None` for the
     /// lumped hub. Cheap (no force evaluation): for control loops.
     pub fn hub_angular_velocity_rad_s(&self) -> Option<DVec3> {
@@ -192,7 +192,7 @@ fn libration_rad(
         .atan2(radial.dot(inplane))
 }
 
-impl Plant {
+impl Npfem {
     /// Fill the rigid-hub fields of the bus state (`rigid_hub`, `hub_axis`,
     /// `hub_angular_velocity_hub_rad_s`, `nutation_rad` about `spin_axis`, `libration_rad`,
     /// and `loads`, from [`Plant::evaluate_with_hub_loads`]); zeros for the lumped hub.
@@ -239,7 +239,7 @@ fn angle_rad(a: DVec3, b: DVec3) -> f64 {
     a.cross(b).length().atan2(a.dot(b))
 }
 
-impl Plant {
+impl Npfem {
     /// With the rigid hub, complete the NPFEM invariants of the current state: the hub's
     /// rotation added to the angular momentum and the kinetic energy, and the strain energy
     /// taken with the roots at the attachment points. Reads the attachment points placed by

@@ -19,13 +19,13 @@ use crate::equilibrium::{
 use crate::integrator::Rk4;
 use crate::math::{DMat3, DVec3};
 use crate::model::Model;
-use crate::plant::{Plant, PlantError};
+use crate::plant::{Npfem, PlantError};
 use glam::DQuat;
 use nalgebra::DVector;
 
 /// Give `plant` (just built by the NPFEM constructor from a `rigid-hub` config) its rigid
 /// hub, and place the sail in the rigid-hub initial state.
-pub(crate) fn attach(plant: &mut Plant) -> Result<(), PlantError> {
+pub(crate) fn attach(plant: &mut Npfem) -> Result<(), PlantError> {
     let cfg = plant.cfg.clone();
     let spin = cfg.initial.spin_rate_rad_s;
     let r_s = cfg.hub.attachment_radius_m;

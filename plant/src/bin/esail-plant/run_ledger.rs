@@ -5,15 +5,11 @@
 use esail_bus::events::TimedEvents;
 use esail_bus::schedule::{DelayLine, TickSchedule, Watchdog, WatchdogTransition};
 use esail_bus::{BenchControl, Command, CommandTiming, ControlKind, PlantCounters, PlantState};
-use esail_plant::{ActuationLimits, ActuatorInput, SailConfig, validate_command};
-
-#[path = "run_model.rs"]
-mod model;
-use model::PlantKind;
+use esail_plant::{ActuationLimits, ActuatorInput, Plant, SailConfig, validate_command};
 
 /// The model with its inputs, or nothing in echo mode.
 pub struct Model {
-    pub plant: PlantKind,
+    pub plant: Plant,
     pub limits: ActuationLimits,
     pub safe: ActuatorInput,
     pub active: ActuatorInput,
@@ -48,6 +44,16 @@ pub struct Ledger {
     line: DelayLine<Command>,
 }
 
+/// The plant `cfg.model` names; warns once on stderr about each sail-file setting the model
+/// cannot honour.
+fn new_plant(cfg: &SailConfig) -> anyhow::Result<Plant> {
+    let plant = Plant::new(cfg)?;
+    for warning in plant.warnings() {
+        eprintln!("esail-plant: warning: {warning}");
+    }
+    Ok(plant)
+}
+
 impl Ledger {
     pub fn new(
         config: Option<&SailConfig>,
@@ -58,7 +64,7 @@ impl Ledger {
     ) -> anyhow::Result<Ledger> {
         let model = match (config, echo) {
             (Some(cfg), false) => Some(Model {
-                plant: PlantKind::new(cfg)?,
+                plant: new_plant(cfg)?,
                 limits: ActuationLimits::from_config(cfg),
                 safe: ActuatorInput::safe(cfg),
                 active: ActuatorInput::safe(cfg),

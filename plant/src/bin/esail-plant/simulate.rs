@@ -165,13 +165,16 @@ pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
     let mut csv = std::io::BufWriter::new(csv);
     let built = Instant::now();
     let mut plant = Plant::new(&cfg).with_context(|| format!("sail {}", args.config.display()))?;
+    for warning in plant.warnings() {
+        eprintln!("esail-plant: warning: {warning}");
+    }
     let setup_s = built.elapsed().as_secs_f64();
     let input = ActuatorInput::safe(&cfg);
     let dt = plant.dt_s();
     let total = ((args.duration_s / dt).round() as u64).max(1);
     let every = ((args.every_s / dt).round() as u64).max(1);
     let first = plant.diagnostics();
-    let hub_columns = if plant.hub_torque_supported() {
+    let hub_columns = if plant.hub_body().is_some() {
         hub_header(plant.n_main())
     } else {
         String::new()

@@ -34,15 +34,15 @@ fn set_input_is_bit_identical_to_apply_within_the_limits() {
         DVec3::from_array(c.hub_torque_nm),
     );
     for _ in 0..200 {
-        by_command.step();
-        by_input.step();
+        by_command.step().unwrap();
+        by_input.step().unwrap();
     }
     assert_eq!(by_command.euler(), by_input.euler());
     assert_eq!(by_command.euler_rate(), by_input.euler_rate());
     // The input really acted: the attitude left its torque-free course.
     let mut free = ReducedPlant::new(&cfg).unwrap();
     for _ in 0..200 {
-        free.step();
+        free.step().unwrap();
     }
     assert!((free.euler() - by_input.euler()).length() > 1e-9);
 }
@@ -77,8 +77,8 @@ fn wind_override_scales_the_voltage_torque_and_clears() {
         p.set_solar_wind_speed(speed);
         p.set_input(&[], &voltages, DVec3::ZERO);
         for _ in 0..50 {
-            p.step();
-            free.step();
+            p.step().unwrap();
+            free.step().unwrap();
         }
         (p.euler_rate() - free.euler_rate()).length()
     };
