@@ -15,7 +15,7 @@ use std::path::PathBuf;
 #[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
 pub struct SailConfig {
     /// Plant model: `npfem` (lumped-mass hub, default), `rigid-hub` (physics.md §4) or
-    /// `reduced` (the rigid disc of §5, plant process only: see [`PlantModel::Reduced`]).
+    /// `reduced` (the rigid disc of §5: see [`PlantModel::Reduced`]).
     pub model: PlantModel,
     /// The rigid hub of `model = "rigid-hub"` (ignored by `npfem`).
     pub hub: HubConfig,

@@ -4,6 +4,12 @@
 //! factored once, Sun gravity in tidal form relative to a reference orbit, the propulsive
 //! force of the solar wind, fixed-step RK4.
 //!
+//! [`Plant`] runs it and the two other models of the bench behind one API, as the sail
+//! config's `model` names: `npfem` (lumped hub), `rigid-hub` (the tethers on a rigid hub with
+//! attitude dynamics, physics.md §4, [`rigid_hub`]) and `reduced` (the reduced-order rigid disc
+//! of §5, [`reduced`]). All three step through one fixed-step RK4 integrator
+//! ([`integrator::Rk4`] over the [`integrator::Dynamics`] trait).
+//!
 //! No IO except reading a config file: the `esail-plant` binary adapts it to the bus.
 //!
 //! Choices made where physics.md leaves room (each documented in its module):

@@ -13,15 +13,16 @@ pub enum PlantModel {
     /// The NPFEM tethers on a rigid cylindrical hub with attitude dynamics (section 4).
     RigidHub,
     /// The reduced-order rigid axisymmetric disc of physics.md section 5
-    /// (`esail_controllers::reduced::ReducedPlant`). It runs only in the plant process
-    /// (`esail-plant run`); [`crate::Plant::new`] refuses it. From this file it takes N
+    /// ([`crate::reduced::ReducedPlant`], behind [`crate::Plant`] like the NPFEM models;
+    /// [`crate::reduced::ReducedPlantConfig::from_sail`] is the translation). From this file it takes N
     /// (`mesh.main-tethers`), L, the main-tether density, the remote-unit mass and the
     /// auxiliary-tether mass (length × density, if `mesh.aux-tethers`) for J and I_z = 2J,
     /// the spin rate, the initial sail and clock angles, the orbit radius, the baseline
     /// voltage, V_w, n₀ and the constant wind speed of the `simplified` voltage force
     /// (`propulsion.model = "none"` turns that force off; `pic` is replaced by
     /// `simplified`), the actuator limits and dt. It ignores the rest: elasticity, mesh
-    /// resolution, initial shape and coning, spin phase, the hub section, wind profiles.
+    /// resolution, initial shape and coning, spin phase, the hub section, wind profiles
+    /// ([`crate::Plant::warnings`] names those set).
     Reduced,
 }
 
