@@ -72,6 +72,8 @@ pub enum PlantError {
 #[derive(Debug, Clone)]
 pub struct Plant {
     body: Body,
+    /// The actuator faults, applied on every model's input.
+    faults: Faults,
 }
 
 /// The model behind a [`Plant`].
@@ -81,12 +83,12 @@ enum Body {
     Reduced(Box<ReducedRun>),
 }
 
-/// The reduced plant with what the NPFEM plant keeps itself: config, faults, applied input.
+/// The reduced plant with what the NPFEM plant keeps itself: config, applied input.
 #[derive(Debug, Clone)]
 struct ReducedRun {
     cfg: SailConfig,
     plant: ReducedPlant,
-    faults: Faults,
+    /// The input applied in the last step (faults included).
     applied: ActuatorInput,
     warnings: Vec<ReducedWarning>,
 }
@@ -97,21 +99,13 @@ impl ReducedRun {
         Ok(ReducedRun {
             cfg: cfg.clone(),
             plant: ReducedPlant::new(&reduced)?,
-            faults: Faults::none(cfg.mesh.main_tethers),
             applied: ActuatorInput::safe(cfg),
             warnings,
         })
     }
 
-    fn step(&mut self, input: &ActuatorInput) -> Result<(), PlantError> {
-        let n_main = self.plant.n_main();
-        if input.n_main() != n_main || input.ru_force_n.len() != n_main {
-            return Err(PlantError::InputSize {
-                expected: n_main,
-                got: input.n_main(),
-            });
-        }
-        self.faults.apply(input, &mut self.applied);
+    /// One step with `self.applied`.
+    fn step(&mut self) -> Result<(), PlantError> {
         let a = &self.applied;
         self.plant
             .set_input(&a.ru_force_n, &a.voltage_v, a.hub_torque_nm);
@@ -163,7 +157,8 @@ impl Plant {
             PlantModel::Reduced => Body::Reduced(Box::new(ReducedRun::new(cfg)?)),
             PlantModel::Npfem | PlantModel::RigidHub => Body::Npfem(Box::new(Npfem::new(cfg)?)),
         };
-        Ok(Plant { body })
+        let faults = Faults::none(cfg.mesh.main_tethers);
+        Ok(Plant { body, faults })
     }
 
     /// The NPFEM models' state (`None` for the reduced model).
@@ -177,9 +172,22 @@ impl Plant {
     /// One RK4 step of dt with `input` (faults applied on top). On a non-finite result the
     /// state stays that before the step and the error names the step and an element.
     pub fn step(&mut self, input: &ActuatorInput) -> Result<(), PlantError> {
+        let n_main = self.n_main();
+        if input.n_main() != n_main || input.ru_force_n.len() != n_main {
+            return Err(PlantError::InputSize {
+                expected: n_main,
+                got: input.n_main(),
+            });
+        }
         match &mut self.body {
-            Body::Npfem(p) => p.step(input),
-            Body::Reduced(r) => r.step(input),
+            Body::Npfem(p) => {
+                self.faults.apply(input, &mut p.applied);
+                p.step()
+            }
+            Body::Reduced(r) => {
+                self.faults.apply(input, &mut r.applied);
+                r.step()
+            }
         }
     }
 
@@ -283,18 +291,12 @@ impl Plant {
 
     /// The active actuator faults.
     pub fn faults(&self) -> &Faults {
-        match &self.body {
-            Body::Npfem(p) => &p.faults,
-            Body::Reduced(r) => &r.faults,
-        }
+        &self.faults
     }
 
     /// Change the actuator faults (applied from the next step).
     pub fn faults_mut(&mut self) -> &mut Faults {
-        match &mut self.body {
-            Body::Npfem(p) => &mut p.faults,
-            Body::Reduced(r) => &mut r.faults,
-        }
+        &mut self.faults
     }
 
     /// Whether the hub torque input acts: `true` with `model = "rigid-hub"` (physics.md §4)
@@ -481,8 +483,8 @@ pub(crate) struct Npfem {
     pub(crate) dt_s: f64,
     pub(crate) wind: SolarWind,
     pub(crate) wind_override_m_s: Option<f64>,
-    pub(crate) faults: Faults,
-    /// The input really applied in the last step (faults included).
+    /// The input really applied in the last step (faults included): [`Plant::step`] writes
+    /// it, the steps and the evaluations at the current state read it.
     pub(crate) applied: ActuatorInput,
     pub(crate) scratch: Scratch,
     /// The RK4 integrator and its stage buffers (the work length of the model).
@@ -530,7 +532,6 @@ impl Npfem {
             dt_s: cfg.integrator.dt_s,
             wind: SolarWind::from_config(&cfg.solar_wind),
             wind_override_m_s: None,
-            faults: Faults::none(cfg.mesh.main_tethers),
             applied: ActuatorInput::safe(cfg),
             scratch: Scratch::new(&model),
             rk4: Rk4::new(n_nodes, n_nodes),
@@ -545,17 +546,9 @@ impl Npfem {
         Ok(plant)
     }
 
-    /// One RK4 step of dt with `input` (faults applied on top). On a non-finite result the
-    /// state stays that before the step and the error names the step and an element.
-    pub fn step(&mut self, input: &ActuatorInput) -> Result<(), PlantError> {
-        let n_main = self.model.mesh.n_main;
-        if input.n_main() != n_main || input.ru_force_n.len() != n_main {
-            return Err(PlantError::InputSize {
-                expected: n_main,
-                got: input.n_main(),
-            });
-        }
-        self.faults.apply(input, &mut self.applied);
+    /// One RK4 step of dt with `self.applied`. On a non-finite result the state stays that
+    /// before the step and the error names the step and an element.
+    pub fn step(&mut self) -> Result<(), PlantError> {
         let h = self.dt_s;
         let t0 = self.time_s();
         let ctx = StepContext::new(
