@@ -1,5 +1,7 @@
-//! Control laws of the E-sail study (physics.md §7), the torque → actuator mappings and the
-//! reduced-order attitude model (§5). No IO: the `esail-controller` process wires a law to
+//! Control laws of the E-sail study (physics.md §7) and the torque → actuator mappings (the
+//! reduced-order attitude model of §5 the laws are derived from, its sail parameters and the
+//! frames are `esail_geometry`'s; the plant built on that model is `esail_plant::reduced`,
+//! which the closed-loop tests of this crate run the laws on). No IO: the `esail-controller` process wires a law to
 //! the bus, and the in-process closed loop runs exactly the same code.
 //!
 //! ```
@@ -25,7 +27,6 @@ pub mod geometry;
 mod laws;
 pub mod mapping;
 pub mod math;
-pub mod reduced;
 
 pub use config::{Actuation, LawConfig, LawError};
 pub use laws::{OpenLoopLaw, SailAnglePdLaw, SlidingModeLaw, SpinRateLaw};

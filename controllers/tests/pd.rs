@@ -6,7 +6,7 @@ use common::{Loop, estimate_at, run_attitude, setpoint_deg};
 use esail_bus::{Command, actuators};
 use esail_controllers::mapping::thrust_torque;
 use esail_controllers::{ControlLaw, LawConfig, SailAnglePdLaw, law_by_name};
-use esail_estimator::frames;
+use esail_geometry::frames;
 use esail_plant::reduced::ReducedPlantConfig;
 use glam::DVec3;
 

@@ -5,10 +5,9 @@ mod common;
 
 use common::{Loop, estimate_at, run_attitude, setpoint_deg};
 use esail_bus::Command;
-use esail_controllers::config::{GyroscopicTerm, SailModel};
-use esail_controllers::reduced::ReducedModel;
+use esail_controllers::config::GyroscopicTerm;
 use esail_controllers::{Actuation, LawConfig, SlidingModeLaw, law_by_name};
-use esail_estimator::frames;
+use esail_geometry::{ReducedModel, SailModel, frames};
 use esail_plant::reduced::ReducedPlantConfig;
 use glam::DVec3;
 

@@ -443,7 +443,7 @@ impl Plant {
 
     /// Orbital rate √(μ/r³) at the hub's distance, rad/s.
     pub fn orbital_rate_rad_s(&self) -> f64 {
-        esail_estimator::frames::orbital_rate_rad_s(
+        esail_geometry::frames::orbital_rate_rad_s(
             MU_SUN_M3_S2,
             self.hub_position_helio_m().length(),
         )

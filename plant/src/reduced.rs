@@ -14,10 +14,9 @@ use crate::config::{ActuatorLimits, ForceModelKind, SailConfig, WindProfileKind}
 use crate::integrator::{Dynamics, NonFiniteNode, Rk4, Stage};
 use crate::math::{AU_M, DMat3, DVec3, MU_SUN_M3_S2};
 use esail_bus::{Command, MAX_MAIN_TETHERS, PlantState, actuators};
-use esail_controllers::config::SailModel;
-use esail_controllers::mapping::{simplified_force_per_volt, torque_per_volt};
-use esail_controllers::reduced::ReducedModel;
-use esail_estimator::frames;
+use esail_geometry::frames;
+use esail_geometry::voltage_force::{simplified_force_per_volt, torque_per_volt};
+use esail_geometry::{ReducedModel, SailModel};
 use std::f64::consts::PI;
 
 #[cfg(test)]

@@ -12,7 +12,8 @@ use esail_bus::{
     Command, ControlKind, Estimate, Header, Phase, PlantState, ProcessKind, SourceRef,
 };
 use esail_controllers::{LawConfig, Setpoint, law_by_name};
-use esail_estimator::{Estimator, EstimatorConfig, frames};
+use esail_estimator::{Estimator, EstimatorConfig};
+use esail_geometry::frames;
 use esail_plant::reduced::ReducedPlantConfig;
 use esail_plant::{ActuationLimits, ActuatorInput, Plant, SailConfig, validate_command};
 use esail_tests::harness::Harness;
