@@ -3,7 +3,7 @@
 //! [`Rk4`] owns the stage buffers (allocated once) and steps any model through the
 //! [`Dynamics`] trait. The state is second order, x'' = a(t, x, x'), on a list of 3-vectors
 //! (the NPFEM nodes, or the reduced model's Euler angles), plus a small first-order part
-//! ([`Dynamics::Extra`], the rigid hub's attitude) carried through the same stages.
+//! ([`Dynamics::Extra`], e.g. the rigid hub's attitude) carried through the same stages.
 //!
 //! One step from (x₀, v₀, e₀) at t₀ with step h, for stages s = 0..4 at times
 //! t₀ + (0, h/2, h/2, h) and weights (1, 2, 2, 1):
@@ -36,7 +36,6 @@
 //! ```
 
 use crate::math::DVec3;
-use glam::DVec4;
 
 /// One RK4 stage: its index (0 to 3) and time, s.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,34 +64,6 @@ impl ExtraState for () {
     #[inline(always)]
     fn element_sum(self) -> f64 {
         0.0
-    }
-}
-
-/// An attitude: quaternion components (x, y, z, w, not normalised during the stages) and
-/// body rates, rad/s (the rigid hub's first-order state).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Attitude {
-    /// Quaternion (hub frame → S) as a 4-vector.
-    pub q: DVec4,
-    /// Angular velocity in the hub frame, rad/s.
-    pub omega: DVec3,
-}
-
-impl ExtraState for Attitude {
-    const ZERO: Self = Attitude {
-        q: DVec4::ZERO,
-        omega: DVec3::ZERO,
-    };
-    #[inline(always)]
-    fn add_scaled(self, f: f64, slope: Self) -> Self {
-        Attitude {
-            q: self.q + f * slope.q,
-            omega: self.omega + f * slope.omega,
-        }
-    }
-    #[inline(always)]
-    fn element_sum(self) -> f64 {
-        self.q.element_sum() + self.omega.element_sum()
     }
 }
 

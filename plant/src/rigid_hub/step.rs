@@ -6,7 +6,7 @@ use super::{HubForces, RigidHub};
 use crate::actuation::ActuatorInput;
 use crate::dynamics::StepContext;
 use crate::forces::ForceTotals;
-use crate::integrator::{Attitude, Dynamics, Stage};
+use crate::integrator::{Dynamics, ExtraState, Stage};
 use crate::math::{DMat3, DVec3, MU_SUN_M3_S2};
 use crate::model::Model;
 use crate::tidal::TidalFrame;
@@ -77,6 +77,34 @@ impl HubForces {
             3.0 * MU_SUN_M3_S2 / (distance * distance * distance) * u.cross(inertia * u);
         loads.applied_nm = self.body.clamp_torque(input.hub_torque_nm);
         (totals, loads)
+    }
+}
+
+/// An attitude: quaternion components (x, y, z, w, not normalised during the stages) and
+/// body rates, rad/s (the rigid hub's first-order state).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Attitude {
+    /// Quaternion (hub frame → S) as a 4-vector.
+    pub q: DVec4,
+    /// Angular velocity in the hub frame, rad/s.
+    pub omega: DVec3,
+}
+
+impl ExtraState for Attitude {
+    const ZERO: Self = Attitude {
+        q: DVec4::ZERO,
+        omega: DVec3::ZERO,
+    };
+    #[inline(always)]
+    fn add_scaled(self, f: f64, slope: Self) -> Self {
+        Attitude {
+            q: self.q + f * slope.q,
+            omega: self.omega + f * slope.omega,
+        }
+    }
+    #[inline(always)]
+    fn element_sum(self) -> f64 {
+        self.q.element_sum() + self.omega.element_sum()
     }
 }
 
