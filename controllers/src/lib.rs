@@ -27,6 +27,8 @@ pub mod geometry;
 mod laws;
 pub mod mapping;
 pub mod math;
+mod serve;
+pub use serve::LawResponder;
 
 pub use config::{Actuation, LawConfig, LawError};
 pub use laws::{OpenLoopLaw, SailAnglePdLaw, SlidingModeLaw, SpinRateLaw};

@@ -64,6 +64,7 @@ pub mod reduced;
 pub mod rigid_hub;
 pub mod sparse;
 mod state_out;
+pub mod ticks;
 pub mod tidal;
 pub mod validation;
 pub mod wind;
