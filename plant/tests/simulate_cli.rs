@@ -8,14 +8,15 @@ fn sail(name: &str) -> String {
     format!("{}/../configs/sails/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
-#[test]
-fn simulate_writes_the_timeseries_and_the_summary() {
+/// Runs `simulate` on a shipped sail for 20 s with a row every 5 s; the output folder and its
+/// `timeseries.csv`.
+fn simulate_20_s(sail_file: &str) -> (tempfile::TempDir, String) {
     let out = tempfile::tempdir().unwrap();
     let status = Command::new(BIN)
         .args([
             "simulate",
             "--config",
-            &sail("small.toml"),
+            &sail(sail_file),
             "--duration-s",
             "20",
             "--every-s",
@@ -31,6 +32,12 @@ fn simulate_writes_the_timeseries_and_the_summary() {
         String::from_utf8_lossy(&status.stderr)
     );
     let csv = std::fs::read_to_string(out.path().join("timeseries.csv")).unwrap();
+    (out, csv)
+}
+
+#[test]
+fn simulate_writes_the_timeseries_and_the_summary() {
+    let (out, csv) = simulate_20_s("small.toml");
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 1 + 5, "header and rows at 0, 5, 10, 15, 20 s");
     let header: Vec<&str> = lines[0].split(',').collect();
@@ -115,27 +122,7 @@ fn simulate_refuses_a_bad_duration() {
 
 #[test]
 fn simulate_runs_the_reduced_model_with_the_same_columns() {
-    let out = tempfile::tempdir().unwrap();
-    let status = Command::new(BIN)
-        .args([
-            "simulate",
-            "--config",
-            &sail("reduced.toml"),
-            "--duration-s",
-            "20",
-            "--every-s",
-            "5",
-        ])
-        .arg("--out")
-        .arg(out.path())
-        .output()
-        .unwrap();
-    assert!(
-        status.status.success(),
-        "{}",
-        String::from_utf8_lossy(&status.stderr)
-    );
-    let csv = std::fs::read_to_string(out.path().join("timeseries.csv")).unwrap();
+    let (out, csv) = simulate_20_s("reduced.toml");
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 1 + 5, "header and rows at 0, 5, 10, 15, 20 s");
     let npfem = std::fs::read_to_string(sail("default.toml")).unwrap();
