@@ -13,9 +13,10 @@
 
 use crate::actuation::ActuatorInput;
 use crate::config::{ForceModelKind, GravityModel};
-use crate::dynamics::{ForceTotals, Model, TidalFrame};
 use crate::math::DVec3;
+use crate::model::Model;
 use crate::propulsion::{ForceCoefficients, scale_exponent};
+use crate::tidal::TidalFrame;
 
 mod at;
 mod elastic;
@@ -24,6 +25,15 @@ mod one_by_one;
 
 use elastic::ElasticLanes;
 use lanes::{ElementOut, Lanes3, LawConstants, MainLanes};
+
+/// What one force evaluation also reports.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ForceTotals {
+    /// Total propulsive force, N.
+    pub thrust_n: DVec3,
+    /// Number of slack elements.
+    pub slack_elements: u32,
+}
 
 /// Work space of the force evaluation, allocated once per plant.
 #[derive(Debug, Clone)]
@@ -339,7 +349,7 @@ mod tests {
     /// propulsive part (the forces less those without wind) on its own scale.
     fn lanes_agree(cfg: &SailConfig, input: &ActuatorInput, shift_m: DVec3) {
         let plant = Plant::new(cfg).unwrap();
-        let model = plant.model();
+        let model = plant.model().expect("an NPFEM model");
         let n = plant.n_nodes();
         let (mut pos, mut vel) = (vec![DVec3::ZERO; n], vec![DVec3::ZERO; n]);
         plant.positions_rel_hub_m(&mut pos);

@@ -4,12 +4,18 @@
 //! factored once, Sun gravity in tidal form relative to a reference orbit, the propulsive
 //! force of the solar wind, fixed-step RK4.
 //!
+//! [`Plant`] runs it and the two other models of the bench behind one API, as the sail
+//! config's `model` names: `npfem` (lumped hub), `rigid-hub` (the tethers on a rigid hub with
+//! attitude dynamics, physics.md §4, [`rigid_hub`]) and `reduced` (the reduced-order rigid disc
+//! of §5, [`reduced`]). All three step through one fixed-step RK4 integrator
+//! ([`integrator::Rk4`] over the [`integrator::Dynamics`] trait).
+//!
 //! No IO except reading a config file: the `esail-plant` binary adapts it to the bus.
 //!
 //! Choices made where physics.md leaves room (each documented in its module):
 //! - positions are integrated relative to a reference Keplerian orbit whose heliocentric
 //!   state is carried in compensated (double-f64) sums and re-centred on the hub now and
-//!   then ([`orbit`], [`plant`]); gravity enters in tidal form ([`dynamics::TidalFrame`]);
+//!   then ([`orbit`], [`plant`]); gravity enters in tidal form ([`tidal::TidalFrame`]);
 //! - gravity is by default evaluated at the nodes and interpolated over the elements
 //!   (`mesh.gravity = "nodal"`), which equals the Gauss quadrature of 3.42 to 1e-18 m/s²;
 //!   `"quadrature"` is the literal element quadrature (a test checks they agree);
@@ -46,16 +52,20 @@ pub mod dynamics;
 pub mod equilibrium;
 pub mod forces;
 pub mod initial;
+pub mod integrator;
 pub mod invariants;
 pub mod math;
 pub mod mesh;
+pub mod model;
 pub mod orbit;
 pub mod plant;
 pub mod propulsion;
+pub mod reduced;
 pub mod rigid_hub;
 pub mod sparse;
 mod state_out;
 pub mod ticks;
+pub mod tidal;
 pub mod validation;
 pub mod wind;
 
