@@ -23,7 +23,7 @@ use std::time::{Duration, Instant};
 #[command(after_help = "Examples:\n  \
     esail-bench sweep configs/scenarios/quickstart.toml --set duration-s=20 \\\n      \
     --set controller.spin-rate-rad-s=0.004,0.0041 --set actuation-delay-ticks=0,1,2\n  \
-    esail-bench sweep S.toml --set controller.law-config.smc.k2=0.5,1,2 --metric control.sail_angle_error_deg\n  \
+    esail-bench sweep S.toml --set 'controller.law-config.smc.k2=[1,1,1],[2,2,2]' --metric control.sail_angle_error_deg\n  \
     esail-bench sweep S.toml --samples 32 --seed 7 --set sail.propulsion.voltage-v=normal:20e3:1e3\n  \
     esail-bench sweep S.toml --set event[0].at-s=50,100 --out out/sw --point 1   # one point (array job)\n  \
     esail-bench sweep --collect out/sw                                         # gather the points\n\n\
@@ -172,14 +172,20 @@ pub fn sweep(a: SweepArgs) -> Result<i32, Failure> {
     finish(&plan, &out, Some((stats, jobs)), started)
 }
 
-/// Write `sweep-plan.json`, or check that the one there is this plan (resume).
+/// Write `sweep-plan.json`, or check that the one there has the same points (resume; other
+/// `--metric` keys only rewrite it).
 fn write_plan(plan: &Plan, out: &Path) -> Result<(), SweepError> {
     let file = out.join(PLAN_FILE);
     if let Ok(text) = std::fs::read_to_string(&file) {
-        return match serde_json::from_str::<Plan>(&text) {
-            Ok(old) if old == *plan => Ok(()),
-            _ => Err(SweepError::OtherPlan { file }),
-        };
+        match serde_json::from_str::<Plan>(&text) {
+            Ok(old) if old == *plan => return Ok(()),
+            Ok(old)
+                if Plan {
+                    metrics: plan.metrics.clone(),
+                    ..old.clone()
+                } == *plan => {}
+            _ => return Err(SweepError::OtherPlan { file }),
+        }
     }
     // Array jobs start together: write beside and rename, so no reader sees half a plan.
     let tmp = out.join(format!(".{PLAN_FILE}.{}", std::process::id()));
