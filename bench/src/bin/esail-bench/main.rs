@@ -1,6 +1,7 @@
 //! `esail-bench`: run scripted scenarios against the plant, estimator and controller processes.
 
 mod calibrate;
+mod child_run;
 mod children;
 mod environment;
 mod ports;

@@ -13,10 +13,9 @@ use esail_bench::sweep::{
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// Arguments of `esail-bench sweep`.
 #[derive(Debug, clap::Args)]
@@ -323,34 +322,12 @@ fn run_point(
     let _ = std::fs::remove_file(dir.join("report.json"));
     let log = std::fs::File::create(dir.join("run.log"))?;
     let prefix = format!("sw{:x}p{k}", std::process::id());
-    let started = Instant::now();
-    // A child process per point: a crash, a hang or leaked state of one run cannot touch the
-    // others or the sweep, and the point runs exactly as `esail-bench run` does.
-    let mut child = Command::new(exe)
-        .arg("run")
-        .arg(&scenario)
-        .arg("--out")
-        .arg(&dir)
-        .arg("--prefix")
-        .arg(&prefix)
-        .stdin(Stdio::null())
-        .stdout(log.try_clone()?)
-        .stderr(log)
-        .spawn()
+    // A child process per point (crate::child_run): the point runs exactly as
+    // `esail-bench run` does, and a crash, hang or leaked state of one run cannot touch the
+    // others or the sweep.
+    let ended = crate::child_run::run(exe, &scenario, &dir, Some(&prefix), Some(log))
         .context("starting esail-bench run")?;
-    let mut forwarded = false;
-    let status = loop {
-        if let Some(status) = child.try_wait()? {
-            break status;
-        }
-        if esail_bus::runtime::termination_requested() && !forwarded {
-            // SAFETY: kill(2) on our own child's pid.
-            unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
-            forwarded = true;
-        }
-        std::thread::sleep(Duration::from_millis(2));
-    };
-    let wall = started.elapsed().as_secs_f64();
+    let (status, wall) = (ended.status, ended.wall_s);
     let code = status.code();
     let last_error = || {
         std::fs::read_to_string(dir.join("run.log"))

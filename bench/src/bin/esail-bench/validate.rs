@@ -4,8 +4,6 @@
 use crate::Failure;
 use esail_bench::scenario::{Scenario, ScenarioClass};
 use std::path::PathBuf;
-use std::process::Command;
-use std::time::Instant;
 
 /// Arguments of `esail-bench validate`.
 #[derive(Debug, clap::Args)]
@@ -75,15 +73,9 @@ pub fn validate(a: ValidateArgs) -> Result<i32, Failure> {
             "esail-bench validate: {} ({:?})",
             scenario.name, scenario.class
         );
-        let started = Instant::now();
-        let status = Command::new(&exe)
-            .arg("run")
-            .arg(&file)
-            .arg("--out")
-            .arg(&out)
-            .status()
+        let ended = crate::child_run::run(&exe, &file, &out, None, None)
             .map_err(|e| Failure::Run(e.into()))?;
-        let wall = started.elapsed().as_secs_f64();
+        let (status, wall) = (ended.status, ended.wall_s);
         let verdict = match status.code() {
             Some(0) => "PASS",
             Some(1) => "FAIL",
