@@ -1,8 +1,9 @@
 //! Time the parts of one force evaluation of the default sail (for profiling work; the
 //! fastest of 100 batches of 2000 calls each):
 //! `cargo run --release -p esail-plant --example profile_parts`.
-use esail_plant::dynamics::{Model, TidalFrame};
 use esail_plant::forces::ForceBuffers;
+use esail_plant::model::Model;
+use esail_plant::tidal::TidalFrame;
 use esail_plant::{ActuatorInput, Plant, SailConfig};
 use glam::DVec3;
 use std::time::Instant;

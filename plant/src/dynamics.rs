@@ -7,15 +7,13 @@
 
 use crate::actuation::ActuatorInput;
 use crate::config::GravityModel;
-use crate::forces::ForceBuffers;
+use crate::forces::{ForceBuffers, ForceTotals};
 use crate::integrator::{Dynamics, Stage};
 use crate::math::DVec3;
+use crate::model::Model;
 use crate::orbit::ReferenceOrbit;
+use crate::tidal::TidalFrame;
 use crate::wind::SolarWind;
-
-pub use crate::forces::ForceTotals;
-pub use crate::model::{ElementRecord, Model};
-pub use crate::tidal::TidalFrame;
 
 impl Model {
     /// Accelerations, m/s², into `acc`: forces, then M_s a = F per axis (and the nodal

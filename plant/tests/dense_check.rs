@@ -3,8 +3,9 @@
 //! other.
 
 use esail_plant::config::{GravityModel, MassMatrixKind};
-use esail_plant::dynamics::{Model, TidalFrame};
+use esail_plant::model::Model;
 use esail_plant::sparse::{Ldlt, SymmetricCsr};
+use esail_plant::tidal::TidalFrame;
 use esail_plant::{ActuatorInput, SailConfig};
 use glam::DVec3;
 use nalgebra::{DMatrix, DVector};

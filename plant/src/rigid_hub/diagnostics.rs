@@ -2,7 +2,7 @@
 //! its own frame, nutation, in-plane libration of every main tether, centres of mass and of
 //! thrust, and the torques on the hub and on the sail.
 
-use crate::dynamics::ForceTotals;
+use crate::forces::ForceTotals;
 use crate::math::DVec3;
 use crate::plant::Npfem;
 
