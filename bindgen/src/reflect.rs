@@ -1,6 +1,6 @@
 //! The one description of the bus payloads that both outputs are rendered from.
 //!
-//! Each payload is described by [`describe!`], which takes the struct's field names only:
+//! Each payload is described by `describe!`, which takes the struct's field names only:
 //! offsets come from `core::mem::offset_of!`, sizes and alignments from `size_of` /
 //! `align_of`, field types from [`Reflect`] on the field's own Rust type. The macro also
 //! writes an exhaustive destructuring pattern of the struct (no `..`), so a field added to or
@@ -98,7 +98,7 @@ impl Layout {
     /// Checks that the fields, in the order listed, start at increasing offsets, never
     /// overlap, leave gaps only where the next field's alignment forces them (gap < its
     /// alignment), and end within the struct's trailing padding. With the compile-time
-    /// exhaustive pattern of [`describe!`] this proves the description is the struct.
+    /// exhaustive pattern of `describe!` this proves the description is the struct.
     pub fn check_coverage(&self) -> Result<(), CoverageError> {
         let fail = |problem: String| {
             Err(CoverageError {

@@ -2,12 +2,12 @@
 //! quadrature (optional) and the remote-unit inputs.
 //!
 //! With the `pic` law under the 2-point rule (the default), the main tether elements run in
-//! two-wide SIMD lanes ([`lanes`]): elastic force, midpoint geometry, exponentials and force
+//! two-wide SIMD lanes (`lanes`): elastic force, midpoint geometry, exponentials and force
 //! law in separate passes over all elements, so that the independent work of many elements
 //! overlaps in the processor instead of forming one long dependency chain per element, then
 //! one addition of each element's nodal forces. The rest (auxiliary elements, other laws
 //! and rules, and the rare main elements outside the lanes' common case) runs element by
-//! element ([`one_by_one`]), with the same expressions. Node access skips bounds checks
+//! element (`one_by_one`), with the same expressions. Node access skips bounds checks
 //! after one length assertion (element node numbers are below the node count by
 //! construction).
 
