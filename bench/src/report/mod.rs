@@ -75,7 +75,7 @@ pub struct ScenarioInfo {
     pub control_hz: f64,
     /// `actuation-delay-ticks`.
     pub actuation_delay_ticks: u32,
-    /// `controller.law`.
+    /// `controller.law` (or `command ...` for a controller of your own).
     pub law: String,
 }
 
@@ -90,7 +90,7 @@ impl ScenarioInfo {
             rtf: s.rtf,
             control_hz: s.control_hz,
             actuation_delay_ticks: s.actuation_delay_ticks,
-            law: s.controller.law.clone(),
+            law: s.controller.label(),
         }
     }
 }

@@ -114,6 +114,10 @@ pub struct EstimatorSettings {
     pub fifo_priority: Option<u8>,
     /// CPU to pin the estimator to (default none).
     pub cpu: Option<u32>,
+    /// Your own estimator: the program and its arguments (`["python3", "my_estimator.py"]`),
+    /// started instead of `esail-estimator` in the scenario's directory with the run's
+    /// settings in the environment (docs/your-controller.md). Default none.
+    pub command: Option<Vec<String>>,
 }
 
 impl EstimatorSettings {
@@ -134,6 +138,7 @@ impl Default for EstimatorSettings {
             seed: 1,
             fifo_priority: None,
             cpu: None,
+            command: None,
         }
     }
 }
@@ -142,7 +147,9 @@ impl Default for EstimatorSettings {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub struct ControllerSettings {
-    /// Law name as `esail-controller --law` takes it (required).
+    /// Law name as `esail-controller --law` takes it (required unless `command` is given;
+    /// with `command` it only names the law in the report).
+    #[serde(default)]
     pub law: String,
     /// The law's configuration: a TOML file relative to the scenario, or an inline table
     /// (default: the law's built-in defaults).
@@ -163,6 +170,21 @@ pub struct ControllerSettings {
     /// CPU to pin the controller to (default none).
     #[serde(default)]
     pub cpu: Option<u32>,
+    /// Your own controller: the program and its arguments (`["python3", "my_law.py",
+    /// "--gain", "2"]`), started instead of `esail-controller` in the scenario's directory
+    /// with the run's settings in the environment (docs/your-controller.md). Default none.
+    #[serde(default)]
+    pub command: Option<Vec<String>>,
+}
+
+impl ControllerSettings {
+    /// What controls the sail, for reports: the law's name, else the command's program.
+    pub fn label(&self) -> String {
+        match (&self.command, self.law.trim().is_empty()) {
+            (Some(cmd), true) => format!("command {}", cmd.join(" ")),
+            _ => self.law.clone(),
+        }
+    }
 }
 
 fn default_spin_rate() -> f64 {

@@ -59,8 +59,22 @@ impl Scenario {
             }
         }
         self.validate_estimator(sail)?;
-        if self.controller.law.trim().is_empty() {
-            return bad("controller.law", "a law name", "an empty string".into());
+        if self.controller.command.is_none() && self.controller.law.trim().is_empty() {
+            return bad(
+                "controller.law",
+                "a law name (or a `command`)",
+                "none".into(),
+            );
+        }
+        for (key, command) in [
+            ("controller.command", &self.controller.command),
+            ("estimator.command", &self.estimator.command),
+        ] {
+            if let Some(c) = command
+                && c.first().is_none_or(|p| p.trim().is_empty())
+            {
+                return bad(key, "a program and its arguments", format!("{c:?}"));
+            }
         }
         let sp = self.initial_setpoint();
         if ![sp.sail_angle_deg, sp.clock_angle_deg, sp.spin_rate_rad_s]

@@ -20,6 +20,15 @@ pub enum Role {
 }
 
 impl Role {
+    /// "plant", "estimator", "controller".
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Role::Plant => "plant",
+            Role::Estimator => "estimator",
+            Role::Controller => "controller",
+        }
+    }
+
     /// The executable's name.
     pub fn binary(self) -> &'static str {
         match self {
@@ -111,11 +120,28 @@ pub fn binary_dir() -> anyhow::Result<PathBuf> {
     Ok(dir)
 }
 
+/// A process of the user's own (`command = [...]` in the scenario) in place of a built-in one.
+#[derive(Debug, Clone)]
+pub struct External {
+    /// The program, resolved (absolute).
+    pub program: PathBuf,
+    /// Its arguments, as the scenario gives them.
+    pub args: Vec<String>,
+    /// Environment variables added to the bench's (the run's settings).
+    pub env: Vec<(String, String)>,
+    /// Working directory (the scenario's).
+    pub dir: PathBuf,
+}
+
 /// One child and how to start it again.
 struct Managed {
     role: Role,
+    /// Its name in messages: the built-in executable's, or the user's program's.
+    name: String,
     program: PathBuf,
     args: Vec<String>,
+    env: Vec<(String, String)>,
+    dir: Option<PathBuf>,
     log: PathBuf,
     child: Option<Child>,
     /// The bench killed it on purpose (kill or restart event, or the final stop).
@@ -127,6 +153,8 @@ struct Managed {
 pub struct Crash {
     /// Who.
     pub role: Role,
+    /// Its name (the executable, or the user's program).
+    pub name: String,
     /// Its exit status.
     pub status: ExitStatus,
     /// Its log file.
@@ -141,7 +169,7 @@ impl Crash {
             (None, Some(sig)) => format!("was killed by signal {sig}"),
             _ => "ended".to_string(),
         };
-        format!("{} {how} (log: {})", self.role.binary(), self.log.display())
+        format!("{} {how} (log: {})", self.name, self.log.display())
     }
 }
 
@@ -161,9 +189,13 @@ fn spawn_one(m: &Managed) -> anyhow::Result<Child> {
         .with_context(|| format!("opening {}", m.log.display()))?;
     let mut cmd = Command::new(&m.program);
     cmd.args(&m.args)
+        .envs(m.env.iter().map(|(k, v)| (k, v)))
         .stdin(Stdio::null())
         .stdout(log.try_clone()?)
         .stderr(log);
+    if let Some(dir) = &m.dir {
+        cmd.current_dir(dir);
+    }
     // SAFETY: only async-signal-safe calls between fork and exec. The child gets SIGTERM if the
     // bench dies, so no process outlives a killed bench.
     unsafe {
@@ -185,17 +217,56 @@ impl Children {
         args: Vec<String>,
         log: PathBuf,
     ) -> anyhow::Result<()> {
-        let mut m = Managed {
+        self.start(Managed {
             role,
+            name: role.binary().to_string(),
             program: dir.join(role.binary()),
             args,
+            env: Vec::new(),
+            dir: None,
             log,
             child: None,
             expected_exit: false,
-        };
+        })
+    }
+
+    /// Start the user's process `external` as `role` (watched, signalled and restarted as
+    /// the built-in one would be), its output appended to `log`.
+    pub fn spawn_external(
+        &mut self,
+        role: Role,
+        external: External,
+        log: PathBuf,
+    ) -> anyhow::Result<()> {
+        let name = external.program.file_name().map_or_else(
+            || role.binary().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        self.start(Managed {
+            role,
+            name: format!("{name} ({} of your own)", role.as_str()),
+            program: external.program,
+            args: external.args,
+            env: external.env,
+            dir: Some(external.dir),
+            log,
+            child: None,
+            expected_exit: false,
+        })
+    }
+
+    fn start(&mut self, mut m: Managed) -> anyhow::Result<()> {
         m.child = Some(spawn_one(&m)?);
         self.list.push(m);
         Ok(())
+    }
+
+    /// The name of `role` in messages (the user's program for a process of their own).
+    pub fn name(&self, role: Role) -> String {
+        self.list
+            .iter()
+            .find(|m| m.role == role)
+            .map_or_else(|| role.binary().to_string(), |m| m.name.clone())
     }
 
     fn find(&mut self, role: Role) -> Option<&mut Managed> {
@@ -212,6 +283,7 @@ impl Children {
                 if !m.expected_exit {
                     crashes.push(Crash {
                         role: m.role,
+                        name: m.name.clone(),
                         status,
                         log: m.log.clone(),
                     });
@@ -231,7 +303,7 @@ impl Children {
     pub fn signal(&mut self, role: Role, signal: i32) -> anyhow::Result<()> {
         let m = self.find(role).context("no such child")?;
         let Some(child) = &m.child else {
-            bail!("{} is not running", role.binary());
+            bail!("{} is not running", m.name);
         };
         if signal == libc::SIGKILL || signal == libc::SIGTERM {
             m.expected_exit = true;
@@ -240,7 +312,7 @@ impl Children {
         if unsafe { libc::kill(child.id() as i32, signal) } != 0 {
             bail!(
                 "signal {signal} to {}: {}",
-                role.binary(),
+                m.name,
                 std::io::Error::last_os_error()
             );
         }

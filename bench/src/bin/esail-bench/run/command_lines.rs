@@ -1,6 +1,7 @@
 //! The command lines of the three processes for a scenario (docs/architecture.md, "Process
 //! command lines").
 
+use crate::children::{External, Role};
 use esail_bench::scenario::Scenario;
 use std::path::Path;
 
@@ -89,4 +90,66 @@ pub fn controller(s: &Scenario, prefix: &str, law_config: Option<&Path>) -> Vec<
     }
     realtime_flags(&mut a, s.controller.fifo_priority, s.controller.cpu);
     a
+}
+
+/// A process of the user's own for `role` (`command` in `[controller]` or `[estimator]`),
+/// or `None` for the built-in one. It runs in the scenario's directory, with its arguments
+/// as given and the run's settings in the environment (docs/contract.md, "Processes of your
+/// own"): `ESAIL_PREFIX`, `ESAIL_ROLE`, `ESAIL_MODE`, `ESAIL_RUN_ID`, `ESAIL_CONTROL_HZ`,
+/// `ESAIL_DURATION_S`, `ESAIL_N_MAIN`, `ESAIL_SCENARIO`, the initial setpoint
+/// (`ESAIL_SAIL_ANGLE_DEG`, `ESAIL_CLOCK_ANGLE_DEG`, `ESAIL_SPIN_RATE_RAD_S`),
+/// `ESAIL_LAW_CONFIG` (absolute path of the law configuration, when the scenario has one)
+/// and `PYTHONUNBUFFERED=1` (its output reaches the log as it is written).
+pub fn external(
+    s: &Scenario,
+    role: Role,
+    prefix: &str,
+    run_id: u64,
+    n_main: u32,
+    law_config: Option<&Path>,
+) -> anyhow::Result<Option<External>> {
+    let command = match role {
+        Role::Controller => &s.controller.command,
+        Role::Estimator => &s.estimator.command,
+        Role::Plant => &None,
+    };
+    let Some(command) = command else {
+        return Ok(None);
+    };
+    let program = s
+        .resolve_command(command)
+        .map_err(|e| anyhow::anyhow!("{}.command: {e}", role.as_str()))?;
+    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let mut env: Vec<(String, String)> = vec![
+        ("ESAIL_PREFIX".into(), prefix.into()),
+        ("ESAIL_ROLE".into(), role.as_str().into()),
+        ("ESAIL_MODE".into(), s.mode.as_str().into()),
+        ("ESAIL_RUN_ID".into(), run_id.to_string()),
+        ("ESAIL_CONTROL_HZ".into(), s.control_hz.to_string()),
+        ("ESAIL_DURATION_S".into(), s.duration_s.to_string()),
+        ("ESAIL_N_MAIN".into(), n_main.to_string()),
+        ("ESAIL_SCENARIO".into(), abs(&s.file).display().to_string()),
+        (
+            "ESAIL_SAIL_ANGLE_DEG".into(),
+            s.controller.sail_angle_deg.to_string(),
+        ),
+        (
+            "ESAIL_CLOCK_ANGLE_DEG".into(),
+            s.controller.clock_angle_deg.to_string(),
+        ),
+        (
+            "ESAIL_SPIN_RATE_RAD_S".into(),
+            s.controller.spin_rate_rad_s.to_string(),
+        ),
+        ("PYTHONUNBUFFERED".into(), "1".into()),
+    ];
+    if let Some(path) = law_config {
+        env.push(("ESAIL_LAW_CONFIG".into(), abs(path).display().to_string()));
+    }
+    Ok(Some(External {
+        program,
+        args: command[1..].to_vec(),
+        env,
+        dir: s.command_dir(),
+    }))
 }

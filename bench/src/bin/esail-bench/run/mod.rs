@@ -171,19 +171,36 @@ fn drive(
     if let Some(dir) = bin_dir {
         let plant_args = command_lines::plant(scenario, prefix, run_id, &sail_path);
         children.spawn(dir, Role::Plant, plant_args, out.join("plant.log"))?;
-        children.spawn(
-            dir,
-            Role::Estimator,
-            command_lines::estimator(scenario, prefix, facts.n_main),
-            out.join("estimator.log"),
-        )?;
-        let controller_args = command_lines::controller(scenario, prefix, law_path.as_deref());
-        children.spawn(
-            dir,
-            Role::Controller,
-            controller_args,
-            out.join("controller.log"),
-        )?;
+        let external = |role| {
+            command_lines::external(
+                scenario,
+                role,
+                prefix,
+                run_id,
+                facts.n_main,
+                law_path.as_deref(),
+            )
+        };
+        let log = out.join("estimator.log");
+        match external(Role::Estimator)? {
+            Some(own) => children.spawn_external(Role::Estimator, own, log)?,
+            None => children.spawn(
+                dir,
+                Role::Estimator,
+                command_lines::estimator(scenario, prefix, facts.n_main),
+                log,
+            )?,
+        }
+        let log = out.join("controller.log");
+        match external(Role::Controller)? {
+            Some(own) => children.spawn_external(Role::Controller, own, log)?,
+            None => children.spawn(
+                dir,
+                Role::Controller,
+                command_lines::controller(scenario, prefix, law_path.as_deref()),
+                log,
+            )?,
+        }
     }
     let Some(mut phases) = ports.wait_ready(&mut children, Duration::from_secs(120))? else {
         eprintln!("esail-bench: interrupted before the start");

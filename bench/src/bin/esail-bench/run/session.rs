@@ -261,8 +261,8 @@ impl<'a> Session<'a> {
                 }),
             };
             let detail = match result {
-                Ok(()) => role.binary().to_string(),
-                Err(e) => format!("{}: {e:#}", role.binary()),
+                Ok(()) => children.name(role),
+                Err(e) => format!("{}: {e:#}", children.name(role)),
             };
             self.event(ev.action.kind_name(), detail, true);
         }
@@ -310,7 +310,7 @@ impl<'a> Session<'a> {
                     if let Some(pid) = children.pid(crash.role) {
                         self.awaiting.push(AwaitingRestart { kind, pid });
                     }
-                    self.event("restart", crash.role.binary().into(), true);
+                    self.event("restart", crash.name.clone(), true);
                 } else if crash.role == Role::Plant
                     && crash.status.success()
                     && self.sim_time_s >= duration - 1.0 / self.scenario.control_hz
