@@ -10,8 +10,7 @@ lockstep its commands equal the Rust law's bit for bit.
     esail-bench run configs/scenarios/quickstart-python.toml
 
 The bench starts it with the run in the environment (ESAIL_PREFIX, ESAIL_SPIN_RATE_RAD_S,
-ESAIL_LAW_CONFIG, ...). Options: --k-t, --k-c (gains), --fail-after N (raise an exception at
-the N-th estimate: the crash test).
+ESAIL_LAW_CONFIG, ...). Options: --k-t, --k-c (gains, overriding the law config).
 """
 
 import argparse
@@ -74,13 +73,10 @@ def geometry_ok(e, count):
     return all(finite(*e.ru_pos_rel_hub_m[i]) for i in range(count))
 
 
-def make_law(cfg, fail_after=None):
-    state = {"n": 0}
+def make_law(cfg):
+    """The law as `serve` calls it: law(estimate, setpoint) -> Command."""
 
     def law(e, setpoint):
-        state["n"] += 1
-        if fail_after is not None and state["n"] >= fail_after:
-            raise RuntimeError(f"--fail-after {fail_after}: the law fails on purpose")
         c = bt.Command()  # zeros: no thrust, no torque
         count = min(e.n_main, bt.MAX_MAIN_TETHERS)
         c.n_main = count
@@ -129,14 +125,13 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--k-t", type=float, help="tangential force gain, N per rad/s (default 10)")
     p.add_argument("--k-c", type=float, help="hub torque gain, N·m per rad/s (default 10)")
-    p.add_argument("--fail-after", type=int, help="raise an exception at this estimate (tests)")
     args = p.parse_args()
     cfg = config_from(os.environ.get("ESAIL_LAW_CONFIG"))
     if args.k_t is not None:
         cfg["k_t"] = args.k_t
     if args.k_c is not None:
         cfg["k_c"] = args.k_c
-    serve(make_law(cfg, args.fail_after))
+    serve(make_law(cfg))
 
 
 if __name__ == "__main__":
