@@ -6,17 +6,13 @@
 use esail_bus::events::TimedEvents;
 use esail_bus::schedule::{TickSchedule, Watchdog, WatchdogTransition};
 use esail_bus::{BenchControl, Command, ControlKind, PlantState};
-use esail_plant::SailConfig;
 use esail_plant::ticks::CommandLedger;
-
-#[path = "run_model.rs"]
-mod model;
-use model::PlantKind;
+use esail_plant::{Plant, SailConfig};
 
 /// Everything the plant process tracks besides the bus ports.
 pub struct Ledger {
     /// The model, or nothing in echo mode.
-    pub model: Option<PlantKind>,
+    pub model: Option<Plant>,
     /// Commands, the command in force, watchdog and counters.
     pub commands: CommandLedger,
     pub dt_s: f64,
@@ -30,6 +26,16 @@ pub struct Ledger {
     pub stop_requested: bool,
 }
 
+/// The plant `cfg.model` names; warns once on stderr about each sail-file setting the model
+/// cannot honour.
+fn new_plant(cfg: &SailConfig) -> anyhow::Result<Plant> {
+    let plant = Plant::new(cfg)?;
+    for warning in plant.warnings() {
+        eprintln!("esail-plant: warning: {warning}");
+    }
+    Ok(plant)
+}
+
 impl Ledger {
     pub fn new(
         config: Option<&SailConfig>,
@@ -39,7 +45,7 @@ impl Ledger {
         watchdog: Option<Watchdog>,
     ) -> anyhow::Result<Ledger> {
         let model = match (config, echo) {
-            (Some(cfg), false) => Some(PlantKind::new(cfg)?),
+            (Some(cfg), false) => Some(new_plant(cfg)?),
             (None, false) => anyhow::bail!("--sail is required unless --echo"),
             (_, true) => None,
         };
