@@ -365,3 +365,57 @@ fn check_refuses_a_command_that_is_missing_or_not_executable() {
     let out = run_bench(&["check", "configs/scenarios/quickstart-python.toml"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
 }
+
+/// The shipped realtime timing scenarios with the Python template as the controller: the
+/// bench's pause/resume and the command-stream inject-delay act on it as on the built-in one,
+/// and the same assertions hold.
+#[test]
+fn timing_faults_act_on_the_python_controller_as_on_the_built_in_one() {
+    ensure_process_binaries();
+    require_python_iceoryx2();
+    let dir = tempfile::tempdir().unwrap();
+    let template = repo().join("sdk/python/examples/spin_rate.py");
+    for (tag, name) in [
+        ("tid", "timing-injected-delay"),
+        ("tcp", "timing-controller-pause"),
+    ] {
+        let shipped =
+            std::fs::read_to_string(repo().join(format!("configs/scenarios/{name}.toml"))).unwrap();
+        let line = "law = \"spin-rate\"\n";
+        assert!(shipped.contains(line), "{name}");
+        let changed = shipped.replacen(
+            line,
+            &format!(
+                "{line}command = [\"python3\", {:?}]\n",
+                template.display().to_string()
+            ),
+            1,
+        );
+        let scenario = write(dir.path(), &format!("{name}.toml"), &changed);
+        let out = dir.path().join(tag);
+        let p = prefix(tag);
+        let run = run_bench(&[
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--prefix",
+            &p,
+        ]);
+        let report = report(&out);
+        assert_eq!(
+            run.status.code(),
+            Some(0),
+            "{name}: {}\n{}",
+            report["assertions"],
+            text(&run)
+        );
+        assert!(
+            std::fs::read_to_string(out.join("controller.log"))
+                .unwrap()
+                .contains("esail-controller (python)"),
+            "{name}: the Python controller ran"
+        );
+        assert_nothing_left(&p);
+    }
+}
