@@ -143,6 +143,14 @@ class _Bus:
     """The ports of one stage, opened under a run prefix; `close()` removes them all."""
 
     def __init__(self, prefix: str, stage: _Stage, join_timeout_s: float):
+        self._ports, self._services = [], []
+        try:
+            self._join(prefix, stage, join_timeout_s)
+        except BaseException:
+            self.close()  # a refused port or a timeout: leave nothing behind
+            raise
+
+    def _join(self, prefix: str, stage: _Stage, join_timeout_s: float):
         self.prefix = prefix
         self.node = (
             iox2.NodeBuilder.new()
@@ -156,15 +164,16 @@ class _Bus:
             self.node.try_cleanup_dead_nodes()
         except Exception:
             pass
-        self._ports = []
         deadline = time.monotonic() + join_timeout_s
         state = self._open(bt.PlantState, deadline)
+        self._services.append(state)
         self.realtime = state.static_config.has_safe_overflow
         self.state_service = state
         services = {bt.PlantState: state}
         for t in (stage.inp, bt.BenchControl, stage.out, bt.Status):
             if t not in services:
                 services[t] = self._open(t, deadline)
+                self._services.append(services[t])
         # Ports in the contract's order: input, control (with listeners), output, status.
         self.inputs = self._port(services[stage.inp].subscriber_builder().create())
         self.input_ready = self._port(self._event(stage.inp.STREAM).listener_builder().create())
@@ -174,7 +183,6 @@ class _Bus:
         self.output_ready = self._port(self._event(stage.out.STREAM).notifier_builder().create())
         self.status = self._port(services[bt.Status].publisher_builder().create())
         self.status_ready = self._port(self._event("status").notifier_builder().create())
-        self._services = list(services.values())
 
     def _port(self, port):
         self._ports.append(port)
@@ -213,14 +221,16 @@ class _Bus:
             except Exception:
                 pass
         self._ports.clear()
-        for service in getattr(self, "_services", []):
+        for service in self._services:
             try:
                 service.delete()
             except Exception:
                 pass
         self._services = []
+        node = getattr(self, "node", None)
         try:
-            self.node.delete()
+            if node is not None:
+                node.delete()
         except Exception:
             pass
 
@@ -340,7 +350,6 @@ def _serve(stage: _Stage, respond, on_event, handles, prefix, join_timeout_s, lo
                     else:
                         on_event(event)
                 answer = respond(inp)
-                compute_ns = time.monotonic_ns() - received_ns
                 out = bus.outputs.loan_uninit()
                 o = out.payload().contents
                 if answer is None:
@@ -348,6 +357,8 @@ def _serve(stage: _Stage, respond, on_event, handles, prefix, join_timeout_s, lo
                     o.n_main = inp.n_main
                 else:
                     ctypes.memmove(ctypes.addressof(o), ctypes.addressof(answer), out_size)
+                # Receipt to the answer written in the sample (the Rust law writes in place).
+                compute_ns = time.monotonic_ns() - received_ns
                 stage.link(inp, o, received_ns, compute_ns)
                 if delay_s > 0.0:
                     time.sleep(delay_s)
