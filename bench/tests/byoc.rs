@@ -9,7 +9,7 @@
 mod support;
 
 use std::path::Path;
-use std::process::{Output, Stdio};
+use std::process::Output;
 use support::*;
 
 /// Fails with the install line when python3 cannot import iceoryx2.
@@ -23,15 +23,6 @@ fn require_python_iceoryx2() {
         "these tests need iceoryx2's Python binding: python3 -m pip install iceoryx2==0.10.0\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
-}
-
-fn run_bench(args: &[&str]) -> Output {
-    bench_cmd()
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .output()
-        .unwrap()
 }
 
 fn text(out: &Output) -> String {
@@ -173,14 +164,7 @@ fn a_python_exception_is_a_crash_the_bench_reports() {
     );
     let out = dir.path().join("out");
     let p = prefix("pyx");
-    let run = run_bench(&[
-        "run",
-        scenario.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--prefix",
-        &p,
-    ]);
+    let run = run_scenario(&scenario, &out, &p);
     assert_eq!(run.status.code(), Some(1), "{}", text(&run));
     let report = report(&out);
     assert_eq!(report["run"]["verdict"], "fail");
@@ -220,14 +204,7 @@ fn on_crash_restart_restarts_the_python_controller_and_control_resumes() {
     );
     let out = dir.path().join("out");
     let p = prefix("pyr");
-    let run = run_bench(&[
-        "run",
-        scenario.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--prefix",
-        &p,
-    ]);
+    let run = run_scenario(&scenario, &out, &p);
     let report = report(&out);
     let notes = report["run"]["notes"].to_string();
     assert_eq!(
@@ -275,14 +252,7 @@ fn an_estimator_of_your_own_is_started_with_the_run_in_its_environment() {
     );
     let out = dir.path().join("out");
     let p = prefix("pye");
-    let run = run_bench(&[
-        "run",
-        scenario.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--prefix",
-        &p,
-    ]);
+    let run = run_scenario(&scenario, &out, &p);
     assert_eq!(run.status.code(), Some(0), "{}", text(&run));
     let env: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("env.json")).unwrap())
@@ -394,14 +364,7 @@ fn timing_faults_act_on_the_python_controller_as_on_the_built_in_one() {
         let scenario = write(dir.path(), &format!("{name}.toml"), &changed);
         let out = dir.path().join(tag);
         let p = prefix(tag);
-        let run = run_bench(&[
-            "run",
-            scenario.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--prefix",
-            &p,
-        ]);
+        let run = run_scenario(&scenario, &out, &p);
         let report = report(&out);
         assert_eq!(
             run.status.code(),

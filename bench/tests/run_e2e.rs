@@ -8,13 +8,6 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 use support::*;
 
-fn run_bench(args: &[&str]) -> std::process::Output {
-    bench_cmd()
-        .args(args)
-        .output()
-        .expect("running esail-bench")
-}
-
 #[test]
 fn quickstart_passes_end_to_end_with_every_documented_key_and_a_decodable_record() {
     ensure_process_binaries();
@@ -105,14 +98,7 @@ fn a_failing_assertion_exits_1_and_says_which() {
     let scenario = write(dir.path(), "fails.toml", &text);
     let out = dir.path().join("out");
     let p = prefix("fail");
-    let result = run_bench(&[
-        "run",
-        scenario.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--prefix",
-        &p,
-    ]);
+    let result = run_scenario(&scenario, &out, &p);
     let stdout = String::from_utf8_lossy(&result.stdout);
     let stderr = String::from_utf8_lossy(&result.stderr);
     assert_eq!(result.status.code(), Some(1), "{stdout}\n{stderr}");

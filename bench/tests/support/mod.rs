@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Output};
 use std::sync::Once;
 
 /// The `esail-bench` executable under test.
@@ -18,6 +18,26 @@ pub fn bench_cmd() -> Command {
     cmd.current_dir(repo())
         .env("ESAIL_BIN_DIR", bench_exe().parent().unwrap());
     cmd
+}
+
+/// Runs `esail-bench` with `args` to its end; its exit status, stdout and stderr.
+pub fn run_bench(args: &[&str]) -> Output {
+    bench_cmd()
+        .args(args)
+        .output()
+        .expect("running esail-bench")
+}
+
+/// `esail-bench run SCENARIO --out OUT --prefix PREFIX` to its end.
+pub fn run_scenario(scenario: &Path, out: &Path, prefix: &str) -> Output {
+    run_bench(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--prefix",
+        prefix,
+    ])
 }
 
 /// The repository root.
