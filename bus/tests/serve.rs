@@ -24,7 +24,7 @@ fn prefix(test: &str) -> String {
 }
 
 /// The test's side of the run: the upstream publisher of `S::In`, the subscriber of
-/// `S::Out`, the control publisher and the status subscriber.
+/// `S::Out` and the control publisher.
 struct Upstream<S: Stage> {
     bus: Bus,
     inputs: iceoryx2::port::publisher::Publisher<Ipc, S::In, ()>,
@@ -32,7 +32,6 @@ struct Upstream<S: Stage> {
     outputs: Subscriber<Ipc, S::Out, ()>,
     control: iceoryx2::port::publisher::Publisher<Ipc, BenchControl, ()>,
     control_ready: iceoryx2::port::notifier::Notifier<Ipc>,
-    status: Subscriber<Ipc, Status, ()>,
 }
 
 impl<S: Stage> Upstream<S> {
@@ -46,7 +45,6 @@ impl<S: Stage> Upstream<S> {
             outputs: bus.subscriber::<S::Out>().unwrap(),
             control: bus.publisher::<BenchControl>().unwrap(),
             control_ready: bus.notifier(Stream::Control).unwrap(),
-            status: bus.subscriber::<Status>().unwrap(),
             bus,
         }
     }
@@ -92,14 +90,39 @@ impl<S: Stage> Upstream<S> {
         }
     }
 
+    /// A status subscriber made once the server is up, after its first `Ready` status from
+    /// `process` (the heartbeat repeats it every 100 ms). Made before the server's status
+    /// publisher exists, a subscriber can fail to connect to it while it is being created
+    /// (iceoryx2 warns "Unable to establish connection to new sender" and delivers nothing
+    /// from it; seen once on a loaded machine).
+    fn status_after_ready(&self, process: ProcessKind) -> Subscriber<Ipc, Status, ()> {
+        let status = self.bus.subscriber::<Status>().unwrap();
+        let start = Instant::now();
+        loop {
+            assert!(start.elapsed() < Duration::from_secs(10), "no Ready status");
+            match status.receive().unwrap() {
+                Some(s) if s.process == process as u32 && s.phase == Phase::Ready as u32 => {
+                    return status;
+                }
+                Some(_) => {}
+                None => std::thread::sleep(Duration::from_micros(100)),
+            }
+        }
+    }
+
     /// The phases the server's statuses went through until `last` (read while its status
     /// publisher lives: samples of a publisher that has gone are not delivered).
-    fn phases_until(&self, process: ProcessKind, last: Phase) -> Vec<Phase> {
+    fn phases_until(
+        &self,
+        status: &Subscriber<Ipc, Status, ()>,
+        process: ProcessKind,
+        last: Phase,
+    ) -> Vec<Phase> {
         let mut phases = Vec::new();
         let start = Instant::now();
         while phases.last() != Some(&last) {
             assert!(start.elapsed() < Duration::from_secs(10), "{phases:?}");
-            match self.status.receive().unwrap() {
+            match status.receive().unwrap() {
                 Some(s) if s.process == process as u32 => {
                     phases.push(Phase::try_from(s.phase).unwrap());
                 }
@@ -147,6 +170,7 @@ fn estimator_echo_holds_a_timed_delay_until_the_first_state_at_its_time() {
     let up = Upstream::<EstimatorStage>::new(&p);
     let server = spawn(&p, EstimatorStage, || Echo);
     up.wait_for_server();
+    let status = up.status_after_ready(ProcessKind::Estimator);
     up.send_control(ControlKind::Start, 0.0, 0, [0.0; 4]);
     // A delay on the estimate stream at t = 1 s, and one on the command stream (not its own).
     up.send_control(ControlKind::InjectDelay, 1.0, 1, [DELAY_S, 0.0, 0.0, 0.0]);
@@ -188,9 +212,8 @@ fn estimator_echo_holds_a_timed_delay_until_the_first_state_at_its_time() {
         }
     }
     up.send_control(ControlKind::Stop, 0.0, 0, [0.0; 4]);
-    let phases = up.phases_until(ProcessKind::Estimator, Phase::Finished);
-    assert_eq!(phases.first(), Some(&Phase::Ready), "{phases:?}");
-    assert!(phases.contains(&Phase::Running), "{phases:?}");
+    let phases = up.phases_until(&status, ProcessKind::Estimator, Phase::Finished);
+    assert!(phases.contains(&Phase::Running), "Ready, then {phases:?}");
     let (outcome, _) = server.join().unwrap();
     assert_eq!(
         outcome,
@@ -200,7 +223,7 @@ fn estimator_echo_holds_a_timed_delay_until_the_first_state_at_its_time() {
             lost: 1
         }
     );
-    drop(up);
+    drop((status, up));
     let left = run_resources(&p);
     assert!(left.is_empty(), "run {p} left {left:?}");
 }
@@ -304,7 +327,6 @@ fn a_plant_that_has_gone_ends_the_loop() {
     });
     up.wait_for_server();
     let _ = up.round_trip(|s| s.header.seq = 0);
-    let status = up.status;
     drop((
         up.inputs,
         up.input_ready,
@@ -315,7 +337,7 @@ fn a_plant_that_has_gone_ends_the_loop() {
     let outcome = server.join().unwrap();
     assert_eq!(outcome.end, ServeEnd::PlantGone);
     assert_eq!(outcome.answered, 1);
-    drop((status, up.bus));
+    drop(up.bus);
     let left = run_resources(&p);
     assert!(left.is_empty(), "run {p} left {left:?}");
 }
