@@ -125,6 +125,16 @@ impl Harness {
             "processes not ready within {timeout:?}: {:?}",
             self.last_status.map(|s| s.map(|s| s.phase))
         );
+        // The plant's state publisher exists now: connect before Start, lose nothing.
+        self.connect_states();
+    }
+
+    /// Connects the harness's state subscriber to the plant's publisher (see
+    /// [`Bus::connect_to_publishers`]); [`Harness::wait_ready`] does it.
+    pub fn connect_states(&self) {
+        self.bus
+            .connect_to_publishers(&self.states)
+            .expect("connect to the state publisher");
     }
 
     /// Publishes a control message of `kind` taking effect at `sim_time_s`.

@@ -21,7 +21,8 @@ fn default_sail_path() -> String {
         .to_string()
 }
 
-/// One lockstep run of plant + estimator + spin-rate controller: the digest of every state.
+/// One lockstep run of plant + estimator + spin-rate controller: the digest of every state
+/// (asserted to be one per control tick, 0..=6000, naming the sequence numbers missed).
 fn bus_run(tag: &str) -> Vec<u64> {
     let mut h = Harness::new(tag, Mode::Lockstep);
     let duration = DURATION_S.to_string();
@@ -32,11 +33,24 @@ fn bus_run(tag: &str) -> Vec<u64> {
     h.wait_ready(Duration::from_secs(60));
     h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
     let mut digests = Vec::new();
-    h.collect_until_finished(TIMEOUT, |s| digests.push(physics_digest(s)));
+    let mut seqs = Vec::new();
+    h.collect_until_finished(TIMEOUT, |s| {
+        digests.push(physics_digest(s));
+        seqs.push(s.header.seq);
+    });
     assert_eq!(
         h.phase(ProcessKind::Plant),
         Some(Phase::Finished),
         "{}",
+        plant.log_text()
+    );
+    let missing: Vec<u64> = (0..=6000)
+        .filter(|q| seqs.binary_search(q).is_err())
+        .collect();
+    assert!(
+        missing.is_empty() && seqs.len() == 6001,
+        "{tag}: {} states received, sequence numbers missed: {missing:?}\nplant log:\n{}",
+        seqs.len(),
         plant.log_text()
     );
     h.stop_and_check_clean(&mut [&mut plant, &mut estimator, &mut controller]);
@@ -47,7 +61,6 @@ fn bus_run(tag: &str) -> Vec<u64> {
 fn lockstep_closed_loop_is_bit_identical_across_runs_and_to_the_in_process_loop() {
     let first = bus_run("lockstep-a");
     let second = bus_run("lockstep-b");
-    assert_eq!(first.len(), 6001, "one state per control tick, 0..=6000");
     assert_eq!(first, second, "two lockstep runs differ");
 
     let sail = SailConfig::from_toml_file(default_sail_path()).unwrap();
@@ -96,6 +109,7 @@ fn nan_commands_are_rejected_and_oversized_ones_clamped_and_counted() {
         Duration::from_secs(60),
         |h| h.phase(ProcessKind::Plant).is_some() && h.phase(ProcessKind::Estimator).is_some()
     ));
+    h.connect_states();
     h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
     let mut last = None;
     h.collect_until_finished(TIMEOUT, |s| {

@@ -130,6 +130,7 @@ fn killed_controller_trips_the_watchdog_and_a_restarted_one_resumes_control() {
             && h.last_status[ProcessKind::Controller as usize]
                 .is_some_and(|s| s.pid == second.pid())
     }));
+    h.connect_states();
     h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
 
     // Control resumes: watchdog off, new commands, the active command answers a recent state.

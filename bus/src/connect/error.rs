@@ -7,6 +7,7 @@ use iceoryx2::port::listener::ListenerCreateError;
 use iceoryx2::port::notifier::NotifierCreateError;
 use iceoryx2::port::publisher::PublisherCreateError;
 use iceoryx2::port::subscriber::SubscriberCreateError;
+use iceoryx2::port::update_connections::ConnectionFailure;
 use iceoryx2::service::builder::event::EventOpenOrCreateError;
 use iceoryx2::service::builder::publish_subscribe::{
     PublishSubscribeOpenError, PublishSubscribeOpenOrCreateError,
@@ -124,6 +125,14 @@ pub enum ConnectError {
         service: String,
         /// iceoryx2 error.
         source: SubscriberCreateError,
+    },
+    /// A subscriber could not connect to the publishers of its service.
+    #[error("cannot connect to the publishers of {service:?}: {source:?}")]
+    Connection {
+        /// Full service name.
+        service: String,
+        /// iceoryx2 error.
+        source: ConnectionFailure,
     },
     /// A notifier could not be created.
     #[error("cannot create a notifier on {service:?}: {source:?}")]

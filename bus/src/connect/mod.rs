@@ -39,6 +39,7 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::{event, publish_subscribe};
 
@@ -363,6 +364,26 @@ impl Bus {
             .subscriber_builder()
             .create()
             .map_err(|source| ConnectError::Subscriber {
+                service: service_name(&self.names, T::STREAM),
+                source,
+            })
+    }
+
+    /// Connects `subscriber` to every publisher of its service now.
+    ///
+    /// iceoryx2 connects a subscriber to a publisher that appeared after it only when the
+    /// subscriber next receives. Until then the publisher's samples fill the subscriber's
+    /// queue and, once it is full, are dropped: a lockstep publisher waits only for a
+    /// connected subscriber. A party that subscribes before the processes start (the bench,
+    /// a test harness) calls this once they report Ready and before Start, or it may lose
+    /// the first states of a lockstep run while it is descheduled.
+    pub fn connect_to_publishers<T: Payload>(
+        &self,
+        subscriber: &Subscriber<Ipc, T, ()>,
+    ) -> Result<(), ConnectError> {
+        subscriber
+            .update_connections()
+            .map_err(|source| ConnectError::Connection {
                 service: service_name(&self.names, T::STREAM),
                 source,
             })

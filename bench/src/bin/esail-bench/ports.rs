@@ -30,7 +30,7 @@ pub struct BenchPorts {
     pub run_id: u64,
     control_seq: u64,
     // Last: dropped after the ports.
-    _bus: Bus,
+    bus: Bus,
 }
 
 /// Phase last reported by each process (`None`: not heard from yet).
@@ -85,7 +85,7 @@ impl BenchPorts {
             state_ready: bus.listener(Stream::State)?,
             run_id,
             control_seq: 0,
-            _bus: bus,
+            bus,
         })
     }
 
@@ -135,6 +135,10 @@ impl BenchPorts {
                 && phases.estimator.is_some()
                 && phases.controller.is_some()
             {
+                // Their publishers exist now: connect before Start, lose nothing.
+                self.bus.connect_to_publishers(&self.states)?;
+                self.bus.connect_to_publishers(&self.estimates)?;
+                self.bus.connect_to_publishers(&self.commands)?;
                 return Ok(Some(phases));
             }
             if let Some(crash) = children.poll_crashes().first() {
