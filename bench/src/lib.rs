@@ -11,9 +11,10 @@
 //! | [`report`] | the report keys (docs/report.md), `report.json`, the terminal summary |
 //! | [`plots`] | SVG plots (plotters; no system fonts needed) |
 //! | [`sweep`] | parameter sweeps: keys set by dotted path, the plan, the table of results |
+//! | [`margin`] | the margin search: bracketing and bisection of one fault's magnitude |
 //!
 //! The `esail-bench` binary wires it to the processes: `check`, `run`, `calibrate`, `validate`,
-//! `sweep`.
+//! `sweep`, `margin`.
 //!
 //! ```
 //! use esail_bench::metrics::{Metrics, MetricsParams, truth::synthetic_state};
@@ -32,6 +33,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod margin;
 pub mod metrics;
 pub mod plots;
 pub mod record;

@@ -52,6 +52,7 @@ pub struct ControlMetrics {
     clock_error_last: Option<f64>,
     clock_error_max: Option<f64>,
     spin_error_last: Option<f64>,
+    spin_error_max: Option<f64>,
     spin_band_rad_s: f64,
     spin_settled_since: Option<f64>,
     step_from: Option<f64>,
@@ -97,6 +98,7 @@ impl ControlMetrics {
         }
         let spin_err = (t.spin_rate_rad_s - sp.spin_rate_rad_s).abs();
         self.spin_error_last = Some(spin_err);
+        self.spin_error_max = Some(self.spin_error_max.map_or(spin_err, |m| m.max(spin_err)));
         if spin_err <= self.spin_band_rad_s {
             self.spin_settled_since.get_or_insert(time);
         } else {
@@ -162,6 +164,7 @@ impl ControlMetrics {
             ("control.clock_angle_error_deg", self.clock_error_last),
             ("control.clock_angle_error_max_deg", self.clock_error_max),
             ("control.spin_rate_error_rad_s", self.spin_error_last),
+            ("control.spin_rate_error_max_rad_s", self.spin_error_max),
             ("control.settling_time_s", settling),
             (
                 "control.spin_rate_settling_time_s",

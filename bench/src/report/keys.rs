@@ -99,6 +99,7 @@ pub const SCALARS: &[&str] = &[
     "control.clock_angle_error_deg",
     "control.clock_angle_error_max_deg",
     "control.spin_rate_error_rad_s",
+    "control.spin_rate_error_max_rad_s",
     "control.settling_time_s",
     "control.spin_rate_settling_time_s",
     "control.overshoot_deg",

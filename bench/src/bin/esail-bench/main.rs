@@ -4,6 +4,8 @@ mod calibrate;
 mod child_run;
 mod children;
 mod environment;
+mod margin;
+mod point;
 mod ports;
 mod run;
 mod sweep;
@@ -24,7 +26,8 @@ use std::process::ExitCode;
     esail-bench calibrate --duration-s 10\n  \
     esail-bench validate                 # every fast scenario, a table of verdicts\n  \
     esail-bench validate --long --filter solar-wind\n  \
-    esail-bench sweep configs/scenarios/quickstart.toml --set duration-s=20 --set actuation-delay-ticks=0,1,2"
+    esail-bench sweep configs/scenarios/quickstart.toml --set duration-s=20 --set actuation-delay-ticks=0,1,2\n  \
+    esail-bench margin configs/scenarios/margin-spin-rate-reduced.toml --fault command-delay"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -49,6 +52,9 @@ enum Command {
     /// Run a scenario over a grid or Monte Carlo samples of key values, one run per point, and
     /// gather a table of verdicts and metrics (docs/sweeps.md).
     Sweep(sweep::SweepArgs),
+    /// Find the largest magnitude of a fault (delay, jitter, drop, slow compute) or value of a
+    /// key at which every assertion of a scenario holds (docs/timing-budget.md).
+    Margin(margin::MarginArgs),
 }
 
 /// Arguments of `esail-bench calibrate`.
@@ -185,6 +191,7 @@ fn main() -> ExitCode {
         Command::Calibrate(args) => calibrate_command(args),
         Command::Validate(args) => validate::validate(args),
         Command::Sweep(args) => sweep::sweep(args),
+        Command::Margin(args) => margin::margin(args),
     };
     let code = match result {
         Ok(code) => code,

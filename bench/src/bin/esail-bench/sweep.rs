@@ -5,10 +5,8 @@ use crate::Failure;
 use anyhow::Context;
 use esail_bench::plots::sweep::{SweptAxis, metric_against_key, pass_fail_map};
 use esail_bench::sweep::keys::point_files;
-use esail_bench::sweep::table::POINT_FILE;
 use esail_bench::sweep::{
-    Plan, PointError, PointRecord, Setting, Status, SweepError, Table, check_keys, collect,
-    error_chain, finished_report, read_base, write_and_check,
+    Plan, Setting, Status, SweepError, Table, check_keys, collect, finished_report, read_base,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -297,60 +295,10 @@ fn run_point(
     }
     let point = &plan.points[k];
     let set: Vec<_> = plan.keys().into_iter().zip(&point.values).collect();
-    let record = |status, exit_code, wall_s, error: Option<String>| -> anyhow::Result<()> {
-        let rec = PointRecord {
-            index: k,
-            status,
-            exit_code,
-            wall_s,
-            error,
-        };
-        std::fs::create_dir_all(&dir)?;
-        std::fs::write(dir.join(POINT_FILE), serde_json::to_string_pretty(&rec)?)
-            .with_context(|| format!("writing {}", dir.join(POINT_FILE).display()))
-    };
     let files = point_files(base, &plan.scenario, &set)?;
-    let scenario = match write_and_check(&files, &dir) {
-        Ok(path) => path,
-        Err(PointError::Scenario(e)) => {
-            record(Status::Invalid, None, None, Some(error_chain(&e)))?;
-            return Ok((Status::Invalid, None));
-        }
-        Err(PointError::Sweep(e)) => return Err(e.into()),
-    };
-    // A stale report (interrupted run) must not be taken for this run's.
-    let _ = std::fs::remove_file(dir.join("report.json"));
-    let log = std::fs::File::create(dir.join("run.log"))?;
     let prefix = format!("sw{:x}p{k}", std::process::id());
-    // A child process per point (crate::child_run): the point runs exactly as
-    // `esail-bench run` does, and a crash, hang or leaked state of one run cannot touch the
-    // others or the sweep.
-    let ended = crate::child_run::run(exe, &scenario, &dir, Some(&prefix), Some(log))
-        .context("starting esail-bench run")?;
-    let (status, wall) = (ended.status, ended.wall_s);
-    let code = status.code();
-    let last_error = || {
-        std::fs::read_to_string(dir.join("run.log"))
-            .ok()
-            .and_then(|t| {
-                t.lines()
-                    .rev()
-                    .find(|l| l.contains("error"))
-                    .map(str::to_string)
-            })
-    };
-    let (st, error) = match (code, finished_report(&dir)) {
-        (_, Some(r)) if r["run"]["verdict"] == "pass" => (Status::Pass, None),
-        (_, Some(_)) => (Status::Fail, None),
-        (Some(2), None) => (Status::Invalid, last_error()),
-        (Some(130), None) => (Status::Interrupted, None),
-        (_, None) => (
-            Status::Crash,
-            Some(last_error().unwrap_or_else(|| format!("esail-bench run ended with {status}"))),
-        ),
-    };
-    record(st, code, Some(wall), error)?;
-    Ok((st, Some(wall)))
+    let outcome = crate::point::run(exe, &files, &dir, &prefix, k)?;
+    Ok((outcome.status, outcome.wall_s))
 }
 
 fn file_name(s: &str) -> String {
