@@ -1,5 +1,6 @@
 //! `esail-bench`: run scripted scenarios against the plant, estimator and controller processes.
 
+mod budget;
 mod calibrate;
 mod child_run;
 mod children;
@@ -55,6 +56,9 @@ enum Command {
     /// Find the largest magnitude of a fault (delay, jitter, drop, slow compute) or value of a
     /// key at which every assertion of a scenario holds (docs/timing-budget.md).
     Margin(margin::MarginArgs),
+    /// The timing budget of scenarios' laws: a margin search per fault and this machine's
+    /// loop latency, as one table (docs/timing-budget.md).
+    Budget(budget::BudgetArgs),
 }
 
 /// Arguments of `esail-bench calibrate`.
@@ -192,6 +196,7 @@ fn main() -> ExitCode {
         Command::Validate(args) => validate::validate(args),
         Command::Sweep(args) => sweep::sweep(args),
         Command::Margin(args) => margin::margin(args),
+        Command::Budget(args) => budget::budget(args),
     };
     let code = match result {
         Ok(code) => code,

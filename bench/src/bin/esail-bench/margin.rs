@@ -35,38 +35,38 @@ use std::time::Instant;
     scenario, 130 interrupted.")]
 pub struct MarginArgs {
     /// The scenario file.
-    scenario: PathBuf,
+    pub(crate) scenario: PathBuf,
     /// The fault to grow: command-delay, estimate-delay, state-delay (ms), jitter (normal
     /// jitter std on the command stream, ms), drop (probability a command is lost),
     /// slow-compute (extra controller compute, µs).
     #[arg(long, conflicts_with = "key", required_unless_present = "key")]
-    fault: Option<FaultKind>,
+    pub(crate) fault: Option<FaultKind>,
     /// Grow this numeric scenario key instead (for example actuation-delay-ticks).
     #[arg(long)]
-    key: Option<String>,
+    pub(crate) key: Option<String>,
     /// Largest magnitude tried (default: 10000 ms for delays, 5000 ms for jitter, 1 for drop,
     /// one control period for slow-compute; required with --key).
     #[arg(long)]
-    max: Option<f64>,
+    pub(crate) max: Option<f64>,
     /// Step of the search (default: one control tick for lockstep delays and jitter, 0.01 for
     /// drop, 1 for an integer --key, else max/64).
     #[arg(long)]
-    resolution: Option<f64>,
+    pub(crate) resolution: Option<f64>,
     /// Runs per magnitude (default 1 in lockstep, 3 in realtime).
     #[arg(long)]
-    repeats: Option<usize>,
+    pub(crate) repeats: Option<usize>,
     /// Fraction of a magnitude's runs that must pass (default 1: all).
     #[arg(long, default_value_t = 1.0)]
-    pass_fraction: f64,
+    pub(crate) pass_fraction: f64,
     /// Exit 1 when the margin found is below this magnitude.
     #[arg(long)]
-    min_margin: Option<f64>,
+    pub(crate) min_margin: Option<f64>,
     /// Keep every run's folder, not only those of the edge.
     #[arg(long)]
-    keep_runs: bool,
+    pub(crate) keep_runs: bool,
     /// Output directory (default out/margin-<scenario name>-<fault or key>).
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
 }
 
 /// Everything the search needs to build a run at a magnitude.
@@ -124,6 +124,11 @@ fn config(e: impl Into<anyhow::Error>) -> Failure {
 
 /// Run the search; the exit code.
 pub fn margin(a: MarginArgs) -> Result<i32, Failure> {
+    search(&a).map(|(code, _)| code)
+}
+
+/// Run the search, print its table and write margin.json; the exit code and margin.json.
+pub fn search(a: &MarginArgs) -> Result<(i32, Value), Failure> {
     let started = Instant::now();
     let scenario_file = std::path::absolute(&a.scenario).unwrap_or(a.scenario.clone());
     let scenario = Scenario::load(&scenario_file).map_err(config)?;
@@ -233,7 +238,7 @@ pub fn margin(a: MarginArgs) -> Result<i32, Failure> {
             match outcome.status {
                 Status::Interrupted => {
                     eprintln!("esail-bench margin: interrupted");
-                    return Ok(130);
+                    return Ok((130, Value::Null));
                 }
                 Status::Invalid => {
                     let record = dir.join("point.json");
@@ -315,7 +320,7 @@ pub fn margin(a: MarginArgs) -> Result<i32, Failure> {
         "scenario": scenario_file,
         "target": label,
         "fault": a.fault.map(|k| k.name()),
-        "key": a.key,
+        "key": a.key.clone(),
         "unit": unit(&target),
         "mode": scenario.mode.as_str(),
         "control_hz": scenario.control_hz,
@@ -352,13 +357,12 @@ pub fn margin(a: MarginArgs) -> Result<i32, Failure> {
             a.min_margin.unwrap_or(0.0)
         );
     }
-    Ok(
-        if matches!(end, SearchEnd::FailsWithoutFault) || below || crashed {
-            1
-        } else {
-            0
-        },
-    )
+    let code = if matches!(end, SearchEnd::FailsWithoutFault) || below || crashed {
+        1
+    } else {
+        0
+    };
+    Ok((code, report))
 }
 
 /// `{magnitude, dirs}` of the last pass (`pass`) or first failure.
