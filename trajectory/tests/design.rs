@@ -1,0 +1,104 @@
+//! The design of the shipped Table 7-4 config, checked: re-integrated open loop with the
+//! independent Dormand–Prince 8(5,3) from its CSV (final radius within 1e-4 au and velocity
+//! within 1 m/s of Mars' circular orbit), twice the steps and a second path (continuation in
+//! a_c from another sail) agree on the transfer time within 0.1 %, the Hamiltonian is constant,
+//! the attitude respects its bound, and a design is deterministic.
+
+use esail_trajectory::check::fly_open_loop;
+use esail_trajectory::config::DesignConfig;
+use esail_trajectory::design::design;
+use esail_trajectory::guidance::Guidance;
+use esail_trajectory::indirect::{self, Problem};
+
+fn shipped(name: &str) -> DesignConfig {
+    let path = format!(
+        "{}/../configs/trajectories/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    DesignConfig::parse(&path, &text).unwrap()
+}
+
+#[test]
+fn table_7_4_design_passes_the_open_loop_check_and_agrees_with_refinement_and_continuation() {
+    let config = shipped("earth-mars-table-7-4");
+    let d = design(&config).expect("the Table 7-4 transfer converges");
+    eprintln!(
+        "a_c {:.4} mm/s², t_f {:.3} d, arcs {:?}, max |alpha| thrusting {:.2}°, H span {:.1e}",
+        d.characteristic_acceleration_mm_s2, d.transfer_time_days, d.arcs,
+        d.max_abs_alpha_thrust_deg, d.hamiltonian_span
+    );
+    // The physics of the answer, loosely (the exact figures are in docs/trajectory.md).
+    assert!((400.0..700.0).contains(&d.transfer_time_days));
+    assert_eq!(d.arcs.iter().map(|a| a.tau).collect::<Vec<_>>(), [1, 0, 1]);
+    assert!(d.max_abs_alpha_deg <= 70.0 + 1e-9);
+    assert!(d.hamiltonian_span < 1e-9, "H varies by {}", d.hamiltonian_span);
+    assert!(d.solver_radius_miss_au.abs() < 1e-8 && d.solver_velocity_miss_m_s < 1e-3);
+
+    // The independent check flies the file as written.
+    let guidance = Guidance::from_csv(&d.to_csv()).unwrap();
+    let check = fly_open_loop(&guidance, config.thrust, 1.0, 1.524).unwrap();
+    eprintln!("open loop: {check:?}");
+    assert!(check.radius_error_au.abs() < 1e-4, "{check:?}");
+    assert!(check.velocity_error_m_s < 1.0, "{check:?}");
+    assert!(check.passed);
+
+    // Twice the steps: the same transfer time within 0.1 % (here far better).
+    let p = config.problem();
+    let mut fine = config.shooting;
+    fine.steps *= 2;
+    let start = indirect::solve(&p, config.max_transfer_time(), &config.shooting, config.starts)
+        .unwrap();
+    let refined = indirect::shoot(&p, start.unknowns, &fine).unwrap();
+    let t_ref = refined.transfer_time() * indirect::time_unit_s() / 86400.0;
+    assert!(((t_ref - d.transfer_time_days) / d.transfer_time_days).abs() < 1e-3);
+    assert!(((t_ref - d.transfer_time_days) / d.transfer_time_days).abs() < 1e-6);
+
+    // A second path: solve a 1.5 mm/s² sail from its own scan, continue in a_c down to this
+    // one; it must land on the same extremal.
+    let strong = Problem { acceleration: p.acceleration * 1.4, ..p };
+    let s = indirect::solve(&strong, config.max_transfer_time(), &config.shooting, config.starts)
+        .unwrap();
+    let continued =
+        indirect::continuation(&p, &s, strong.acceleration, 8, &config.shooting).unwrap();
+    let t_cont = continued.transfer_time() * indirect::time_unit_s() / 86400.0;
+    eprintln!("refined {t_ref:.6} d, continued {t_cont:.6} d");
+    assert!(((t_cont - d.transfer_time_days) / d.transfer_time_days).abs() < 1e-3);
+}
+
+#[test]
+fn the_design_is_deterministic_and_its_outputs_agree() {
+    let config = shipped("earth-mars-ac-1.5");
+    let a = design(&config).unwrap();
+    let b = design(&config).unwrap();
+    assert_eq!(a.to_csv(), b.to_csv());
+    assert_eq!(a.to_json(), b.to_json());
+    let json: serde_json::Value = serde_json::from_str(&a.to_json()).unwrap();
+    assert_eq!(json["samples"].as_array().unwrap().len(), a.samples.len());
+    assert_eq!(json["transfer_time_days"].as_f64().unwrap(), a.transfer_time_days);
+    // Both ends of the CSV: departure on Earth's circle, arrival on Mars'.
+    let g = Guidance::from_csv(&a.to_csv()).unwrap();
+    assert!((g.first().radius_au() - 1.0).abs() < 1e-12);
+    let last = a.samples.last().unwrap();
+    assert!((last.radius_au() - 1.524).abs() < 1e-8);
+    assert!((g.end_s() / 86400.0 - a.transfer_time_days).abs() < 1e-9);
+    // More thrust, a shorter transfer than the study's sail.
+    assert!(a.transfer_time_days < 500.0);
+}
+
+#[test]
+fn a_weaker_sail_takes_longer_and_the_open_loop_check_sees_a_wrong_sail() {
+    let strong = shipped("earth-mars-ac-1.5");
+    let d = design(&strong).unwrap();
+    let weak = shipped("earth-mars-ac-1.0");
+    let dw = design(&weak).unwrap();
+    assert!(dw.transfer_time_days > d.transfer_time_days + 10.0);
+    // The same guidance flown by a sail 1 % weaker misses Mars' orbit: the check can fail.
+    let g = Guidance::from_csv(&d.to_csv()).unwrap();
+    let mut thrust = strong.thrust;
+    thrust.characteristic_acceleration_m_s2 *= 0.99;
+    let c = fly_open_loop(&g, thrust, 1.0, 1.524).unwrap();
+    assert!(!c.passed, "{c:?}");
+    // ...by a plausible amount (a sail 1 % weaker ends short of the target, not lost).
+    assert!(c.radius_error_au < -1e-4 && c.radius_error_au > -0.05, "{c:?}");
+}
