@@ -481,13 +481,12 @@ pub fn solve(
     best.ok_or(last_error)
 }
 
-/// Continuation in a_c: from `from`, a solution of `p` with acceleration `from_acceleration`,
-/// to `p`'s acceleration in at least `stages` steps, each shot from the previous solution; a
+/// Continuation from `from`, a solution of `stage(0)`, to `stage(1)` through problems
+/// `stage(w)`, w ∈ [0, 1], in at least `stages` steps, each shot from the previous solution; a
 /// step that does not converge is halved (down to 1/64 of the first) and tried again.
 pub fn continuation(
-    p: &Problem,
+    stage: impl Fn(f64) -> Problem,
     from: &Solution,
-    from_acceleration: f64,
     stages: usize,
     settings: &ShootingSettings,
 ) -> Result<Solution, ShootingError> {
@@ -495,11 +494,7 @@ pub fn continuation(
     let (mut current, mut w, mut step) = (from.clone(), 0.0_f64, first_step);
     while w < 1.0 {
         let next = (w + step).min(1.0);
-        let stage = Problem {
-            acceleration: from_acceleration + next * (p.acceleration - from_acceleration),
-            ..*p
-        };
-        match shoot(&stage, current.unknowns, settings) {
+        match shoot(&stage(next), current.unknowns, settings) {
             Ok(s) => {
                 current = s;
                 w = next;
@@ -510,4 +505,13 @@ pub fn continuation(
         }
     }
     Ok(current)
+}
+
+/// The problem between `a` (w = 0) and `b` (w = 1): a_c and α_max interpolated linearly.
+pub fn blend(a: &Problem, b: &Problem, w: f64) -> Problem {
+    Problem {
+        acceleration: a.acceleration + w * (b.acceleration - a.acceleration),
+        max_sail_angle_rad: a.max_sail_angle_rad + w * (b.max_sail_angle_rad - a.max_sail_angle_rad),
+        ..*b
+    }
 }

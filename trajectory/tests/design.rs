@@ -60,7 +60,8 @@ fn table_7_4_design_passes_the_open_loop_check_and_agrees_with_refinement_and_co
     let s = indirect::solve(&strong, config.max_transfer_time(), &config.shooting, config.starts)
         .unwrap();
     let continued =
-        indirect::continuation(&p, &s, strong.acceleration, 8, &config.shooting).unwrap();
+        indirect::continuation(|w| indirect::blend(&strong, &p, w), &s, 8, &config.shooting)
+            .unwrap();
     let t_cont = continued.transfer_time() * indirect::time_unit_s() / 86400.0;
     eprintln!("refined {t_ref:.6} d, continued {t_cont:.6} d");
     assert!(((t_cont - d.transfer_time_days) / d.transfer_time_days).abs() < 1e-3);
@@ -101,4 +102,34 @@ fn a_weaker_sail_takes_longer_and_the_open_loop_check_sees_a_wrong_sail() {
     assert!(!c.passed, "{c:?}");
     // ...by a plausible amount (a sail 1 % weaker ends short of the target, not lost).
     assert!(c.radius_error_au < -1e-4 && c.radius_error_au > -0.05, "{c:?}");
+}
+
+#[test]
+fn a_tighter_attitude_bound_binds_and_lengthens_the_transfer() {
+    // With α_max = 70° the bound never binds: thrusting needs cos 2α > −1/3 (α < 54.74°,
+    // where the cone of thrust directions is widest). At 50° it binds and costs time. (At
+    // 40° the shooting does not converge yet: docs/trajectory.md, limits.)
+    let free = shipped("earth-mars-ac-1.5");
+    let d_free = design(&free).unwrap();
+    assert!(d_free.max_abs_alpha_thrust_deg < 54.74 + 1e-6);
+    assert_eq!(d_free.thrust_time_on_bound_fraction, 0.0);
+    let path = "tight.toml";
+    let text = std::fs::read_to_string(format!(
+        "{}/../configs/trajectories/earth-mars-ac-1.5.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace("max-sail-angle-deg = 70.0", "max-sail-angle-deg = 50.0");
+    let tight = DesignConfig::parse(path, &text).unwrap();
+    let d = design(&tight).unwrap();
+    eprintln!(
+        "50°: {:.2} d, on the bound {:.1} % of the thrust time",
+        d.transfer_time_days,
+        100.0 * d.thrust_time_on_bound_fraction
+    );
+    assert!(d.max_abs_alpha_deg <= 50.0 + 1e-12);
+    assert!(d.thrust_time_on_bound_fraction > 0.01);
+    assert!(d.transfer_time_days > d_free.transfer_time_days + 1.0);
+    let g = Guidance::from_csv(&d.to_csv()).unwrap();
+    assert!(fly_open_loop(&g, tight.thrust, 1.0, 1.524).unwrap().passed);
 }

@@ -10,6 +10,7 @@
 
 mod history;
 pub mod sweep;
+pub mod trajectory;
 
 pub use history::{History, HistoryPoint};
 

@@ -10,6 +10,7 @@ mod point;
 mod ports;
 mod run;
 mod sweep;
+mod traj;
 mod validate;
 
 use clap::{Parser, Subcommand};
@@ -28,7 +29,8 @@ use std::process::ExitCode;
     esail-bench validate                 # every fast scenario, a table of verdicts\n  \
     esail-bench validate --long --filter solar-wind\n  \
     esail-bench sweep configs/scenarios/quickstart.toml --set duration-s=20 --set actuation-delay-ticks=0,1,2\n  \
-    esail-bench margin configs/scenarios/margin-spin-rate-reduced.toml --fault command-delay"
+    esail-bench margin configs/scenarios/margin-spin-rate-reduced.toml --fault command-delay\n  \
+    esail-bench traj design configs/trajectories/earth-mars-table-7-4.toml --out out/em"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -59,6 +61,9 @@ enum Command {
     /// The timing budget of scenarios' laws: a margin search per fault and this machine's
     /// loop latency, as one table (docs/timing-budget.md).
     Budget(budget::BudgetArgs),
+    /// Trajectory design: the minimum-time E-sail transfer between circular orbits
+    /// (docs/trajectory.md).
+    Traj(traj::TrajArgs),
 }
 
 /// Arguments of `esail-bench calibrate`.
@@ -197,6 +202,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep::sweep(args),
         Command::Margin(args) => margin::margin(args),
         Command::Budget(args) => budget::budget(args),
+        Command::Traj(args) => traj::traj(args),
     };
     let code = match result {
         Ok(code) => code,
