@@ -140,6 +140,7 @@ pub fn fly_open_loop(
         velocity_error_m_s,
         radial_velocity_m_s: velocity.dot(r_hat),
         evaluations,
-        passed: radius_error_au.abs() <= RADIUS_LIMIT_AU && velocity_error_m_s <= VELOCITY_LIMIT_M_S,
+        passed: radius_error_au.abs() <= RADIUS_LIMIT_AU
+            && velocity_error_m_s <= VELOCITY_LIMIT_M_S,
     })
 }

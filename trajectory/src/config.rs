@@ -168,9 +168,15 @@ impl DesignConfig {
             ("wind-potential-v", s.wind_potential_v.is_some()),
             ("hub-kg", s.hub_kg.is_some()),
             ("remote-unit-kg", s.remote_unit_kg.is_some()),
-            ("main-tether-density-kg-m", s.main_tether_density_kg_m.is_some()),
+            (
+                "main-tether-density-kg-m",
+                s.main_tether_density_kg_m.is_some(),
+            ),
             ("aux-tethers", s.aux_tethers.is_some()),
-            ("aux-tether-density-kg-m", s.aux_tether_density_kg_m.is_some()),
+            (
+                "aux-tether-density-kg-m",
+                s.aux_tether_density_kg_m.is_some(),
+            ),
             ("solar-wind-speed-m-s", s.solar_wind_speed_m_s.is_some()),
             ("electron-density-m3", s.electron_density_m3.is_some()),
         ];
@@ -191,7 +197,9 @@ impl DesignConfig {
         } else {
             let n = s.main_tethers.unwrap_or(12);
             if !(3..=1000).contains(&n) {
-                return Err(err(format!("sail.main-tethers must be in 3..=1000 (got {n})")));
+                return Err(err(format!(
+                    "sail.main-tethers must be in 3..=1000 (got {n})"
+                )));
             }
             let nonneg = |key: &str, v: f64| {
                 if v.is_finite() && v >= 0.0 {
@@ -208,9 +216,15 @@ impl DesignConfig {
             }
             let params = SailParameters {
                 main_tethers: n as usize,
-                tether_length_m: positive("sail.tether-length-m", s.tether_length_m.unwrap_or(1e4))?,
+                tether_length_m: positive(
+                    "sail.tether-length-m",
+                    s.tether_length_m.unwrap_or(1e4),
+                )?,
                 voltage_v: positive("sail.voltage-v", s.voltage_v.unwrap_or(20e3))?,
-                wind_potential_v: nonneg("sail.wind-potential-v", s.wind_potential_v.unwrap_or(1e3))?,
+                wind_potential_v: nonneg(
+                    "sail.wind-potential-v",
+                    s.wind_potential_v.unwrap_or(1e3),
+                )?,
                 hub_kg: nonneg("sail.hub-kg", s.hub_kg.unwrap_or(1000.0))?,
                 remote_unit_kg: nonneg("sail.remote-unit-kg", s.remote_unit_kg.unwrap_or(1.5))?,
                 main_tether_density_kg_m: nonneg(
@@ -252,7 +266,10 @@ impl DesignConfig {
         };
         let o = &raw.solver;
         if !(100..=1_000_000).contains(&o.steps) {
-            return Err(err(format!("solver.steps must be in 100..=1000000 (got {})", o.steps)));
+            return Err(err(format!(
+                "solver.steps must be in 100..=1000000 (got {})",
+                o.steps
+            )));
         }
         if !(o.tolerance.is_finite() && o.tolerance > 0.0 && o.tolerance < 1e-3) {
             return Err(err(format!(
@@ -267,13 +284,17 @@ impl DesignConfig {
             )));
         }
         if !(1..=1000).contains(&o.starts) {
-            return Err(err(format!("solver.starts must be in 1..=1000 (got {})", o.starts)));
+            return Err(err(format!(
+                "solver.starts must be in 1..=1000 (got {})",
+                o.starts
+            )));
         }
         let max_days = positive("solver.max-transfer-days", o.max_transfer_days)?;
         let name = raw.name.unwrap_or_else(|| {
-            std::path::Path::new(file)
-                .file_stem()
-                .map_or_else(|| "trajectory".to_string(), |s| s.to_string_lossy().into_owned())
+            std::path::Path::new(file).file_stem().map_or_else(
+                || "trajectory".to_string(),
+                |s| s.to_string_lossy().into_owned(),
+            )
         });
         Ok(Self {
             name,

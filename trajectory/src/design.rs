@@ -127,15 +127,21 @@ impl Design {
     pub fn from_solution(config: &DesignConfig, p: &Problem, solution: &Solution) -> Self {
         let steps = config.shooting.steps;
         let mut nodes: Vec<Node> = Vec::with_capacity(steps + 8);
-        let run = indirect::propagate(p, solution.costate(), solution.transfer_time(), steps, |n| {
-            // A sliver of a step after a switch would make the interpolation of α
-            // ill-conditioned: keep one node of the two.
-            match nodes.last_mut() {
-                Some(last) if last.on == n.on && n.t - last.t < 1e-9 => *last = *n,
-                _ => nodes.push(*n),
-            }
-            ControlFlow::Continue(())
-        });
+        let run = indirect::propagate(
+            p,
+            solution.costate(),
+            solution.transfer_time(),
+            steps,
+            |n| {
+                // A sliver of a step after a switch would make the interpolation of α
+                // ill-conditioned: keep one node of the two.
+                match nodes.last_mut() {
+                    Some(last) if last.on == n.on && n.t - last.t < 1e-9 => *last = *n,
+                    _ => nodes.push(*n),
+                }
+                ControlFlow::Continue(())
+            },
+        );
         let (tu, vu) = (time_unit_s(), velocity_unit_m_s());
         let samples: Vec<Sample> = nodes
             .iter()
@@ -174,8 +180,7 @@ impl Design {
         };
         Design {
             name: config.name.clone(),
-            characteristic_acceleration_mm_s2: config.thrust.characteristic_acceleration_m_s2
-                * 1e3,
+            characteristic_acceleration_mm_s2: config.thrust.characteristic_acceleration_m_s2 * 1e3,
             thrust_n,
             total_mass_kg,
             departure_radius_au: config.departure_radius_au,

@@ -68,7 +68,9 @@ impl Guidance {
                     .parse::<f64>()
                     .ok()
                     .filter(|x| x.is_finite())
-                    .ok_or_else(|| row_err(format!("field {} `{f}` is not a finite number", k + 1)))?;
+                    .ok_or_else(|| {
+                        row_err(format!("field {} `{f}` is not a finite number", k + 1))
+                    })?;
             }
             let tau = match v[11] {
                 0.0 => 0,
@@ -76,13 +78,22 @@ impl Guidance {
                 x => return Err(row_err(format!("tau must be 0 or 1 (got {x})"))),
             };
             if v[0] < last_t {
-                return Err(row_err(format!("time {} s goes back from {last_t} s", v[0])));
+                return Err(row_err(format!(
+                    "time {} s goes back from {last_t} s",
+                    v[0]
+                )));
             }
             if !(0.0..90.0).contains(&v[9]) {
-                return Err(row_err(format!("alpha_deg must be in [0, 90) (got {})", v[9])));
+                return Err(row_err(format!(
+                    "alpha_deg must be in [0, 90) (got {})",
+                    v[9]
+                )));
             }
             if v[10].abs() != 90.0 {
-                return Err(row_err(format!("delta_deg must be 90 or -90 (got {})", v[10])));
+                return Err(row_err(format!(
+                    "delta_deg must be 90 or -90 (got {})",
+                    v[10]
+                )));
             }
             last_t = v[0];
             let sample = Sample {
@@ -129,7 +140,9 @@ impl Guidance {
     pub fn command_on_arc(&self, arc: usize, t_s: f64) -> Command {
         let a = &self.arcs[arc.min(self.arcs.len() - 1)];
         let t = t_s.clamp(a[0].t_s, a[a.len() - 1].t_s);
-        let k = a.partition_point(|s| s.t_s <= t).clamp(1, a.len().max(2) - 1);
+        let k = a
+            .partition_point(|s| s.t_s <= t)
+            .clamp(1, a.len().max(2) - 1);
         let lo = k.saturating_sub(2);
         let hi = (lo + 4).min(a.len());
         let lo = hi.saturating_sub(4);
@@ -168,19 +181,16 @@ impl Guidance {
             0.0
         };
         Command {
-            signed_alpha_rad: (p.signed_alpha_deg() + w * (q.signed_alpha_deg() - p.signed_alpha_deg()))
-                .to_radians(),
+            signed_alpha_rad: (p.signed_alpha_deg()
+                + w * (q.signed_alpha_deg() - p.signed_alpha_deg()))
+            .to_radians(),
             on: a[0].tau == 1,
         }
     }
 
     /// The command at `t_s` (the later arc at a switch time), for a controller.
     pub fn command(&self, t_s: f64) -> Command {
-        let arc = self
-            .arcs
-            .iter()
-            .rposition(|a| a[0].t_s <= t_s)
-            .unwrap_or(0);
+        let arc = self.arcs.iter().rposition(|a| a[0].t_s <= t_s).unwrap_or(0);
         self.command_on_arc(arc, t_s)
     }
 }

@@ -319,7 +319,7 @@ pub enum ShootingError {
 }
 
 fn residual(p: &Problem, x: &Unknowns, steps: usize) -> Vector3<f64> {
-    if !(x[2] > 0.0) {
+    if x[2].is_nan() || x[2] <= 0.0 {
         return Vector3::repeat(f64::INFINITY);
     }
     let run = propagate(p, costate_from_angles(x[0], x[1]), x[2], steps, |_| {
@@ -417,8 +417,8 @@ pub fn scan(p: &Problem, max_tf: f64, steps: usize, n_beta: usize, n_gamma: usiz
     for i in 0..n_beta {
         let beta = (i as f64 + 0.5) * std::f64::consts::PI / n_beta as f64;
         for j in 0..n_gamma {
-            let gamma = -std::f64::consts::PI
-                + (j as f64 + 0.5) * std::f64::consts::TAU / n_gamma as f64;
+            let gamma =
+                -std::f64::consts::PI + (j as f64 + 0.5) * std::f64::consts::TAU / n_gamma as f64;
             let costate = costate_from_angles(beta, gamma);
             if p.control(&p.initial_state(costate)).1 <= 0.0 {
                 continue;
@@ -511,7 +511,8 @@ pub fn continuation(
 pub fn blend(a: &Problem, b: &Problem, w: f64) -> Problem {
     Problem {
         acceleration: a.acceleration + w * (b.acceleration - a.acceleration),
-        max_sail_angle_rad: a.max_sail_angle_rad + w * (b.max_sail_angle_rad - a.max_sail_angle_rad),
+        max_sail_angle_rad: a.max_sail_angle_rad
+            + w * (b.max_sail_angle_rad - a.max_sail_angle_rad),
         ..*b
     }
 }

@@ -13,7 +13,9 @@ characteristic-acceleration-mm-s2 = 1.0
 "#;
 
 fn error(text: &str) -> String {
-    DesignConfig::parse("cfg/bad.toml", text).unwrap_err().to_string()
+    DesignConfig::parse("cfg/bad.toml", text)
+        .unwrap_err()
+        .to_string()
 }
 
 #[test]
@@ -32,11 +34,31 @@ fn a_good_config_gets_the_defaults() {
 #[test]
 fn bad_values_name_file_and_key() {
     let cases = [
-        ("arrival-radius-au = 1.524", "arrival-radius-au = 0.9", "transfer.arrival-radius-au"),
-        ("arrival-radius-au = 1.524", "arrival-radius-au = -1.0", "transfer.arrival-radius-au"),
-        ("departure-radius-au = 1.0", "departure-radius-au = nan", "transfer.departure-radius-au"),
-        ("max-sail-angle-deg = 70.0", "max-sail-angle-deg = 90.0", "transfer.max-sail-angle-deg"),
-        ("max-sail-angle-deg = 70.0", "max-sail-angle-deg = 0.0", "transfer.max-sail-angle-deg"),
+        (
+            "arrival-radius-au = 1.524",
+            "arrival-radius-au = 0.9",
+            "transfer.arrival-radius-au",
+        ),
+        (
+            "arrival-radius-au = 1.524",
+            "arrival-radius-au = -1.0",
+            "transfer.arrival-radius-au",
+        ),
+        (
+            "departure-radius-au = 1.0",
+            "departure-radius-au = nan",
+            "transfer.departure-radius-au",
+        ),
+        (
+            "max-sail-angle-deg = 70.0",
+            "max-sail-angle-deg = 90.0",
+            "transfer.max-sail-angle-deg",
+        ),
+        (
+            "max-sail-angle-deg = 70.0",
+            "max-sail-angle-deg = 0.0",
+            "transfer.max-sail-angle-deg",
+        ),
         (
             "characteristic-acceleration-mm-s2 = 1.0",
             "characteristic-acceleration-mm-s2 = 0.0",
@@ -93,7 +115,10 @@ fn bad_values_name_file_and_key() {
 #[test]
 fn unknown_and_missing_keys_and_bad_toml_are_refused() {
     let e = error(&GOOD.replace("max-sail-angle-deg", "max-sail-angle"));
-    assert!(e.contains("max-sail-angle") && e.starts_with("cfg/bad.toml"), "{e}");
+    assert!(
+        e.contains("max-sail-angle") && e.starts_with("cfg/bad.toml"),
+        "{e}"
+    );
     let e = error(&GOOD.replace("characteristic-acceleration-mm-s2 = 1.0", "volts = 3"));
     assert!(e.contains("volts"), "{e}");
     let e = error(&GOOD.replace("[sail]", "[sails]"));
@@ -164,5 +189,5 @@ fn guidance_interpolates_alpha_and_switches_tau() {
     assert!(c.on && (c.signed_alpha_rad.to_degrees() - 2.5).abs() < 1e-12);
     let c = g.command(55.0);
     assert!(!c.on && (c.signed_alpha_rad.to_degrees() - 1.5).abs() < 1e-12);
-    assert!(g.command(50.0).on == false && g.command_on_arc(0, 50.0).on);
+    assert!(!g.command(50.0).on && g.command_on_arc(0, 50.0).on);
 }

@@ -25,14 +25,21 @@ fn table_7_4_design_passes_the_open_loop_check_and_agrees_with_refinement_and_co
     let d = design(&config).expect("the Table 7-4 transfer converges");
     eprintln!(
         "a_c {:.4} mm/s², t_f {:.3} d, arcs {:?}, max |alpha| thrusting {:.2}°, H span {:.1e}",
-        d.characteristic_acceleration_mm_s2, d.transfer_time_days, d.arcs,
-        d.max_abs_alpha_thrust_deg, d.hamiltonian_span
+        d.characteristic_acceleration_mm_s2,
+        d.transfer_time_days,
+        d.arcs,
+        d.max_abs_alpha_thrust_deg,
+        d.hamiltonian_span
     );
     // The physics of the answer, loosely (the exact figures are in docs/trajectory.md).
     assert!((400.0..700.0).contains(&d.transfer_time_days));
     assert_eq!(d.arcs.iter().map(|a| a.tau).collect::<Vec<_>>(), [1, 0, 1]);
     assert!(d.max_abs_alpha_deg <= 70.0 + 1e-9);
-    assert!(d.hamiltonian_span < 1e-9, "H varies by {}", d.hamiltonian_span);
+    assert!(
+        d.hamiltonian_span < 1e-9,
+        "H varies by {}",
+        d.hamiltonian_span
+    );
     assert!(d.solver_radius_miss_au.abs() < 1e-8 && d.solver_velocity_miss_m_s < 1e-3);
 
     // The independent check flies the file as written.
@@ -47,8 +54,13 @@ fn table_7_4_design_passes_the_open_loop_check_and_agrees_with_refinement_and_co
     let p = config.problem();
     let mut fine = config.shooting;
     fine.steps *= 2;
-    let start = indirect::solve(&p, config.max_transfer_time(), &config.shooting, config.starts)
-        .unwrap();
+    let start = indirect::solve(
+        &p,
+        config.max_transfer_time(),
+        &config.shooting,
+        config.starts,
+    )
+    .unwrap();
     let refined = indirect::shoot(&p, start.unknowns, &fine).unwrap();
     let t_ref = refined.transfer_time() * indirect::time_unit_s() / 86400.0;
     assert!(((t_ref - d.transfer_time_days) / d.transfer_time_days).abs() < 1e-3);
@@ -56,9 +68,17 @@ fn table_7_4_design_passes_the_open_loop_check_and_agrees_with_refinement_and_co
 
     // A second path: solve a 1.5 mm/s² sail from its own scan, continue in a_c down to this
     // one; it must land on the same extremal.
-    let strong = Problem { acceleration: p.acceleration * 1.4, ..p };
-    let s = indirect::solve(&strong, config.max_transfer_time(), &config.shooting, config.starts)
-        .unwrap();
+    let strong = Problem {
+        acceleration: p.acceleration * 1.4,
+        ..p
+    };
+    let s = indirect::solve(
+        &strong,
+        config.max_transfer_time(),
+        &config.shooting,
+        config.starts,
+    )
+    .unwrap();
     let continued =
         indirect::continuation(|w| indirect::blend(&strong, &p, w), &s, 8, &config.shooting)
             .unwrap();
@@ -76,7 +96,10 @@ fn the_design_is_deterministic_and_its_outputs_agree() {
     assert_eq!(a.to_json(), b.to_json());
     let json: serde_json::Value = serde_json::from_str(&a.to_json()).unwrap();
     assert_eq!(json["samples"].as_array().unwrap().len(), a.samples.len());
-    assert_eq!(json["transfer_time_days"].as_f64().unwrap(), a.transfer_time_days);
+    assert_eq!(
+        json["transfer_time_days"].as_f64().unwrap(),
+        a.transfer_time_days
+    );
     // Both ends of the CSV: departure on Earth's circle, arrival on Mars'.
     let g = Guidance::from_csv(&a.to_csv()).unwrap();
     assert!((g.first().radius_au() - 1.0).abs() < 1e-12);
@@ -101,7 +124,10 @@ fn a_weaker_sail_takes_longer_and_the_open_loop_check_sees_a_wrong_sail() {
     let c = fly_open_loop(&g, thrust, 1.0, 1.524).unwrap();
     assert!(!c.passed, "{c:?}");
     // ...by a plausible amount (a sail 1 % weaker ends short of the target, not lost).
-    assert!(c.radius_error_au < -1e-4 && c.radius_error_au > -0.05, "{c:?}");
+    assert!(
+        c.radius_error_au < -1e-4 && c.radius_error_au > -0.05,
+        "{c:?}"
+    );
 }
 
 #[test]

@@ -9,14 +9,20 @@ use glam::DVec3;
 const AC: f64 = 1.2e-3;
 
 fn model() -> ThrustModel {
-    ThrustModel { characteristic_acceleration_m_s2: AC }
+    ThrustModel {
+        characteristic_acceleration_m_s2: AC,
+    }
 }
 
 #[test]
 fn facing_the_sun_the_thrust_is_a_c_times_r0_over_r_along_the_sun_line() {
     for r_au in [0.5, 1.0, 1.524, 3.0] {
         // Any direction in the ecliptic and out of it.
-        for dir in [DVec3::X, DVec3::new(-0.6, 0.8, 0.0), DVec3::new(0.0, 0.6, 0.8)] {
+        for dir in [
+            DVec3::X,
+            DVec3::new(-0.6, 0.8, 0.0),
+            DVec3::new(0.0, 0.6, 0.8),
+        ] {
             let pos = dir * r_au * AU_M;
             let a = model().acceleration_m_s2(pos, dir, true);
             assert!((a.length() - AC / r_au).abs() < 1e-15, "{r_au} {dir}");
@@ -44,7 +50,7 @@ fn the_direction_follows_half_of_r_plus_its_projection_on_n() {
         assert!((a.dot(t_hat) - transverse).abs() < 1e-15);
         assert!(a.dot(r_hat) >= 0.5);
         assert!(a.z.abs() < 1e-18);
-        assert_eq!(transverse.signum() * alpha.signum() >= 0.0, true);
+        assert!(transverse * alpha >= 0.0);
     }
     // The cone of attainable directions is widest at cos²α = 1/3 (α = 54.74°): tan = 1/(2√2).
     let widest = |alpha: f64| {
@@ -60,7 +66,10 @@ fn the_direction_follows_half_of_r_plus_its_projection_on_n() {
 fn propulsion_off_means_no_thrust() {
     let pos = DVec3::X * AU_M;
     assert_eq!(model().acceleration_m_s2(pos, DVec3::X, false), DVec3::ZERO);
-    assert_eq!(model().acceleration_m_s2(DVec3::ZERO, DVec3::X, true), DVec3::ZERO);
+    assert_eq!(
+        model().acceleration_m_s2(DVec3::ZERO, DVec3::X, true),
+        DVec3::ZERO
+    );
 }
 
 #[test]
@@ -107,9 +116,15 @@ fn a_c_of_the_table_7_4_sail_from_the_simplified_model() {
     assert!((sail.total_mass_kg() - (100.0 + 60.0 + 4.62 + ring)).abs() < 1e-9);
     let ac = sail.characteristic_acceleration_m_s2();
     assert!((ac - 1.043e-3).abs() < 1e-6, "{ac}");
-    let bare = SailParameters { aux_tether_density_kg_m: None, ..sail.clone() };
+    let bare = SailParameters {
+        aux_tether_density_kg_m: None,
+        ..sail.clone()
+    };
     assert!((bare.characteristic_acceleration_m_s2() - 1.1504e-3).abs() < 1e-6);
     // Doubling the excess voltage doubles a_c.
-    let hot = SailParameters { voltage_v: 41e3, ..sail };
+    let hot = SailParameters {
+        voltage_v: 41e3,
+        ..sail
+    };
     assert!((hot.characteristic_acceleration_m_s2() / ac - 2.0).abs() < 1e-12);
 }

@@ -27,7 +27,9 @@ pub fn transfer_plane(design: &Design) -> Result<String, PlotError> {
             .caption(
                 format!(
                     "{}: {:.1} days, a_c = {:.3} mm/s²",
-                    design.name, design.transfer_time_days, design.characteristic_acceleration_mm_s2
+                    design.name,
+                    design.transfer_time_days,
+                    design.characteristic_acceleration_mm_s2
                 ),
                 ("sans-serif", 20),
             )
@@ -71,14 +73,22 @@ pub fn transfer_plane(design: &Design) -> Result<String, PlotError> {
                 })
                 .map(|s| (s.position_m[0] / AU_M, s.position_m[1] / AU_M))
                 .collect();
-            let color = if arc.tau == 1 { BLACK } else { RGBColor(150, 150, 150) };
+            let color = if arc.tau == 1 {
+                BLACK
+            } else {
+                RGBColor(150, 150, 150)
+            };
             let series = chart
                 .draw_series(LineSeries::new(pts, color.stroke_width(2)))
                 .map_err(&e)?;
             if !labelled[arc.tau as usize] {
                 labelled[arc.tau as usize] = true;
                 series
-                    .label(if arc.tau == 1 { "thrust (τ = 1)" } else { "coast (τ = 0)" })
+                    .label(if arc.tau == 1 {
+                        "thrust (τ = 1)"
+                    } else {
+                        "coast (τ = 0)"
+                    })
                     .legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
                     });
@@ -101,7 +111,11 @@ pub fn transfer_plane(design: &Design) -> Result<String, PlotError> {
 /// Every plot of a design: `(file name, SVG)`.
 pub fn render_design(design: &Design) -> Result<Vec<(&'static str, String)>, PlotError> {
     let series = |f: &dyn Fn(&esail_trajectory::design::Sample) -> f64| -> Vec<(f64, f64)> {
-        design.samples.iter().map(|s| (s.t_s / DAY_S, f(s))).collect()
+        design
+            .samples
+            .iter()
+            .map(|s| (s.t_s / DAY_S, f(s)))
+            .collect()
     };
     let days = "days after departure";
     let end = design.transfer_time_days;
@@ -111,21 +125,37 @@ pub fn render_design(design: &Design) -> Result<Vec<(&'static str, String)>, Plo
             "α (signed: + at δ = 90°, − at δ = −90°)".into(),
             series(&|s| s.signed_alpha_deg()),
         ),
-        (format!("+α_max = {bound}°"), vec![(0.0, bound), (end, bound)]),
-        (format!("−α_max = −{bound}°"), vec![(0.0, -bound), (end, -bound)]),
+        (
+            format!("+α_max = {bound}°"),
+            vec![(0.0, bound), (end, bound)],
+        ),
+        (
+            format!("−α_max = −{bound}°"),
+            vec![(0.0, -bound), (end, -bound)],
+        ),
     ];
     let radius: Vec<Series> = vec![
         ("r".into(), series(&|s| s.radius_au())),
         (
             "arrival orbit".into(),
-            vec![(0.0, design.arrival_radius_au), (end, design.arrival_radius_au)],
+            vec![
+                (0.0, design.arrival_radius_au),
+                (end, design.arrival_radius_au),
+            ],
         ),
     ];
     Ok(vec![
         ("transfer.svg", transfer_plane(design)?),
         (
             "sail_angle.svg",
-            line_plot("sail_angle.svg", "Sail angle α(t)", days, "degrees", &alpha, false)?,
+            line_plot(
+                "sail_angle.svg",
+                "Sail angle α(t)",
+                days,
+                "degrees",
+                &alpha,
+                false,
+            )?,
         ),
         (
             "propulsion.svg",
@@ -140,7 +170,14 @@ pub fn render_design(design: &Design) -> Result<Vec<(&'static str, String)>, Plo
         ),
         (
             "radius.svg",
-            line_plot("radius.svg", "Distance from the Sun r(t)", days, "au", &radius, false)?,
+            line_plot(
+                "radius.svg",
+                "Distance from the Sun r(t)",
+                days,
+                "au",
+                &radius,
+                false,
+            )?,
         ),
     ])
 }
