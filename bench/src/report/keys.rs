@@ -40,6 +40,10 @@ pub const FLOOR_HIST_GROUPS: &[&str] = &[
     "timing.floor.hop.estimator_to_controller_us",
     "timing.floor.hop.controller_compute_us",
     "timing.floor.hop.controller_to_plant_us",
+    "timing.floor.raw.loop_latency_us",
+    "timing.floor.raw.hop.plant_to_estimator_us",
+    "timing.floor.raw.hop.estimator_to_controller_us",
+    "timing.floor.raw.hop.controller_to_plant_us",
 ];
 
 /// Every metric that is not a histogram statistic.
@@ -54,6 +58,9 @@ pub const SCALARS: &[&str] = &[
     "timing.ratio.tick_lateness_p99",
     "timing.ratio.loop_latency_p50",
     "timing.ratio.loop_latency_p99",
+    "timing.ratio.loop_latency_raw_p50",
+    "timing.ratio.loop_latency_raw_p99",
+    "timing.ratio.echo_raw_p50",
     // timing counters
     "timing.command_age_ticks.mean",
     "timing.command_age_ticks.max",

@@ -147,6 +147,21 @@ pub fn add_ratios(values: &mut MetricValues) {
             "timing.loop_latency_us.p99",
             "timing.floor.loop_latency_us.p99",
         ),
+        (
+            "timing.ratio.loop_latency_raw_p50",
+            "timing.loop_latency_us.p50",
+            "timing.floor.raw.loop_latency_us.p50",
+        ),
+        (
+            "timing.ratio.loop_latency_raw_p99",
+            "timing.loop_latency_us.p99",
+            "timing.floor.raw.loop_latency_us.p99",
+        ),
+        (
+            "timing.ratio.echo_raw_p50",
+            "timing.floor.loop_latency_us.p50",
+            "timing.floor.raw.loop_latency_us.p50",
+        ),
     ];
     for (key, run, floor) in pairs {
         let r = ratio(values, run, floor);

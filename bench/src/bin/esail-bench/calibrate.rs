@@ -22,6 +22,8 @@ pub struct Floor {
     pub timer_jitter: LatencyHistogram,
     /// The echo loop's timing (loop latency and hops).
     pub echo: Option<TimingMetrics>,
+    /// The raw iceoryx2 chain (crate::raw_floor).
+    pub raw: Option<crate::raw_floor::RawFloor>,
     /// Problems met (for the report's notes).
     pub notes: Vec<String>,
 }
@@ -40,6 +42,20 @@ impl Floor {
             &self.timer_jitter,
             &mut v,
         );
+        if let Some(raw) = &self.raw {
+            let groups = [
+                ("timing.floor.raw.loop_latency_us", &raw.loop_latency),
+                ("timing.floor.raw.hop.plant_to_estimator_us", &raw.legs[0]),
+                (
+                    "timing.floor.raw.hop.estimator_to_controller_us",
+                    &raw.legs[1],
+                ),
+                ("timing.floor.raw.hop.controller_to_plant_us", &raw.legs[2]),
+            ];
+            for (group, hist) in groups {
+                esail_bench::report::histogram_values(group, hist, &mut v);
+            }
+        }
         if let Some(echo) = &self.echo {
             for (group, hist) in echo.histograms().into_iter().skip(2) {
                 esail_bench::report::histogram_values(
@@ -223,6 +239,10 @@ pub fn measure(
 ) -> Floor {
     let (timer_lateness, timer_jitter, note) = timer_floor(timer_s, timer_hz, fifo);
     let mut notes: Vec<String> = note.into_iter().collect();
+    let raw = raw_floor(log_dir, prefix, echo).unwrap_or_else(|e| {
+        notes.push(format!("raw iceoryx2 floor failed: {e:#}"));
+        None
+    });
     let echo = match bin_dir {
         Some(dir) => match echo_floor(dir, log_dir, prefix, echo) {
             Ok(t) => Some(t),
@@ -237,6 +257,25 @@ pub fn measure(
         timer_lateness,
         timer_jitter,
         echo,
+        raw,
         notes,
     }
+}
+
+/// The raw chain with the echo loop's pacing: realtime at the tick rate for its wall time,
+/// lockstep back to back for as many round trips as the echo's ticks.
+fn raw_floor(
+    log_dir: &Path,
+    prefix: &str,
+    e: EchoSettings,
+) -> anyhow::Result<Option<crate::raw_floor::RawFloor>> {
+    let exe = std::env::current_exe()?;
+    let (tick_hz, trips) = match e.mode {
+        Mode::Realtime => {
+            let hz = e.control_hz * e.rtf;
+            (Some(hz), (e.duration_s * hz).ceil().max(1.0) as u64)
+        }
+        Mode::Lockstep => (None, LOCKSTEP_ECHO_TICKS as u64),
+    };
+    crate::raw_floor::measure(&exe, log_dir, prefix, tick_hz, trips).map(Some)
 }

@@ -8,6 +8,7 @@ mod environment;
 mod margin;
 mod point;
 mod ports;
+mod raw_floor;
 mod run;
 mod sweep;
 mod validate;
@@ -59,6 +60,9 @@ enum Command {
     /// The timing budget of scenarios' laws: a margin search per fault and this machine's
     /// loop latency, as one table (docs/timing-budget.md).
     Budget(budget::BudgetArgs),
+    /// One relay of the raw iceoryx2 floor (started by the calibration itself).
+    #[command(hide = true)]
+    RawRelay(raw_floor::RelayArgs),
 }
 
 /// Arguments of `esail-bench calibrate`.
@@ -197,6 +201,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep::sweep(args),
         Command::Margin(args) => margin::margin(args),
         Command::Budget(args) => budget::budget(args),
+        Command::RawRelay(args) => Ok(raw_floor::relay(args)),
     };
     let code = match result {
         Ok(code) => code,
