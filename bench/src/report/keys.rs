@@ -54,6 +54,8 @@ pub const SCALARS: &[&str] = &[
     "run.rtf_achieved",
     "run.control_ticks",
     "run.restarts",
+    "run.startup_s",
+    "run.calibration_s",
     // timing ratios to the floor
     "timing.ratio.tick_lateness_p99",
     "timing.ratio.loop_latency_p50",

@@ -107,6 +107,7 @@ fn materialize(s: &Scenario, out: &Path) -> anyhow::Result<(PathBuf, Option<Path
 
 /// Run a scenario; the exit code.
 pub fn run(args: RunArgs) -> Result<i32, Failure> {
+    let invoked = std::time::Instant::now();
     let scenario = Scenario::load(&args.scenario).map_err(|e| Failure::Config(e.into()))?;
     let facts = scenario.check().map_err(|e| Failure::Config(e.into()))?;
     let bin_dir = if args.attach {
@@ -121,7 +122,16 @@ pub fn run(args: RunArgs) -> Result<i32, Failure> {
     let prefix = args.prefix.clone().unwrap_or_else(fresh_prefix);
     esail_bus::services::ServiceNames::new(&prefix).map_err(|e| Failure::Config(e.into()))?;
     esail_bus::runtime::install_termination_handler();
-    drive(&scenario, &facts, bin_dir.as_deref(), &out, &prefix, &args).map_err(Failure::Run)
+    drive(
+        &scenario,
+        &facts,
+        bin_dir.as_deref(),
+        &out,
+        &prefix,
+        &args,
+        invoked,
+    )
+    .map_err(Failure::Run)
 }
 
 fn drive(
@@ -131,6 +141,7 @@ fn drive(
     out: &Path,
     prefix: &str,
     args: &RunArgs,
+    invoked: std::time::Instant,
 ) -> anyhow::Result<i32> {
     let run_id = fresh_run_id();
     let environment = environment::record();
@@ -139,6 +150,7 @@ fn drive(
         TimingMode::Lockstep => Mode::Lockstep,
         TimingMode::Realtime => Mode::Realtime,
     };
+    let calibration_started = std::time::Instant::now();
     let floor = (cal.enabled && !args.no_calibration).then(|| {
         eprintln!(
             "esail-bench: calibrating ({} s timer loop at {} Hz, echo loop in {mode} mode)",
@@ -161,6 +173,9 @@ fn drive(
             echo,
         )
     });
+    let calibration_s = floor
+        .as_ref()
+        .map(|_| calibration_started.elapsed().as_secs_f64());
     if esail_bus::runtime::termination_requested() {
         eprintln!("esail-bench: interrupted during the calibration");
         return Ok(130);
@@ -266,6 +281,7 @@ fn drive(
         }
     }
     ports.send_kind(ControlKind::Start)?;
+    let startup_s = invoked.elapsed().as_secs_f64();
     session.event("start", format!("prefix {prefix}, run id {run_id}"), false);
     let ending = session.drive(&mut ports, &mut children, &mut phases);
     progress.finish_and_clear();
@@ -285,5 +301,7 @@ fn drive(
         prefix,
         run_id,
         restarts,
+        startup_s,
+        calibration_s,
     })
 }

@@ -22,6 +22,10 @@ pub struct Finish<'a> {
     pub prefix: &'a str,
     pub run_id: u64,
     pub restarts: u64,
+    /// Wall time from the command's start to Start, s (calibration included).
+    pub startup_s: f64,
+    /// Wall time of the calibration, s (`None`: not calibrated).
+    pub calibration_s: Option<f64>,
 }
 
 /// Write everything and return the exit code.
@@ -36,6 +40,8 @@ pub fn finish(f: Finish<'_>) -> anyhow::Result<i32> {
         prefix,
         run_id,
         restarts,
+        startup_s,
+        calibration_s,
     } = f;
     let wall_s = session.wall_s();
     let mut notes = std::mem::take(&mut session.notes);
@@ -51,6 +57,8 @@ pub fn finish(f: Finish<'_>) -> anyhow::Result<i32> {
         Some(session.sim_time_s / wall_s.max(1e-9)),
     );
     values.insert("run.restarts".into(), Some(restarts as f64));
+    values.insert("run.startup_s".into(), Some(startup_s));
+    values.insert("run.calibration_s".into(), calibration_s);
     report::add_ratios(&mut values);
     let leftovers = esail_bus::connect::run_resources(prefix);
     if !leftovers.is_empty() {
