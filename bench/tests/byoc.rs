@@ -9,7 +9,6 @@
 mod support;
 
 use std::path::Path;
-use std::process::Output;
 use support::*;
 
 /// Fails with the install line when python3 cannot import iceoryx2.
@@ -23,14 +22,6 @@ fn require_python_iceoryx2() {
         "these tests need iceoryx2's Python binding: python3 -m pip install iceoryx2==0.10.0\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
-}
-
-fn text(out: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
 }
 
 /// The /command records of a recording, in order.

@@ -9,18 +9,9 @@ use esail_plant::SailConfig;
 use esail_plant::reduced::ReducedPlantConfig;
 use serde_json::Value;
 use std::path::Path;
-use support::{ensure_process_binaries, repo, run_bench};
+use support::{ensure_process_binaries, repo, run_bench, text};
 
 const SCENARIO: &str = "configs/scenarios/margin-spin-rate-reduced.toml";
-
-fn text(out: &std::process::Output) -> String {
-    format!(
-        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
 
 /// The largest delay D (control ticks) at which e[k+1] = e[k] − g e[k−D] is stable.
 fn levin_may_margin(g: f64) -> u64 {

@@ -247,3 +247,51 @@ fn a_monte_carlo_plan_is_reproducible_from_its_seed() {
         assert!((0.0039..0.0041).contains(&w), "{w}");
     }
 }
+
+#[test]
+fn an_array_job_runs_points_from_the_plan_directory_by_its_task_index() {
+    ensure_process_binaries();
+    let tmp = tempfile::tempdir().unwrap();
+    let s = scenario(tmp.path());
+    let out = tmp.path().join("sw");
+    let o = out.to_str().unwrap();
+    let mut plan = vec![s.to_str().unwrap(), "--out", o, "--plan-only"];
+    plan.extend(GRID);
+    assert_eq!(sweep(&plan).status.code(), Some(0));
+    // Task 2 of a Slurm array, then index 0 of a Kubernetes Indexed Job: no --set needed.
+    for (var, k) in [("SLURM_ARRAY_TASK_ID", "2"), ("JOB_COMPLETION_INDEX", "0")] {
+        let run = bench_cmd()
+            .args(["sweep", o, "--point"])
+            .env_remove("SLURM_ARRAY_TASK_ID")
+            .env_remove("JOB_COMPLETION_INDEX")
+            .env(var, k)
+            .output()
+            .unwrap();
+        assert_eq!(run.status.code(), Some(0), "{var}={k}\n{}", text(&run));
+        assert!(String::from_utf8_lossy(&run.stdout).contains(&format!("point {k}: PASS")));
+    }
+    let collected = sweep(&["--collect", o]);
+    assert_eq!(
+        collected.status.code(),
+        Some(1),
+        "two points missing\n{}",
+        text(&collected)
+    );
+    assert!(
+        String::from_utf8_lossy(&collected.stdout).contains("missing points: 1, 3"),
+        "{}",
+        text(&collected)
+    );
+    // No index to be found, and a plan directory with --set: bad arguments.
+    let no_index = bench_cmd()
+        .args(["sweep", o, "--point"])
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("JOB_COMPLETION_INDEX")
+        .output()
+        .unwrap();
+    assert_eq!(no_index.status.code(), Some(2), "{}", text(&no_index));
+    assert!(String::from_utf8_lossy(&no_index.stderr).contains("SLURM_ARRAY_TASK_ID"));
+    let with_set = sweep(&[o, "--set", "duration-s=5", "--point", "1"]);
+    assert_eq!(with_set.status.code(), Some(2), "{}", text(&with_set));
+    assert!(String::from_utf8_lossy(&with_set.stderr).contains("is a plan directory"));
+}

@@ -28,6 +28,16 @@ pub fn run_bench(args: &[&str]) -> Output {
         .expect("running esail-bench")
 }
 
+/// A finished command's exit status, stdout and stderr, for assertion messages.
+pub fn text(out: &Output) -> String {
+    format!(
+        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
 /// `esail-bench run SCENARIO --out OUT --prefix PREFIX` to its end.
 pub fn run_scenario(scenario: &Path, out: &Path, prefix: &str) -> Output {
     run_bench(&[

@@ -34,8 +34,9 @@ use std::time::Instant;
     Exit status: 0 every point passes, 1 one fails, is invalid, crashed or is missing, 2 bad\n\
     arguments (an unknown KEY names the key and what exists there).")]
 pub struct SweepArgs {
-    /// The base scenario file.
-    #[arg(required_unless_present = "collect")]
+    /// The base scenario file, or the directory of a plan written before (its
+    /// sweep-plan.json: the points are taken from it, with no --set).
+    #[arg(required_unless_present = "collect", value_name = "SCENARIO|DIR")]
     scenario: Option<PathBuf>,
     /// KEY=V1,V2,... | KEY=uniform:A:B | KEY=normal:M:S | KEY=choice:a,b,c (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUES")]
@@ -57,9 +58,10 @@ pub struct SweepArgs {
     /// Output directory (default out/sweep-<scenario name>).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Run point K of the plan only (0-based); gather later with --collect.
-    #[arg(long, value_name = "K", conflicts_with = "collect")]
-    point: Option<usize>,
+    /// Run point K of the plan only (0-based); gather later with --collect. Without K, the
+    /// index of an array job: $SLURM_ARRAY_TASK_ID, else $JOB_COMPLETION_INDEX (Kubernetes).
+    #[arg(long, value_name = "K", num_args = 0..=1, conflicts_with = "collect")]
+    point: Option<Option<usize>>,
     /// Write the plan (sweep-plan.json) and print the number of points; run nothing.
     #[arg(long, conflicts_with_all = ["collect", "point"])]
     plan_only: bool,
@@ -79,40 +81,47 @@ fn config(e: SweepError) -> Failure {
 pub fn sweep(a: SweepArgs) -> Result<i32, Failure> {
     let started = Instant::now();
     if let Some(dir) = &a.collect {
-        let text = std::fs::read_to_string(dir.join(PLAN_FILE))
-            .with_context(|| format!("{}: no sweep plan", dir.join(PLAN_FILE).display()))
-            .map_err(Failure::Config)?;
-        let plan: Plan = serde_json::from_str(&text)
-            .with_context(|| format!("{}", dir.join(PLAN_FILE).display()))
-            .map_err(Failure::Config)?;
+        let plan = read_plan(dir)?;
         return finish(&plan, dir, None, started);
     }
-    let scenario = a
+    let given = a
         .scenario
         .clone()
         .expect("clap requires it without --collect");
-    let scenario = std::path::absolute(&scenario).unwrap_or(scenario);
-    let settings = a
-        .set
-        .iter()
-        .map(|s| Setting::parse(s))
-        .collect::<Result<Vec<_>, _>>()
+    let (plan, out) = if given.is_dir() {
+        if !a.set.is_empty() || a.samples.is_some() {
+            return Err(Failure::Config(anyhow::anyhow!(
+                "{} is a plan directory: its points are in {PLAN_FILE}; --set and --samples \
+                 belong to the command that wrote it",
+                given.display()
+            )));
+        }
+        (read_plan(&given)?, given.clone())
+    } else {
+        let scenario = std::path::absolute(&given).unwrap_or(given);
+        let settings = a
+            .set
+            .iter()
+            .map(|s| Setting::parse(s))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(config)?;
+        let plan = Plan::build(
+            scenario.clone(),
+            settings,
+            a.metric.clone(),
+            a.samples,
+            a.seed,
+        )
         .map_err(config)?;
-    let plan = Plan::build(
-        scenario.clone(),
-        settings,
-        a.metric.clone(),
-        a.samples,
-        a.seed,
-    )
-    .map_err(config)?;
-    let base = read_base(&scenario).map_err(config)?;
-    let out = a.out.clone().unwrap_or_else(|| {
-        let stem = scenario
-            .file_stem()
-            .map_or("scenario".into(), |s| s.to_string_lossy().into_owned());
-        PathBuf::from("out").join(format!("sweep-{stem}"))
-    });
+        let out = a.out.clone().unwrap_or_else(|| {
+            let stem = scenario
+                .file_stem()
+                .map_or("scenario".into(), |s| s.to_string_lossy().into_owned());
+            PathBuf::from("out").join(format!("sweep-{stem}"))
+        });
+        (plan, out)
+    };
+    let base = read_base(&plan.scenario).map_err(config)?;
     std::fs::create_dir_all(&out)
         .with_context(|| format!("creating {}", out.display()))
         .map_err(Failure::Config)?;
@@ -134,6 +143,10 @@ pub fn sweep(a: SweepArgs) -> Result<i32, Failure> {
     let exe = std::env::current_exe().map_err(|e| Failure::Config(e.into()))?;
     esail_bus::runtime::install_termination_handler();
     if let Some(k) = a.point {
+        let k = match k {
+            Some(k) => k,
+            None => array_index().map_err(Failure::Config)?,
+        };
         if k >= plan.points.len() {
             return Err(Failure::Config(anyhow::anyhow!(
                 "--point {k}: the plan has {} points (0..={})",
@@ -167,6 +180,34 @@ pub fn sweep(a: SweepArgs) -> Result<i32, Failure> {
     );
     let stats = run_all(&exe, &plan, &base, &out, jobs).map_err(Failure::Run)?;
     finish(&plan, &out, Some((stats, jobs)), started)
+}
+
+/// The plan of the sweep directory `dir`.
+fn read_plan(dir: &Path) -> Result<Plan, Failure> {
+    let file = dir.join(PLAN_FILE);
+    let text = std::fs::read_to_string(&file)
+        .with_context(|| format!("{}: no sweep plan", file.display()))
+        .map_err(Failure::Config)?;
+    serde_json::from_str(&text)
+        .with_context(|| format!("{}", file.display()))
+        .map_err(Failure::Config)
+}
+
+/// The point index of an array job: `$SLURM_ARRAY_TASK_ID` (Slurm), else
+/// `$JOB_COMPLETION_INDEX` (a Kubernetes Indexed Job).
+fn array_index() -> anyhow::Result<usize> {
+    for var in ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"] {
+        if let Ok(v) = std::env::var(var) {
+            return v
+                .trim()
+                .parse()
+                .with_context(|| format!("--point: ${var} = {v:?} is not a point index"));
+        }
+    }
+    anyhow::bail!(
+        "--point without K reads the array job's index from $SLURM_ARRAY_TASK_ID or \
+         $JOB_COMPLETION_INDEX, and neither is set"
+    )
 }
 
 /// Write `sweep-plan.json`, or check that the one there has the same points (resume; other
@@ -327,6 +368,18 @@ fn finish(
         .map_err(Failure::Run)?;
     write_plots(&table, &plots).map_err(Failure::Run)?;
     print!("{}", table.text());
+    let missing: Vec<String> = table
+        .rows
+        .iter()
+        .filter(|r| matches!(r.status, Status::Missing | Status::Interrupted))
+        .map(|r| r.index.to_string())
+        .collect();
+    if !missing.is_empty() {
+        println!(
+            "missing points: {} (run each with --point K, or the array job again; then --collect)",
+            missing.join(", ")
+        );
+    }
     let wall_s = started.elapsed().as_secs_f64();
     let extra = match run {
         Some((st, jobs)) => {
