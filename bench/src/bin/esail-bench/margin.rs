@@ -194,7 +194,11 @@ pub fn search(a: &MarginArgs) -> Result<(i32, Value), Failure> {
     };
     let label = target.label();
     let out = a.out.clone().unwrap_or_else(|| {
-        PathBuf::from("out").join(format!("margin-{}-{}", scenario.name, file_name(&label)))
+        PathBuf::from("out").join(format!(
+            "margin-{}-{}",
+            scenario.name,
+            crate::point::file_name(&label)
+        ))
     });
     let runs_dir = out.join("runs");
     std::fs::create_dir_all(&runs_dir)
@@ -402,24 +406,12 @@ fn unit(target: &FaultTarget) -> &'static str {
 
 /// `<magnitude>` (and `-r<k>` when repeated), safe as a folder name.
 fn run_folder(magnitude: f64, repeat: usize, repeats: usize) -> String {
-    let m = file_name(&format!("{magnitude}"));
+    let m = crate::point::file_name(&format!("{magnitude}"));
     if repeats > 1 {
         format!("m{m}-r{repeat}")
     } else {
         format!("m{m}")
     }
-}
-
-fn file_name(s: &str) -> String {
-    s.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
 }
 
 fn print_summary(
@@ -487,7 +479,7 @@ fn write_plots(runs: &[RunEntry], label: &str, dir: &Path) -> anyhow::Result<()>
             .map(|r| r.assertions.get(i).and_then(|a| a.1))
             .collect();
         let svg = metric_against_key(&axis, key, &ys, &passed)?;
-        let file = dir.join(format!("{}.svg", file_name(key)));
+        let file = dir.join(format!("{}.svg", crate::point::file_name(key)));
         std::fs::write(&file, svg).with_context(|| format!("writing {}", file.display()))?;
     }
     Ok(())

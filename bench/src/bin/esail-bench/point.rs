@@ -87,3 +87,16 @@ pub fn run(
         wall_s: Some(ended.wall_s),
     })
 }
+
+/// `s` as a file or folder name: ASCII letters, digits, `-` and `.` kept, the rest `_`.
+pub fn file_name(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}

@@ -342,18 +342,6 @@ fn run_point(
     Ok((outcome.status, outcome.wall_s))
 }
 
-fn file_name(s: &str) -> String {
-    s.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
-}
-
 /// Collect, write sweep.csv / sweep.json / plots, print the table; the exit code.
 fn finish(
     plan: &Plan,
@@ -435,13 +423,21 @@ fn write_plots(table: &Table, plots: &Path) -> anyhow::Result<()> {
         let values: Vec<Option<f64>> = table.rows.iter().map(|r| r.metrics[m]).collect();
         for axis in &axes {
             let svg = metric_against_key(axis, metric, &values, &passed)?;
-            let name = format!("{}-vs-{}.svg", file_name(metric), file_name(&axis.key));
+            let name = format!(
+                "{}-vs-{}.svg",
+                crate::point::file_name(metric),
+                crate::point::file_name(&axis.key)
+            );
             std::fs::write(plots.join(name), svg)?;
         }
     }
     if let [x, y, ..] = axes.as_slice() {
         let svg = pass_fail_map(x, y, &passed)?;
-        let name = format!("pass-fail-{}-{}.svg", file_name(&x.key), file_name(&y.key));
+        let name = format!(
+            "pass-fail-{}-{}.svg",
+            crate::point::file_name(&x.key),
+            crate::point::file_name(&y.key)
+        );
         std::fs::write(plots.join(name), svg)?;
     }
     Ok(())
