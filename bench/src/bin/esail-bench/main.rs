@@ -8,6 +8,7 @@ mod environment;
 mod margin;
 mod point;
 mod ports;
+mod raw_floor;
 mod run;
 mod sweep;
 mod traj;
@@ -64,6 +65,9 @@ enum Command {
     /// Trajectory design: the minimum-time E-sail transfer between circular orbits
     /// (docs/trajectory.md).
     Traj(traj::TrajArgs),
+    /// One relay of the raw iceoryx2 floor (started by the calibration itself).
+    #[command(hide = true)]
+    RawRelay(raw_floor::RelayArgs),
 }
 
 /// Arguments of `esail-bench calibrate`.
@@ -203,6 +207,7 @@ fn main() -> ExitCode {
         Command::Margin(args) => margin::margin(args),
         Command::Budget(args) => budget::budget(args),
         Command::Traj(args) => traj::traj(args),
+        Command::RawRelay(args) => Ok(raw_floor::relay(args)),
     };
     let code = match result {
         Ok(code) => code,
