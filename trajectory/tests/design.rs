@@ -159,3 +159,22 @@ fn a_tighter_attitude_bound_binds_and_lengthens_the_transfer() {
     let g = Guidance::from_csv(&d.to_csv()).unwrap();
     assert!(fly_open_loop(&g, tight.thrust, 1.0, 1.524).unwrap().passed);
 }
+
+#[test]
+fn the_weakest_shipped_sail_is_the_same_extremal_by_scan_and_by_continuation() {
+    // a_c = 0.5 mm/s²: the transfer time grows steeply below 0.6 mm/s² (609 d there); the
+    // scan's answer is the end of the family continued down from 0.6 mm/s².
+    let config = shipped("earth-mars-ac-0.5");
+    let d = design(&config).unwrap();
+    let p = config.problem();
+    let from = Problem { acceleration: p.acceleration * 1.2, ..p };
+    let s = indirect::solve(&from, config.max_transfer_time(), &config.shooting, config.starts)
+        .unwrap();
+    let t_from = s.transfer_time() * indirect::time_unit_s() / 86400.0;
+    let c = indirect::continuation(|w| indirect::blend(&from, &p, w), &s, 20, &config.shooting)
+        .unwrap();
+    let t_cont = c.transfer_time() * indirect::time_unit_s() / 86400.0;
+    eprintln!("0.6: {t_from:.2} d; 0.5: scan {:.2} d, continued {t_cont:.2} d", d.transfer_time_days);
+    assert!(t_from < d.transfer_time_days - 50.0);
+    assert!(((t_cont - d.transfer_time_days) / d.transfer_time_days).abs() < 1e-3);
+}
