@@ -328,7 +328,8 @@ fn residual(p: &Problem, x: &Unknowns, steps: usize) -> Vector3<f64> {
     Vector3::from(p.miss(&run.final_state))
 }
 
-/// Levenberg–Marquardt on the shooting function from `guess`.
+/// Levenberg–Marquardt on the shooting function from `guess`. Slow starts are kept (no stall
+/// rule): some starts of the scan converge only after tens of damped iterations.
 pub fn shoot(
     p: &Problem,
     guess: Unknowns,
@@ -450,7 +451,7 @@ pub fn scan(p: &Problem, max_tf: f64, steps: usize, n_beta: usize, n_gamma: usiz
 }
 
 /// Solve from the scan: shoot from the `tries` best starts and keep the shortest converged
-/// transfer.
+/// transfer that starts thrusting (H > 0) and is no longer than `max_tf`.
 pub fn solve(
     p: &Problem,
     max_tf: f64,
@@ -466,7 +467,12 @@ pub fn solve(
     let mut last_error = ShootingError::NoStart;
     for start in starts.iter().take(tries) {
         match shoot(p, start.unknowns, settings) {
-            Ok(s) if s.transfer_time() <= max_tf => {
+            // H = S(0) > 0: a normal extremal that starts thrusting (H ≤ 0 is no minimum-time
+            // solution: coasting on the departure circle gains nothing).
+            Ok(s)
+                if s.transfer_time() <= max_tf
+                    && p.control(&p.initial_state(s.costate())).1 > 0.0 =>
+            {
                 if best
                     .as_ref()
                     .is_none_or(|b| s.transfer_time() < b.transfer_time())

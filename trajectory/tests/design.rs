@@ -6,7 +6,7 @@
 
 use esail_trajectory::check::fly_open_loop;
 use esail_trajectory::config::DesignConfig;
-use esail_trajectory::design::design;
+use esail_trajectory::design::{Design, design};
 use esail_trajectory::guidance::Guidance;
 use esail_trajectory::indirect::{self, Problem};
 
@@ -22,7 +22,15 @@ fn shipped(name: &str) -> DesignConfig {
 #[test]
 fn table_7_4_design_passes_the_open_loop_check_and_agrees_with_refinement_and_continuation() {
     let config = shipped("earth-mars-table-7-4");
-    let d = design(&config).expect("the Table 7-4 transfer converges");
+    let p = config.problem();
+    let start = indirect::solve(
+        &p,
+        config.max_transfer_time(),
+        &config.shooting,
+        config.starts,
+    )
+    .expect("the Table 7-4 transfer converges");
+    let d = Design::from_solution(&config, &p, &start);
     eprintln!(
         "a_c {:.4} mm/s², t_f {:.3} d, arcs {:?}, max |alpha| thrusting {:.2}°, H span {:.1e}",
         d.characteristic_acceleration_mm_s2,
@@ -167,14 +175,25 @@ fn the_weakest_shipped_sail_is_the_same_extremal_by_scan_and_by_continuation() {
     let config = shipped("earth-mars-ac-0.5");
     let d = design(&config).unwrap();
     let p = config.problem();
-    let from = Problem { acceleration: p.acceleration * 1.2, ..p };
-    let s = indirect::solve(&from, config.max_transfer_time(), &config.shooting, config.starts)
-        .unwrap();
+    let from = Problem {
+        acceleration: p.acceleration * 1.2,
+        ..p
+    };
+    let s = indirect::solve(
+        &from,
+        config.max_transfer_time(),
+        &config.shooting,
+        config.starts,
+    )
+    .unwrap();
     let t_from = s.transfer_time() * indirect::time_unit_s() / 86400.0;
     let c = indirect::continuation(|w| indirect::blend(&from, &p, w), &s, 20, &config.shooting)
         .unwrap();
     let t_cont = c.transfer_time() * indirect::time_unit_s() / 86400.0;
-    eprintln!("0.6: {t_from:.2} d; 0.5: scan {:.2} d, continued {t_cont:.2} d", d.transfer_time_days);
+    eprintln!(
+        "0.6: {t_from:.2} d; 0.5: scan {:.2} d, continued {t_cont:.2} d",
+        d.transfer_time_days
+    );
     assert!(t_from < d.transfer_time_days - 50.0);
     assert!(((t_cont - d.transfer_time_days) / d.transfer_time_days).abs() < 1e-3);
 }
