@@ -14,7 +14,7 @@
 //! | [`margin`] | the margin search: bracketing and bisection of one fault's magnitude |
 //!
 //! The `esail-bench` binary wires it to the processes: `check`, `run`, `calibrate`, `validate`,
-//! `sweep`, `margin`.
+//! `sweep`, `margin`, `budget`, `traj design` (trajectory plots: [`plots::trajectory`]).
 //!
 //! ```
 //! use esail_bench::metrics::{Metrics, MetricsParams, truth::synthetic_state};
