@@ -11,6 +11,8 @@ const FACTS: SailFacts = SailFacts {
     n_main: 12,
     voltage_limit_v: 40e3,
     has_aux: true,
+    elements_per_main: 5,
+    model: "npfem",
 };
 
 const GOOD: &str = r#"

@@ -333,6 +333,9 @@ pub enum ControlKind {
     InjectDelay = 7,
     /// Clear every fault.
     ClearFaults = 8,
+    /// Main tether `index` severed for good: its element `values[0]` (0 at the hub) removed,
+    /// its voltage switched off (the NPFEM models only).
+    TetherCut = 11,
 }
 
 /// A message from the bench to the processes: start, stop, scenario events, setpoints.
@@ -540,7 +543,8 @@ wire_enum!(ControlKind {
     VoltageStuck,
     ThrusterFailed,
     InjectDelay,
-    ClearFaults
+    ClearFaults,
+    TetherCut
 });
 wire_enum!(ProcessKind {
     Plant,

@@ -191,6 +191,9 @@ pub struct Faults {
     pub voltage_stuck_v: Vec<Option<f64>>,
     /// Remote unit i's thruster gives no force.
     pub thruster_failed: Vec<bool>,
+    /// Main tether i was severed at this element (0 at the hub): for good, and with its
+    /// voltage off (set by [`crate::Plant::cut_tether`], which also removes the element).
+    pub tether_cut: Vec<Option<usize>>,
 }
 
 impl Faults {
@@ -199,10 +202,12 @@ impl Faults {
         Faults {
             voltage_stuck_v: vec![None; n_main],
             thruster_failed: vec![false; n_main],
+            tether_cut: vec![None; n_main],
         }
     }
 
-    /// Clear every fault.
+    /// Clear every fault that can heal: stuck voltages and failed thrusters (a severed
+    /// tether stays severed).
     pub fn clear(&mut self) {
         self.voltage_stuck_v.iter_mut().for_each(|v| *v = None);
         self.thruster_failed.iter_mut().for_each(|f| *f = false);
@@ -210,7 +215,9 @@ impl Faults {
 
     /// Whether any fault is active.
     pub fn any(&self) -> bool {
-        self.voltage_stuck_v.iter().any(Option::is_some) || self.thruster_failed.iter().any(|&f| f)
+        self.voltage_stuck_v.iter().any(Option::is_some)
+            || self.thruster_failed.iter().any(|&f| f)
+            || self.tether_cut.iter().any(Option::is_some)
     }
 
     /// Write into `applied` what the actuators really do given `commanded` (no allocation).
@@ -224,12 +231,17 @@ impl Faults {
             };
         }
         for (i, v) in applied.voltage_v.iter_mut().enumerate() {
-            *v = self
-                .voltage_stuck_v
-                .get(i)
-                .copied()
-                .flatten()
-                .unwrap_or(commanded.voltage_v[i]);
+            let cut = self.tether_cut.get(i).is_some_and(Option::is_some);
+            *v = if cut {
+                // A severed tether's high-voltage circuit is switched off.
+                0.0
+            } else {
+                self.voltage_stuck_v
+                    .get(i)
+                    .copied()
+                    .flatten()
+                    .unwrap_or(commanded.voltage_v[i])
+            };
         }
         applied.hub_torque_nm = commanded.hub_torque_nm;
     }

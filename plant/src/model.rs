@@ -192,7 +192,8 @@ impl Model {
                 let l0 = mesh.rest_length_m[k];
                 let strain = ((pos[b] - pos[a]).length() - l0) / l0;
                 if strain > 0.0 {
-                    0.5 * mesh.axial_stiffness_n[k] * l0 * strain * strain
+                    // The element table's stiffness: zero for a severed element.
+                    0.5 * self.elements[k].axial_stiffness_n * l0 * strain * strain
                 } else {
                     0.0
                 }

@@ -41,6 +41,16 @@ pub enum PlantError {
         /// Tethers of the input.
         got: usize,
     },
+    /// A tether cut the model cannot make.
+    #[error("tether-cut of main tether {tether} at element {element}: {why}")]
+    TetherCut {
+        /// Main tether, 0-based.
+        tether: usize,
+        /// Element, 0-based from the hub.
+        element: usize,
+        /// What is wrong.
+        why: String,
+    },
     /// The state became NaN or infinite during a step; the plant keeps the state before it.
     #[error("non-finite state at step {step} (t = {time_s} s): node {node}, element {element}")]
     NonFinite {
@@ -297,6 +307,41 @@ impl Plant {
     /// Change the actuator faults (applied from the next step).
     pub fn faults_mut(&mut self) -> &mut Faults {
         &mut self.faults
+    }
+
+    /// Sever main tether `tether` (0-based) at its element `element` (0 at the hub), for good
+    /// and from the next step: the element carries no force any more (its stiffness and
+    /// damping are zero; its mass stays with its two nodes, so what lies outward of the cut —
+    /// the rest of the tether and its remote unit — flies free, or stays held by the
+    /// auxiliary tethers), and the tether's voltage is off (its high-voltage circuit is open).
+    /// The lumped NPFEM model only. Rebuilds the force work space (allocates once, not in the
+    /// step).
+    pub fn cut_tether(&mut self, tether: usize, element: usize) -> Result<(), PlantError> {
+        let why = |why: &str| PlantError::TetherCut {
+            tether,
+            element,
+            why: why.into(),
+        };
+        let Body::Npfem(p) = &mut self.body else {
+            return Err(why("the reduced-order disc has no tethers to cut"));
+        };
+        if p.rigid_hub.is_some() {
+            return Err(why("tether-cut needs model = \"npfem\" (the lumped hub)"));
+        }
+        let per_main = p.cfg.mesh.elements_per_main_tether;
+        if tether >= p.cfg.mesh.main_tethers || element >= per_main {
+            return Err(why(&format!(
+                "the sail has {} main tethers of {per_main} elements",
+                p.cfg.mesh.main_tethers
+            )));
+        }
+        let k = p.model.mesh.main_element(tether, element);
+        let record = &mut p.model.elements[k];
+        record.axial_stiffness_n = 0.0;
+        record.damping_n_s = 0.0;
+        p.scratch = Scratch::new(&p.model);
+        self.faults.tether_cut[tether] = Some(element);
+        Ok(())
     }
 
     /// Whether the hub torque input acts: `true` with `model = "rigid-hub"` (physics.md §4)

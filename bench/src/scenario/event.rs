@@ -52,8 +52,16 @@ pub enum EventAction {
         /// Remote unit number, 1..=N.
         unit: u32,
     },
-    /// Every fault is cleared.
+    /// Every fault is cleared (a severed tether stays severed).
     ClearFaults,
+    /// Main tether `tether` (1-based) is severed for good at its element `element` (1 at the
+    /// hub): the element carries no force, the tether's voltage is off (lumped NPFEM only).
+    TetherCut {
+        /// Tether number, 1..=N.
+        tether: u32,
+        /// Element number from the hub, 1..=elements-per-main-tether.
+        element: u32,
+    },
     /// Delay before each publication on `stream` (0 clears it).
     InjectDelay {
         /// The stream delayed.
@@ -144,6 +152,7 @@ impl EventAction {
             EventAction::VoltageStuck { .. } => "voltage-stuck",
             EventAction::ThrusterFailed { .. } => "thruster-failed",
             EventAction::ClearFaults => "clear-faults",
+            EventAction::TetherCut { .. } => "tether-cut",
             EventAction::InjectDelay { .. } => "inject-delay",
             EventAction::Kill { .. } => "kill",
             EventAction::Pause { .. } => "pause",
@@ -229,6 +238,11 @@ impl TimedEvent {
                 (ControlKind::ThrusterFailed, unit - 1, [0.0; 4])
             }
             EventAction::ClearFaults => (ControlKind::ClearFaults, 0, [0.0; 4]),
+            EventAction::TetherCut { tether, element } => (
+                ControlKind::TetherCut,
+                tether - 1,
+                [f64::from(element - 1), 0.0, 0.0, 0.0],
+            ),
             EventAction::InjectDelay { stream, delay_ms } => (
                 ControlKind::InjectDelay,
                 stream as u32,

@@ -17,7 +17,7 @@
 //! "#;
 //! let path = std::path::Path::new("configs/scenarios/example.toml");
 //! let scenario = Scenario::from_toml_str(text, path).unwrap();
-//! scenario.validate(&SailFacts { plant_rate_hz: 100.0, n_main: 12, voltage_limit_v: 40e3, has_aux: true }).unwrap();
+//! scenario.validate(&SailFacts { plant_rate_hz: 100.0, n_main: 12, voltage_limit_v: 40e3, has_aux: true, elements_per_main: 5, model: "npfem" }).unwrap();
 //! assert_eq!(scenario.name, "example");
 //! assert_eq!(scenario.setpoints().len(), 2);
 //! ```

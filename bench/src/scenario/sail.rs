@@ -24,6 +24,10 @@ pub struct SailFacts {
     pub voltage_limit_v: f64,
     /// Whether the sail has auxiliary tethers.
     pub has_aux: bool,
+    /// Elements of each main tether.
+    pub elements_per_main: u32,
+    /// The plant model: `npfem`, `rigid-hub` or `reduced`.
+    pub model: &'static str,
 }
 
 /// The sail's TOML text and the path its errors are reported against.
@@ -55,6 +59,8 @@ pub fn sail_facts(text: &str, origin: &Path) -> Result<SailFacts, ScenarioError>
         n_main: cfg.mesh.main_tethers as u32,
         voltage_limit_v: cfg.actuators.max_voltage_v,
         has_aux: cfg.mesh.aux_tethers,
+        elements_per_main: cfg.mesh.elements_per_main_tether as u32,
+        model: cfg.model.name(),
     })
 }
 

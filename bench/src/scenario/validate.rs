@@ -221,6 +221,33 @@ impl Scenario {
                         ));
                     }
                 }
+                EventAction::TetherCut { tether, element } => {
+                    if tether == 0 || tether > n {
+                        return Err(ScenarioError::invalid(
+                            f,
+                            key("tether"),
+                            format!("a tether number in 1..={n}"),
+                            tether,
+                        ));
+                    }
+                    let per = sail.elements_per_main;
+                    if element == 0 || element > per {
+                        return Err(ScenarioError::invalid(
+                            f,
+                            key("element"),
+                            format!("an element number from the hub in 1..={per}"),
+                            element,
+                        ));
+                    }
+                    if sail.model != "npfem" {
+                        return Err(ScenarioError::invalid(
+                            f,
+                            key("kind"),
+                            "an event the sail's model can take (tether-cut needs model = \"npfem\")",
+                            format!("tether-cut on model = {:?}", sail.model),
+                        ));
+                    }
+                }
                 EventAction::ThrusterFailed { unit } => {
                     if unit == 0 || unit > n {
                         return Err(ScenarioError::invalid(

@@ -38,6 +38,17 @@ pub fn text(out: &Output) -> String {
     )
 }
 
+/// The JSON messages of `topic` (e.g. `/state`) in the MCAP file, in order.
+pub fn topic_records(mcap_file: &Path, topic: &str) -> Vec<serde_json::Value> {
+    let bytes = std::fs::read(mcap_file).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == topic)
+        .map(|m| serde_json::from_slice(&m.data).unwrap())
+        .collect()
+}
+
 /// `esail-bench run SCENARIO --out OUT --prefix PREFIX` to its end.
 pub fn run_scenario(scenario: &Path, out: &Path, prefix: &str) -> Output {
     run_bench(&[

@@ -26,6 +26,17 @@ pub enum PlantModel {
     Reduced,
 }
 
+impl PlantModel {
+    /// Its name in the sail file's `model` key.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantModel::Npfem => "npfem",
+            PlantModel::RigidHub => "rigid-hub",
+            PlantModel::Reduced => "reduced",
+        }
+    }
+}
+
 /// Where the main tethers' attachment plane lies along the hub axis.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum AttachmentType {

@@ -42,6 +42,7 @@
 #define ESAIL_CONTROL_KIND_THRUSTER_FAILED 6u
 #define ESAIL_CONTROL_KIND_INJECT_DELAY 7u
 #define ESAIL_CONTROL_KIND_CLEAR_FAULTS 8u
+#define ESAIL_CONTROL_KIND_TETHER_CUT 11u
 
 /* ProcessKind: carried as uint32_t in Status.process (reject unknown values). */
 #define ESAIL_PROCESS_KIND_PLANT 1u

@@ -42,6 +42,7 @@ class ControlKind(enum.IntEnum):
     THRUSTER_FAILED = 6
     INJECT_DELAY = 7
     CLEAR_FAULTS = 8
+    TETHER_CUT = 11
 
 
 class ProcessKind(enum.IntEnum):

@@ -120,6 +120,12 @@ impl Ledger {
                     }
                 }
                 (Ok(ControlKind::ClearFaults), Some(m)) => m.faults_mut().clear(),
+                (Ok(ControlKind::TetherCut), Some(m)) => {
+                    if let Err(e) = m.cut_tether(index, event.values[0] as usize) {
+                        // The bench validated the cut; a plant started by hand may not have.
+                        eprintln!("esail-plant: {e}");
+                    }
+                }
                 _ => {}
             }
         }
