@@ -375,7 +375,15 @@ mod tests {
         let model = model();
         let control = &model.enums[0];
         assert_eq!(control.variants[0], ("Nop".to_string(), 0));
-        assert_eq!(control.variants.len(), 9);
+        // Every discriminant the bus accepts, and no other, with its name.
+        let accepted: Vec<(String, u32)> = (0..256u32)
+            .filter_map(|v| {
+                esail_bus::ControlKind::try_from(v)
+                    .ok()
+                    .map(|k| (format!("{k:?}"), v))
+            })
+            .collect();
+        assert_eq!(control.variants, accepted);
         assert_eq!(model.enums[2].variants.len(), 4);
     }
 }
