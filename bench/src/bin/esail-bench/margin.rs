@@ -82,7 +82,7 @@ impl Setup {
     /// The run's files at `steps` resolution steps (0: the scenario as it is for a fault; the
     /// key set to 0 for a key).
     fn files(&self, steps: u64) -> anyhow::Result<PointFiles> {
-        let magnitude = steps as f64 * self.resolution;
+        let magnitude = magnitude_of(steps, self.resolution);
         Ok(match &self.target {
             FaultTarget::Fault(kind) => {
                 let mut doc = self.base.clone();
@@ -231,7 +231,7 @@ pub fn search(a: &MarginArgs) -> Result<(i32, Value), Failure> {
     let mut search = Search::new(max_steps);
     let mut runs: Vec<RunEntry> = Vec::new();
     while let Some(steps) = search.next() {
-        let magnitude = steps as f64 * resolution;
+        let magnitude = magnitude_of(steps, resolution);
         let files = setup.files(steps).map_err(Failure::Run)?;
         let mut passed = 0;
         for repeat in 0..repeats {
@@ -303,12 +303,12 @@ pub fn search(a: &MarginArgs) -> Result<(i32, Value), Failure> {
     };
     let (margin, kept) = match end {
         SearchEnd::FailsWithoutFault => (None, edge(0)),
-        SearchEnd::HoldsUpToMax { max } => (Some(max as f64 * resolution), edge(max)),
+        SearchEnd::HoldsUpToMax { max } => (Some(magnitude_of(max, resolution)), edge(max)),
         SearchEnd::Margin {
             last_pass,
             first_fail,
         } => (
-            Some(last_pass as f64 * resolution),
+            Some(magnitude_of(last_pass, resolution)),
             [edge(last_pass), edge(first_fail)].concat(),
         ),
     };
@@ -381,12 +381,23 @@ fn edge_json(runs: &[RunEntry], end: &SearchEnd, pass: bool, res: f64) -> Value 
     match steps {
         None => Value::Null,
         Some(s) => json!({
-            "magnitude": s as f64 * res,
+            "magnitude": magnitude_of(s, res),
             "runs": runs.iter().filter(|r| r.steps == s).map(|r| json!({
                 "dir": r.dir, "status": r.status
             })).collect::<Vec<_>>(),
         }),
     }
+}
+
+/// `steps` × `resolution`, rounded to 12 significant digits (82 × 0.01 is 0.82, not
+/// 0.8200000000000001, in files, folder names and tables).
+fn magnitude_of(steps: u64, resolution: f64) -> f64 {
+    let m = steps as f64 * resolution;
+    if m == 0.0 {
+        return 0.0;
+    }
+    let scale = 10f64.powi(11 - m.abs().log10().floor() as i32);
+    (m * scale).round() / scale
 }
 
 /// `value` and its unit, if any.
@@ -453,10 +464,10 @@ fn print_summary(
         (SearchEnd::HoldsUpToMax { .. }, Some(m)) => {
             println!("margin  >= {} (every magnitude up to --max passed)", u(m))
         }
-        (SearchEnd::Margin { .. }, Some(m)) => println!(
+        (SearchEnd::Margin { first_fail, .. }, Some(m)) => println!(
             "margin  {} ({label}: passes at {m}, fails at {}; exact to {})",
             u(m),
-            m + resolution,
+            magnitude_of(*first_fail, resolution),
             u(resolution)
         ),
         _ => {}
@@ -483,4 +494,18 @@ fn write_plots(runs: &[RunEntry], label: &str, dir: &Path) -> anyhow::Result<()>
         std::fs::write(&file, svg).with_context(|| format!("writing {}", file.display()))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::magnitude_of;
+
+    #[test]
+    fn magnitudes_are_the_decimal_multiples_of_the_step() {
+        assert_eq!(magnitude_of(82, 0.01), 0.82);
+        assert_eq!(magnitude_of(95, 0.01), 0.95);
+        assert_eq!(magnitude_of(0, 0.01), 0.0);
+        assert_eq!(magnitude_of(15, 100.0), 1500.0);
+        assert_eq!(magnitude_of(3, 1.0 / 3.0), 1.0);
+    }
 }
