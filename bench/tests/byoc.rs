@@ -1,7 +1,8 @@
-//! A controller (and an estimator) of your own (issue 18, parts 2 and 4): the bench starts
+//! A controller (and an estimator) of your own (issue 18, parts 2 to 4): the bench starts
 //! `command = [...]` with the run in the environment, watches, records and judges it; the
 //! Python serve loop (sdk/python/esail_bench/serve.py) and the spin-rate template
-//! (sdk/python/examples/spin_rate.py) take the built-in controller's place.
+//! (sdk/python/examples/spin_rate.py) take the built-in controller's place. The quickstart
+//! test also runs the C template (sdk/c); the C library's own faults are in byoc_c.rs.
 //!
 //! These tests need iceoryx2's Python binding (`python3 -m pip install iceoryx2==0.10.0`, as
 //! `.ci/run` does); without it they fail and say so.
@@ -9,7 +10,6 @@
 mod support;
 
 use std::path::Path;
-use std::process::Output;
 use support::*;
 
 /// Fails with the install line when python3 cannot import iceoryx2.
@@ -25,39 +25,35 @@ fn require_python_iceoryx2() {
     );
 }
 
-fn text(out: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
+/// The controller compute hop of `report`, p50 and p99, µs.
+fn compute_hop_us(report: &serde_json::Value) -> (f64, f64) {
+    let hop = &report["timing"]["hop"]["controller_compute_us"];
+    let at = |q: &str| {
+        hop[q]
+            .as_f64()
+            .unwrap_or_else(|| panic!("timing.hop.controller_compute_us.{q} in {hop}"))
+    };
+    assert_eq!(hop["count"], 6000.0, "one compute time per answered state");
+    (at("p50"), at("p99"))
 }
 
-/// The /command records of a recording, in order.
-fn commands(mcap_file: &Path) -> Vec<serde_json::Value> {
-    let bytes = std::fs::read(mcap_file).unwrap();
-    mcap::MessageStream::new(&bytes)
-        .unwrap()
-        .map(|m| m.unwrap())
-        .filter(|m| m.channel.topic == "/command")
-        .map(|m| serde_json::from_slice(&m.data).unwrap())
-        .collect()
-}
-
-fn p50(report: &serde_json::Value, hop: &str) -> f64 {
-    report["timing"]["hop"][hop]["p50"]
-        .as_f64()
-        .unwrap_or_else(|| panic!("timing.hop.{hop}.p50 in {}", report["timing"]["hop"]))
-}
-
+/// The quickstart three times, one after the other: the built-in Rust law, the Python
+/// template and the C template (sdk/c, issue 18 part 3). Both templates pass and command as
+/// the Rust law bit for bit; the test prints the three compute hops of this one test run
+/// (the figures of docs/your-controller.md).
 #[test]
-fn quickstart_python_passes_and_commands_as_the_rust_law_bit_for_bit() {
+fn quickstart_python_and_c_pass_and_command_as_the_rust_law_bit_for_bit() {
     ensure_process_binaries();
     require_python_iceoryx2();
+    ensure_c_example();
     let dir = tempfile::tempdir().unwrap();
     let mut reports = Vec::new();
     let mut records = Vec::new();
-    for (tag, file) in [("qsr", "quickstart"), ("qsp", "quickstart-python")] {
+    for (tag, file) in [
+        ("qsr", "quickstart"),
+        ("qsp", "quickstart-python"),
+        ("qsc", "quickstart-c"),
+    ] {
         let out = dir.path().join(tag);
         let p = prefix(tag);
         let scenario = format!("configs/scenarios/{file}.toml");
@@ -73,52 +69,28 @@ fn quickstart_python_passes_and_commands_as_the_rust_law_bit_for_bit() {
         assert_eq!(run.status.code(), Some(0), "{file}: {}", text(&run));
         assert_nothing_left(&p);
         let report = report(&out);
-        assert_eq!(report["run"]["verdict"], "pass");
+        assert_eq!(report["run"]["verdict"], "pass", "{file}");
+        assert_eq!(report["scenario"]["law"], "spin-rate", "{file}");
         records.push(commands(&out.join("run.mcap")));
         reports.push(report);
     }
-    assert!(
-        std::fs::read_to_string(dir.path().join("qsp/controller.log"))
-            .unwrap()
-            .contains("esail-controller (python): joined run"),
-        "the Python controller ran"
-    );
-    // Every command of the Python law equals the Rust law's, field by field, bit for bit
-    // (the same arithmetic in the same order, f64 both).
-    let (rust, python) = (&records[0], &records[1]);
+    for (tag, line) in [
+        ("qsp", "esail-controller (python): joined run"),
+        ("qsc", "law C callback (esail_sdk)"),
+    ] {
+        let log = std::fs::read_to_string(dir.path().join(tag).join("controller.log")).unwrap();
+        assert!(log.contains(line), "{tag}: {log}");
+    }
+    let rust = &records[0];
     assert_eq!(rust.len(), 6001, "one command per control tick");
-    assert_eq!(rust.len(), python.len());
-    for (r, p) in rust.iter().zip(python) {
-        for key in [
-            "seq",
-            "t_s",
-            "state_seq",
-            "estimate_seq",
-            "actuators",
-            "ru_force_n",
-            "voltage_v",
-            "hub_torque_nm",
-            "saturated",
-        ] {
-            assert_eq!(r[key], p[key], "{key} of command {}", r["seq"]);
-        }
-    }
     assert!(rust.iter().any(|c| c["actuators"] == 1), "the law thrusts");
-    // The report carries the controller's compute hop for both, beside the other hops.
-    for (name, report) in ["rust", "python"].iter().zip(&reports) {
-        eprintln!(
-            "{name}: controller compute p50 {} µs p99 {} µs, estimator->controller p50 {} µs, controller->plant p50 {} µs",
-            p50(report, "controller_compute_us"),
-            report["timing"]["hop"]["controller_compute_us"]["p99"],
-            p50(report, "estimator_to_controller_us"),
-            p50(report, "controller_to_plant_us"),
-        );
-        assert_eq!(
-            report["timing"]["hop"]["controller_compute_us"]["count"],
-            6000.0
-        );
+    assert_same_commands(rust, &records[1], "python");
+    assert_same_commands(rust, &records[2], "c");
+    eprintln!("controller compute hop of the quickstart (lockstep, no calibration), µs:");
+    for (name, report) in ["rust", "python", "c"].iter().zip(&reports) {
+        let (p50, p99) = compute_hop_us(report);
+        eprintln!("  {name:>6}: p50 {p50:>8.3}  p99 {p99:>8.3}");
     }
-    assert_eq!(reports[1]["scenario"]["law"], "spin-rate");
 }
 
 /// A law of the template that raises at its `at`-th estimate unless `marker` exists (then it

@@ -8,6 +8,7 @@ use support::*;
 
 #[test]
 fn every_shipped_scenario_is_valid() {
+    ensure_c_example(); // quickstart-c.toml runs it: check wants the program there
     let dir = repo().join("configs/scenarios");
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
@@ -28,6 +29,7 @@ fn every_shipped_scenario_is_valid() {
 #[test]
 fn every_fast_scenario_passes() {
     ensure_process_binaries();
+    ensure_c_example();
     let out_dir = tempfile::tempdir().unwrap();
     let result = bench_cmd()
         .args(["validate", "--out", out_dir.path().to_str().unwrap()])

@@ -182,3 +182,77 @@ pub fn decode_with_python(path: &Path) -> Option<serde_json::Value> {
     );
     Some(serde_json::from_slice(&out.stdout).expect("the reader prints JSON"))
 }
+
+/// stdout then stderr of a finished process, for assertion messages.
+pub fn text(out: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+/// The /command records of a recording, in order.
+pub fn commands(mcap_file: &Path) -> Vec<serde_json::Value> {
+    let bytes = std::fs::read(mcap_file).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == "/command")
+        .map(|m| serde_json::from_slice(&m.data).unwrap())
+        .collect()
+}
+
+/// Every command of `other` equals the built-in law's (`rust`), field by field, bit for bit
+/// (the JSON floats round-trip exactly): same count, same ticks, same outputs.
+pub fn assert_same_commands(rust: &[serde_json::Value], other: &[serde_json::Value], who: &str) {
+    assert_eq!(rust.len(), other.len(), "{who}: command count");
+    for (r, o) in rust.iter().zip(other) {
+        for key in [
+            "seq",
+            "t_s",
+            "state_seq",
+            "estimate_seq",
+            "actuators",
+            "ru_force_n",
+            "voltage_v",
+            "hub_torque_nm",
+            "saturated",
+        ] {
+            assert_eq!(r[key], o[key], "{who}: {key} of command {}", r["seq"]);
+        }
+    }
+}
+
+/// Compiles the C controller `source` into `output` with `sdk/c/build.sh` (cargo builds
+/// the C library with this test's cargo, in release; the system `cc` compiles and links).
+/// Panics with the script's message when that fails (no C compiler: install gcc).
+pub fn build_c_controller(source: &Path, output: &Path) {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new("bash")
+        .arg(repo().join("sdk/c/build.sh"))
+        .arg(source)
+        .arg(output)
+        .env("CARGO", cargo)
+        .output()
+        .expect("running sdk/c/build.sh");
+    assert!(
+        out.status.success(),
+        "sdk/c/build.sh {} failed (the C controller tests need a C compiler, `cc`):\n{}",
+        source.display(),
+        text(&out)
+    );
+}
+
+static C_EXAMPLE: Once = Once::new();
+
+/// Builds the C template `sdk/c/examples/spin_rate.c` where `quickstart-c.toml` runs it,
+/// `sdk/c/build/spin_rate` (once per test process; the file is replaced whole).
+pub fn ensure_c_example() {
+    C_EXAMPLE.call_once(|| {
+        build_c_controller(
+            &repo().join("sdk/c/examples/spin_rate.c"),
+            &repo().join("sdk/c/build/spin_rate"),
+        )
+    });
+}
