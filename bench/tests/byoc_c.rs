@@ -174,8 +174,8 @@ fn check_wants_the_c_program_built() {
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
     // The same scenario elsewhere: its relative program is not there.
     let dir = tempfile::tempdir().unwrap();
-    let shipped = std::fs::read_to_string(repo().join("configs/scenarios/quickstart-c.toml"))
-        .unwrap();
+    let shipped =
+        std::fs::read_to_string(repo().join("configs/scenarios/quickstart-c.toml")).unwrap();
     let moved = write(dir.path(), "quickstart-c.toml", &shipped);
     let out = run_bench(&["check", moved.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
