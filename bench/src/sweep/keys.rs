@@ -198,9 +198,34 @@ fn absolute(dir: &Path, rel: &str) -> PathBuf {
     std::path::absolute(&p).unwrap_or(p)
 }
 
+/// A `command` of the scenario run from the point's folder: its program, when a relative path,
+/// and the script of a Python interpreter (the first argument, unless an option), as
+/// `esail-bench check` resolves them, made absolute. Other arguments are the program's own.
+fn absolute_command(dir: &Path, command: &mut [toml::Value]) {
+    let is_relative_path =
+        |s: &str| s.contains('/') && Path::new(s).is_relative() && !s.starts_with('-');
+    let Some(toml::Value::String(program)) = command.first().cloned() else {
+        return;
+    };
+    let is_python = Path::new(&program)
+        .file_name()
+        .and_then(|n| n.to_str())
+        .is_some_and(|n| n.starts_with("python"));
+    if is_relative_path(&program) {
+        command[0] = toml::Value::String(absolute(dir, &program).display().to_string());
+    }
+    if is_python
+        && let Some(toml::Value::String(script)) = command.get(1).cloned()
+        && !script.starts_with('-')
+        && Path::new(&script).is_relative()
+    {
+        command[1] = toml::Value::String(absolute(dir, &script).display().to_string());
+    }
+}
+
 /// Build the point's files: the scenario `base` (text of the file `base_file`) with each
-/// `(key, value)` set. Relative paths of the scenario (`sail`, `controller.law-config`) are made
-/// absolute, so the scenario can live in the point's folder.
+/// `(key, value)` set. Relative paths of the scenario (`sail`, `controller.law-config`, the
+/// program of a `command`) are made absolute, so the scenario can live in the point's folder.
 pub fn point_files(
     base: &toml::Table,
     base_file: &Path,
@@ -222,6 +247,13 @@ pub fn point_files(
             "law-config".into(),
             toml::Value::String(absolute(dir, &rel).display().to_string()),
         );
+    }
+    for role in ["controller", "estimator"] {
+        if let Some(toml::Value::Table(t)) = doc.get_mut(role)
+            && let Some(toml::Value::Array(command)) = t.get_mut("command")
+        {
+            absolute_command(dir, command);
+        }
     }
     let mut sail: Option<toml::Table> = None;
     let mut law: Option<toml::Table> = None;
@@ -424,6 +456,39 @@ mod tests {
         assert!(f.sail.is_none());
         let doc: toml::Table = toml::from_str(&f.scenario).unwrap();
         assert!(Path::new(doc["sail"].as_str().unwrap()).is_absolute());
+    }
+
+    #[test]
+    fn a_command_of_your_own_is_found_from_the_point_folder() {
+        let base = table(
+            "sail = {}\n[controller]\ncommand = [\"../../sdk/c/build/spin_rate\", \"--k-t\", \"./20\"]\n\
+             [estimator]\ncommand = [\"python3\", \"est.py\", \"data/x.csv\"]\n",
+        );
+        let file = Path::new("/repo/configs/scenarios/x.toml");
+        let d = toml::Value::Integer(9);
+        let f = point_files(&base, file, &[("duration-s", &d)]).unwrap();
+        let doc: toml::Table = toml::from_str(&f.scenario).unwrap();
+        let command = |role: &str| -> Vec<String> {
+            doc[role]["command"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_str().unwrap().to_string())
+                .collect()
+        };
+        // The program and a Python script, as check resolves them; other arguments unchanged.
+        assert_eq!(
+            command("controller"),
+            [
+                "/repo/configs/scenarios/../../sdk/c/build/spin_rate",
+                "--k-t",
+                "./20"
+            ]
+        );
+        assert_eq!(
+            command("estimator"),
+            ["python3", "/repo/configs/scenarios/est.py", "data/x.csv"]
+        );
     }
 
     #[test]
