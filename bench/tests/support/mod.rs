@@ -206,13 +206,7 @@ pub fn decode_with_python(path: &Path) -> Option<serde_json::Value> {
 
 /// The /command records of a recording, in order.
 pub fn commands(mcap_file: &Path) -> Vec<serde_json::Value> {
-    let bytes = std::fs::read(mcap_file).unwrap();
-    mcap::MessageStream::new(&bytes)
-        .unwrap()
-        .map(|m| m.unwrap())
-        .filter(|m| m.channel.topic == "/command")
-        .map(|m| serde_json::from_slice(&m.data).unwrap())
-        .collect()
+    topic_records(mcap_file, "/command")
 }
 
 /// Every command of `other` equals the built-in law's (`rust`), field by field, bit for bit
