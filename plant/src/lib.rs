@@ -46,6 +46,7 @@
 #![warn(missing_docs)]
 
 pub mod actuation;
+pub mod applied;
 pub mod config;
 pub mod diagnostics;
 pub mod dynamics;

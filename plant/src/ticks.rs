@@ -33,7 +33,9 @@
 //! assert_eq!(state.last_command.plant_received_ns, 123);
 //! ```
 
+use crate::applied::{Applied, AppliedSchedule};
 use crate::{ActuationLimits, ActuatorInput, SailConfig, validate_command};
+use std::collections::BTreeMap;
 use esail_bus::schedule::{DelayLine, TickSchedule, Watchdog, WatchdogTransition};
 use esail_bus::{Command, CommandTiming, PlantCounters, PlantState};
 
@@ -62,6 +64,27 @@ pub struct CommandLedger {
     received_since_tick: bool,
     next_open_tick: u64,
     line: DelayLine<Command>,
+    forced: Option<Forced>,
+}
+
+/// Forced-schedule mode (a replay): what applies at each tick comes from a recorded
+/// [`AppliedSchedule`], not from the commands' timing.
+#[derive(Debug, Clone)]
+struct Forced {
+    schedule: AppliedSchedule,
+    /// Valid commands received and not yet superseded, by `source.state_seq`.
+    received: BTreeMap<u64, Command>,
+    /// The tick of the last `activate_due`.
+    tick: u64,
+}
+
+impl Forced {
+    fn applied(&self, tick: u64) -> Applied {
+        self.schedule
+            .entries
+            .get(tick as usize)
+            .map_or(Applied::End, |e| e.applied)
+    }
 }
 
 impl CommandLedger {
@@ -90,6 +113,40 @@ impl CommandLedger {
             received_since_tick: false,
             next_open_tick: 0,
             line: DelayLine::with_capacity(schedule.actuation_delay_ticks() as usize + 8),
+            forced: None,
+        }
+    }
+
+    /// Forced-schedule mode (a replay): from now on the command applied at each control
+    /// tick is the one `schedule` names, whenever it arrived, and the safe input where it
+    /// says `safe`; the watchdog flag of each state is the recorded one. Commands are still
+    /// received, validated and counted; the actuation delay and the watchdog no longer decide
+    /// anything. The caller waits for [`ready_to_step`](Self::ready_to_step) before stepping.
+    pub fn force(&mut self, schedule: AppliedSchedule) {
+        self.forced = Some(Forced {
+            schedule,
+            received: BTreeMap::new(),
+            tick: 0,
+        });
+    }
+
+    /// True in forced-schedule mode.
+    pub fn is_forced(&self) -> bool {
+        self.forced.is_some()
+    }
+
+    /// True once the plant may step past control tick `tick`: the command answering state
+    /// `tick` has arrived (lockstep), or in forced-schedule mode the command the schedule
+    /// applies at `tick` has (at once where it applies the safe input).
+    pub fn ready_to_step(&self, tick: u64) -> bool {
+        match &self.forced {
+            None => self.answered(tick),
+            Some(f) => match f.applied(tick) {
+                Applied::Command(seq) => {
+                    self.active_state_seq == seq || f.received.contains_key(&seq)
+                }
+                Applied::Safe | Applied::End => true,
+            },
         }
     }
 
@@ -151,6 +208,10 @@ impl CommandLedger {
         if late {
             self.counters.late_commands += 1;
         }
+        if let Some(f) = self.forced.as_mut() {
+            f.received.insert(seq, *command);
+            return;
+        }
         self.received_since_tick = true;
         if let Some(w) = self.watchdog.as_mut() {
             w.command_received();
@@ -161,6 +222,20 @@ impl CommandLedger {
 
     /// Makes the newest command due at `tick` the one in force.
     pub fn activate_due(&mut self, tick: u64) {
+        if let Some(f) = self.forced.as_mut() {
+            f.tick = tick;
+            if let Applied::Command(seq) = f.applied(tick)
+                && let Some(command) = f.received.remove(&seq)
+            {
+                // The schedule never goes back to an older command: drop those.
+                f.received.retain(|&s, _| s > seq);
+                if let Some(a) = self.actuation.as_mut() {
+                    let _ = validate_command(&command, &a.limits, &mut a.active);
+                }
+                self.active_state_seq = seq;
+            }
+            return;
+        }
         if let Some(command) = self.line.pop_due(tick) {
             if let Some(a) = self.actuation.as_mut() {
                 // Validated on receipt: this only converts it (counted once, on receipt).
@@ -193,6 +268,9 @@ impl CommandLedger {
     /// True while the safe input replaces the commands (none in force yet, or the watchdog
     /// tripped).
     pub fn on_safe_input(&self) -> bool {
+        if let Some(f) = &self.forced {
+            return !matches!(f.applied(f.tick), Applied::Command(_));
+        }
         self.active_state_seq == u64::MAX || self.watchdog.is_some_and(|w| w.is_active())
     }
 
@@ -213,7 +291,14 @@ impl CommandLedger {
         out.header.sim_time_s = sim_time_s;
         out.header.step = step;
         out.counters = self.counters;
-        out.watchdog_active = self.watchdog.is_some_and(|w| w.is_active()) as u32;
+        out.watchdog_active = match &self.forced {
+            Some(f) => f
+                .schedule
+                .entries
+                .get(tick as usize)
+                .is_some_and(|e| e.watchdog_at_publish) as u32,
+            None => self.watchdog.is_some_and(|w| w.is_active()) as u32,
+        };
         out.active_command_state_seq = self.active_command_state_seq();
         out.last_command = self.last_command;
     }
@@ -258,6 +343,47 @@ mod tests {
         assert_eq!(l.last_command.late, 1);
         l.activate_due(4);
         assert_eq!(l.active_command_state_seq(), 1);
+    }
+
+    #[test]
+    fn forced_schedule_applies_the_recorded_commands_whenever_they_came() {
+        let schedule = AppliedSchedule::parse(
+            "0 0 safe\n1 0 0\n2 0 0\n3 1 safe\n4 0 2\n5 0 end\n",
+            "test",
+        )
+        .unwrap();
+        let mut l = ledger(0, None);
+        l.force(schedule);
+        let mut state = PlantState::zeroed();
+        let mut applied = Vec::new();
+        for tick in 0..5 {
+            l.activate_due(tick);
+            l.write_state(&mut state, tick, 0.0, 0);
+            // Every state is answered at once, as in a lockstep replay.
+            l.receive(&command_for(tick), tick);
+            assert!(l.ready_to_step(tick), "tick {tick}");
+            l.activate_due(tick);
+            l.close_tick(tick);
+            applied.push((l.active_command_state_seq(), state.watchdog_active));
+        }
+        assert_eq!(
+            applied,
+            [(u64::MAX, 0), (0, 0), (0, 0), (u64::MAX, 1), (2, 0)]
+        );
+        assert!(l.ready_to_step(5));
+    }
+
+    #[test]
+    fn forced_schedule_waits_for_the_command_it_applies() {
+        let schedule = AppliedSchedule::parse("0 0 0\n1 0 end\n", "test").unwrap();
+        let mut l = ledger(0, None);
+        l.force(schedule);
+        l.activate_due(0);
+        assert!(!l.ready_to_step(0));
+        l.receive(&command_for(0), 1);
+        assert!(l.ready_to_step(0));
+        l.activate_due(0);
+        assert_eq!(l.active_command_state_seq(), 0);
     }
 
     #[test]

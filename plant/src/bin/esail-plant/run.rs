@@ -17,6 +17,7 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
+use esail_plant::applied::AppliedSchedule;
 use std::path::PathBuf;
 
 /// Arguments of `esail-plant run`.
@@ -75,6 +76,15 @@ pub struct RunArgs {
     /// No-work relay: publish states without stepping the model (raw bus floor).
     #[arg(long)]
     pub echo: bool,
+    /// Write the applied-command schedule to FILE: one line per control tick, what the plant
+    /// applied after it (docs/replay.md). The bench keeps it in the run's MCAP.
+    #[arg(long, value_name = "FILE")]
+    pub schedule_out: Option<PathBuf>,
+    /// Replay: apply the commands at the ticks FILE (a schedule written by --schedule-out)
+    /// names instead of deciding from their timing. Lockstep only; the schedule must cover
+    /// --duration-s.
+    #[arg(long, value_name = "FILE")]
+    pub forced_schedule: Option<PathBuf>,
 }
 
 /// The plant's bus ports.
@@ -180,6 +190,31 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         .then(|| Watchdog::new((args.watchdog_s * args.control_hz).ceil().max(1.0) as u64));
     let mut core = ledger::Ledger::new(config.as_ref(), args.echo, schedule, args.run_id, watchdog)
         .context("building the plant")?;
+    if let Some(path) = &args.forced_schedule {
+        anyhow::ensure!(
+            args.mode == Mode::Lockstep,
+            "--forced-schedule needs --mode lockstep (a replay), got {}",
+            args.mode
+        );
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("reading --forced-schedule {}", path.display()))?;
+        let forced = AppliedSchedule::parse(&text, &path.display().to_string())?;
+        let ticks = schedule.control_ticks_in(args.duration_s, dt_s);
+        anyhow::ensure!(
+            forced.entries.len() as u64 == ticks + 1 && forced.complete(),
+            "--forced-schedule {}: {} entries, but --duration-s {} at --control-hz {} has {} \
+             control ticks and a last state (the schedule is of another run?)",
+            path.display(),
+            forced.entries.len(),
+            args.duration_s,
+            args.control_hz,
+            ticks
+        );
+        core.commands.force(forced);
+    }
+    if let Some(path) = &args.schedule_out {
+        core.write_schedule_to(path)?;
+    }
     if args.mode == Mode::Realtime || args.fifo.is_some() || args.cpu.is_some() || args.mlock {
         for warning in apply_realtime(args.fifo, args.cpu, args.mlock).warnings {
             eprintln!("esail-plant: warning: {warning}");
@@ -219,6 +254,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         c.watchdog_trips,
         c.overruns
     );
+    core.end_schedule()?;
     if outcome.is_ok() && args.wait_for_start {
         loops::linger_for_stop(&ports, &mut core);
     }

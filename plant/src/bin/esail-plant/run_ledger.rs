@@ -6,7 +6,10 @@
 use esail_bus::events::TimedEvents;
 use esail_bus::schedule::{TickSchedule, Watchdog, WatchdogTransition};
 use esail_bus::{BenchControl, Command, ControlKind, PlantState};
+use anyhow::Context;
+use esail_plant::applied::{Applied, TickEntry};
 use esail_plant::ticks::CommandLedger;
+use std::io::Write;
 use esail_plant::{Plant, SailConfig};
 
 /// Everything the plant process tracks besides the bus ports.
@@ -24,6 +27,10 @@ pub struct Ledger {
     pub publish_delay_s: f64,
     pub started: bool,
     pub stop_requested: bool,
+    /// Where the applied-command schedule goes (`--schedule-out`), and the tick and watchdog
+    /// flag of the last state published (its line is written when the tick closes).
+    schedule_out: Option<std::io::BufWriter<std::fs::File>>,
+    published: Option<(u64, bool)>,
 }
 
 /// The plant `cfg.model` names; warns once on stderr about each sail-file setting the model
@@ -66,7 +73,40 @@ impl Ledger {
             publish_delay_s: 0.0,
             started: false,
             stop_requested: false,
+            schedule_out: None,
+            published: None,
         })
+    }
+
+    /// Writes the applied-command schedule to `path` from now on (`--schedule-out`).
+    pub fn write_schedule_to(&mut self, path: &std::path::Path) -> anyhow::Result<()> {
+        let file = std::fs::File::create(path)
+            .with_context(|| format!("creating --schedule-out {}", path.display()))?;
+        self.schedule_out = Some(std::io::BufWriter::new(file));
+        Ok(())
+    }
+
+    fn schedule_line(&mut self, applied: Applied) -> anyhow::Result<()> {
+        if let (Some(out), Some((tick, watchdog_at_publish))) =
+            (self.schedule_out.as_mut(), self.published.take())
+        {
+            let entry = TickEntry {
+                tick,
+                watchdog_at_publish,
+                applied,
+            };
+            writeln!(out, "{entry}").context("writing the schedule")?;
+        }
+        Ok(())
+    }
+
+    /// The last state's `end` line and a flush (the run ended).
+    pub fn end_schedule(&mut self) -> anyhow::Result<()> {
+        self.schedule_line(Applied::End)?;
+        if let Some(out) = self.schedule_out.as_mut() {
+            out.flush().context("writing the schedule")?;
+        }
+        Ok(())
     }
 
     /// The tick schedule.
@@ -135,19 +175,29 @@ impl Ledger {
         self.commands.activate_due(tick);
     }
 
+    /// True once the plant may step past `tick` (lockstep; see `CommandLedger::ready_to_step`).
+    pub fn ready_to_step(&self, tick: u64) -> bool {
+        self.commands.ready_to_step(tick)
+    }
+
     /// True once the command answering state `tick` (or a later one) has arrived.
     pub fn answered(&self, tick: u64) -> bool {
         self.commands.answered(tick)
     }
 
     /// Closes control tick `tick`: deadline miss if its command had not come, watchdog.
-    pub fn close_tick(&mut self, tick: u64) {
+    pub fn close_tick(&mut self, tick: u64) -> anyhow::Result<()> {
         if self.commands.close_tick(tick) == WatchdogTransition::Tripped {
             eprintln!(
                 "esail-plant: watchdog tripped at t = {:.2} s: safe command applied",
                 self.time_s()
             );
         }
+        let applied = match self.commands.active_command_state_seq() {
+            u64::MAX => Applied::Safe,
+            seq => Applied::Command(seq),
+        };
+        self.schedule_line(applied)
     }
 
     /// One plant step with the input in force (events due first).
@@ -180,5 +230,6 @@ impl Ledger {
             .write_state(out, tick, self.time_s(), self.step);
         out.tick_scheduled_time_ns = scheduled_ns;
         out.tick_wake_time_ns = wake_ns;
+        self.published = Some((tick, out.watchdog_active != 0));
     }
 }

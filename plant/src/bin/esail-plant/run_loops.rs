@@ -78,10 +78,10 @@ fn lockstep(
         if tick == ticks {
             break;
         }
-        while !core.answered(tick) {
+        while !core.ready_to_step(tick) {
             if busy_poll {
                 ports.drain_commands(core)?;
-                if core.answered(tick) {
+                if core.ready_to_step(tick) {
                     break;
                 }
                 std::hint::spin_loop();
@@ -99,7 +99,7 @@ fn lockstep(
             ports.heartbeat.tick(&report);
         }
         core.activate_due(tick);
-        core.close_tick(tick);
+        core.close_tick(tick)?;
         for _ in 0..steps {
             core.step()?;
         }
@@ -154,7 +154,7 @@ fn realtime(
                 }
                 core.activate_due(tick);
             }
-            core.close_tick(tick);
+            core.close_tick(tick)?;
         }
         core.step()?;
         let report = ports.report(core, Phase::Running);
