@@ -159,6 +159,59 @@ pub trait Responder<In, Out> {
 
     /// What it is, for the log line at start ("law spin-rate", "echo").
     fn label(&self) -> &str;
+
+    /// False for an input (by its `header.seq`) the loop reads and drops unanswered; every
+    /// input is answered unless a replay says otherwise ([`AnswerOnly`]).
+    fn answers(&self, _input_seq: u64) -> bool {
+        true
+    }
+}
+
+/// A replay's responder (`--answer-only FILE` of the estimator and the controller): answers
+/// only the inputs whose `header.seq` is listed, the ones the process of the recorded run
+/// answered, and reads and drops the others (samples it lost while paused, killed or late in
+/// a realtime run). Timed events still take effect at the dropped inputs' times.
+#[derive(Debug, Clone)]
+pub struct AnswerOnly<R> {
+    inner: R,
+    seqs: std::collections::BTreeSet<u64>,
+}
+
+impl<R> AnswerOnly<R> {
+    /// `inner` answering only the inputs of `seqs`.
+    pub fn new(inner: R, seqs: std::collections::BTreeSet<u64>) -> Self {
+        AnswerOnly { inner, seqs }
+    }
+
+    /// Parses the list form: whole numbers separated by white space, `#` comments to the
+    /// end of a line. The error names the bad word.
+    pub fn parse_list(text: &str) -> Result<std::collections::BTreeSet<u64>, String> {
+        text.lines()
+            .flat_map(|l| l.split('#').next().unwrap_or("").split_whitespace())
+            .map(|w| {
+                w.parse::<u64>()
+                    .map_err(|_| format!("{w:?} is not an input sequence number"))
+            })
+            .collect()
+    }
+}
+
+impl<In, Out, R: Responder<In, Out>> Responder<In, Out> for AnswerOnly<R> {
+    fn respond(&mut self, input: &In, out: &mut Out) {
+        self.inner.respond(input, out);
+    }
+    fn handles(&self, kind: ControlKind) -> bool {
+        self.inner.handles(kind)
+    }
+    fn on_event(&mut self, event: &BenchControl) {
+        self.inner.on_event(event);
+    }
+    fn label(&self) -> &str {
+        self.inner.label()
+    }
+    fn answers(&self, input_seq: u64) -> bool {
+        self.seqs.contains(&input_seq)
+    }
 }
 
 /// The no-work relay (`--echo`): answers each input at once with an empty output.
@@ -345,6 +398,9 @@ pub fn serve<S: Stage, R: Responder<S::In, S::Out>>(
                     }
                     _ => responder.on_event(&event),
                 }
+            }
+            if !responder.answers(upstream.seq) {
+                continue;
             }
             let mut sample = match loan_in_place(&outputs) {
                 Ok(sample) => sample,

@@ -147,7 +147,9 @@ impl AppliedSchedule {
 
     /// True when the last entry is `end` (the run reached its last state).
     pub fn complete(&self) -> bool {
-        self.entries.last().is_some_and(|e| e.applied == Applied::End)
+        self.entries
+            .last()
+            .is_some_and(|e| e.applied == Applied::End)
     }
 }
 

@@ -35,9 +35,9 @@
 
 use crate::applied::{Applied, AppliedSchedule};
 use crate::{ActuationLimits, ActuatorInput, SailConfig, validate_command};
-use std::collections::BTreeMap;
 use esail_bus::schedule::{DelayLine, TickSchedule, Watchdog, WatchdogTransition};
 use esail_bus::{Command, CommandTiming, PlantCounters, PlantState};
+use std::collections::BTreeMap;
 
 /// The actuator inputs of a model: limits, the safe input, the one in force, and scratch
 /// for validating on receipt.
@@ -347,11 +347,9 @@ mod tests {
 
     #[test]
     fn forced_schedule_applies_the_recorded_commands_whenever_they_came() {
-        let schedule = AppliedSchedule::parse(
-            "0 0 safe\n1 0 0\n2 0 0\n3 1 safe\n4 0 2\n5 0 end\n",
-            "test",
-        )
-        .unwrap();
+        let schedule =
+            AppliedSchedule::parse("0 0 safe\n1 0 0\n2 0 0\n3 1 safe\n4 0 2\n5 0 end\n", "test")
+                .unwrap();
         let mut l = ledger(0, None);
         l.force(schedule);
         let mut state = PlantState::zeroed();

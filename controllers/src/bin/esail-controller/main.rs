@@ -8,9 +8,14 @@ use anyhow::Context;
 use clap::Parser;
 use esail_bus::connect::{Bus, Join, Role};
 use esail_bus::runtime::install_termination_handler;
-use esail_bus::serve::{ControllerStage, Echo, ServeOptions, serve};
+use esail_bus::serve::{
+    AnswerOnly, ControllerStage, Echo, Responder, ServeError, ServeOptions, ServeOutcome, serve,
+};
+use esail_bus::{Command, Estimate};
 use esail_controllers::{ControlLaw, LawConfig, LawResponder, Setpoint, law_by_name};
 use iceoryx2::prelude::{LogLevel, set_log_level_from_env_or};
+use std::collections::BTreeSet;
+use std::path::Path;
 use std::path::PathBuf;
 
 /// The controller process of esail-bench.
@@ -53,6 +58,11 @@ struct Args {
     /// No-work relay: answer each estimate at once with an empty command (same payloads).
     #[arg(long)]
     echo: bool,
+    /// Replay: answer only the inputs whose header.seq FILE lists (whole numbers separated by
+    /// white space; the bench writes it from the record, docs/replay.md) and drop the others,
+    /// as the recorded run's process never answered them.
+    #[arg(long, value_name = "FILE")]
+    answer_only: Option<PathBuf>,
 }
 
 fn main() -> std::process::ExitCode {
@@ -96,22 +106,44 @@ fn law_from(args: &Args) -> anyhow::Result<Option<Box<dyn ControlLaw>>> {
     Ok(Some(law_by_name(&args.law, &config)?))
 }
 
+/// The estimates to answer (`--answer-only`), `None` for all.
+fn answer_list(path: Option<&Path>) -> anyhow::Result<Option<BTreeSet<u64>>> {
+    let Some(path) = path else { return Ok(None) };
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading --answer-only {}", path.display()))?;
+    let seqs = AnswerOnly::<Echo>::parse_list(&text)
+        .map_err(|e| anyhow::anyhow!("--answer-only {}: {e}", path.display()))?;
+    Ok(Some(seqs))
+}
+
+fn serve_answering<R: Responder<Estimate, Command>>(
+    bus: &Bus,
+    mut responder: R,
+    only: Option<BTreeSet<u64>>,
+) -> Result<ServeOutcome, ServeError> {
+    let options = ServeOptions::default();
+    match only {
+        Some(seqs) => serve(
+            bus,
+            ControllerStage,
+            &mut AnswerOnly::new(responder, seqs),
+            options,
+        ),
+        None => serve(bus, ControllerStage, &mut responder, options),
+    }
+}
+
 fn run(args: Args) -> anyhow::Result<()> {
     let law = law_from(&args)?;
     let setpoint = setpoint_from(&args);
     for warning in esail_bus::runtime::apply_realtime(args.fifo, args.cpu, false).warnings {
         eprintln!("esail-controller: warning: {warning}");
     }
+    let only = answer_list(args.answer_only.as_deref())?;
     let bus = Bus::open(&args.prefix, Role::Controller, Join::existing())?;
-    let options = ServeOptions::default();
     let outcome = match law {
-        Some(law) => serve(
-            &bus,
-            ControllerStage,
-            &mut LawResponder::new(law, setpoint),
-            options,
-        ),
-        None => serve(&bus, ControllerStage, &mut Echo, options),
+        Some(law) => serve_answering(&bus, LawResponder::new(law, setpoint), only),
+        None => serve_answering(&bus, Echo, only),
     }?;
     eprintln!(
         "esail-controller: {} commands, {} estimates lost",

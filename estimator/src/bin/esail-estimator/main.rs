@@ -6,9 +6,14 @@ use anyhow::Context;
 use clap::Parser;
 use esail_bus::connect::{Bus, Join, Role};
 use esail_bus::runtime::install_termination_handler;
-use esail_bus::serve::{Echo, EstimatorStage, ServeOptions, serve};
+use esail_bus::serve::{
+    AnswerOnly, Echo, EstimatorStage, Responder, ServeError, ServeOptions, ServeOutcome, serve,
+};
+use esail_bus::{Estimate, PlantState};
 use esail_estimator::{Estimator, EstimatorConfig, Method};
 use iceoryx2::prelude::{LogLevel, set_log_level_from_env_or};
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
 
 /// The geometric spin-vector estimator process of esail-bench.
 #[derive(Debug, Parser)]
@@ -47,6 +52,11 @@ struct Args {
     /// No-work relay: answer each state at once with an empty estimate (same payloads).
     #[arg(long)]
     echo: bool,
+    /// Replay: answer only the inputs whose header.seq FILE lists (whole numbers separated by
+    /// white space; the bench writes it from the record, docs/replay.md) and drop the others,
+    /// as the recorded run's process never answered them.
+    #[arg(long, value_name = "FILE")]
+    answer_only: Option<PathBuf>,
 }
 
 fn parse_method(text: &str) -> Result<Method, String> {
@@ -66,6 +76,33 @@ fn main() -> std::process::ExitCode {
             eprintln!("esail-estimator: error: {e:#}");
             std::process::ExitCode::FAILURE
         }
+    }
+}
+
+/// The states to answer (`--answer-only`), `None` for all.
+fn answer_list(path: Option<&Path>) -> anyhow::Result<Option<BTreeSet<u64>>> {
+    let Some(path) = path else { return Ok(None) };
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading --answer-only {}", path.display()))?;
+    let seqs = AnswerOnly::<Echo>::parse_list(&text)
+        .map_err(|e| anyhow::anyhow!("--answer-only {}: {e}", path.display()))?;
+    Ok(Some(seqs))
+}
+
+fn serve_answering<R: Responder<PlantState, Estimate>>(
+    bus: &Bus,
+    mut responder: R,
+    only: Option<BTreeSet<u64>>,
+) -> Result<ServeOutcome, ServeError> {
+    let options = ServeOptions::default();
+    match only {
+        Some(seqs) => serve(
+            bus,
+            EstimatorStage,
+            &mut AnswerOnly::new(responder, seqs),
+            options,
+        ),
+        None => serve(bus, EstimatorStage, &mut responder, options),
     }
 }
 
@@ -95,11 +132,11 @@ fn run(args: Args) -> anyhow::Result<()> {
     for warning in esail_bus::runtime::apply_realtime(args.fifo, args.cpu, false).warnings {
         eprintln!("esail-estimator: warning: {warning}");
     }
+    let only = answer_list(args.answer_only.as_deref())?;
     let bus = Bus::open(&args.prefix, Role::Estimator, Join::existing())?;
-    let options = ServeOptions::default();
     let outcome = match estimator {
-        Some(mut estimator) => serve(&bus, EstimatorStage, &mut estimator, options),
-        None => serve(&bus, EstimatorStage, &mut Echo, options),
+        Some(estimator) => serve_answering(&bus, estimator, only),
+        None => serve_answering(&bus, Echo, only),
     }?;
     eprintln!(
         "esail-estimator: {} estimates, {} states lost",

@@ -13,11 +13,11 @@ use esail_bus::process::{Heartbeat, StatusReport, loan_in_place};
 use esail_bus::runtime::{apply_realtime, monotonic_ns};
 use esail_bus::schedule::{TickSchedule, Watchdog};
 use esail_bus::{BenchControl, Command, Phase, PlantState, ProcessKind};
+use esail_plant::applied::AppliedSchedule;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
-use esail_plant::applied::AppliedSchedule;
 use std::path::PathBuf;
 
 /// Arguments of `esail-plant run`.

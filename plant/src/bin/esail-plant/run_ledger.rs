@@ -3,14 +3,14 @@
 //! timed events, the step count, and the state written into a loaned sample. Shared by the
 //! lockstep and realtime loops.
 
+use anyhow::Context;
 use esail_bus::events::TimedEvents;
 use esail_bus::schedule::{TickSchedule, Watchdog, WatchdogTransition};
 use esail_bus::{BenchControl, Command, ControlKind, PlantState};
-use anyhow::Context;
 use esail_plant::applied::{Applied, TickEntry};
 use esail_plant::ticks::CommandLedger;
-use std::io::Write;
 use esail_plant::{Plant, SailConfig};
+use std::io::Write;
 
 /// Everything the plant process tracks besides the bus ports.
 pub struct Ledger {
