@@ -37,6 +37,7 @@ pub mod margin;
 pub mod metrics;
 pub mod plots;
 pub mod record;
+pub mod replay;
 pub mod report;
 pub mod scenario;
 pub mod sweep;

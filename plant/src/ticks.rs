@@ -64,6 +64,9 @@ pub struct CommandLedger {
     received_since_tick: bool,
     next_open_tick: u64,
     line: DelayLine<Command>,
+    /// A command came while the watchdog may be active: it resumes at the next
+    /// `activate_due`, so the input stays constant within a control tick.
+    resume_pending: bool,
     forced: Option<Forced>,
 }
 
@@ -113,6 +116,7 @@ impl CommandLedger {
             received_since_tick: false,
             next_open_tick: 0,
             line: DelayLine::with_capacity(schedule.actuation_delay_ticks() as usize + 8),
+            resume_pending: false,
             forced: None,
         }
     }
@@ -213,9 +217,7 @@ impl CommandLedger {
             return;
         }
         self.received_since_tick = true;
-        if let Some(w) = self.watchdog.as_mut() {
-            w.command_received();
-        }
+        self.resume_pending = true;
         // A late command is the freshest there is: it applies from the next open tick.
         self.line.push(due.max(self.next_open_tick), *command);
     }
@@ -235,6 +237,11 @@ impl CommandLedger {
                 self.active_state_seq = seq;
             }
             return;
+        }
+        if std::mem::take(&mut self.resume_pending)
+            && let Some(w) = self.watchdog.as_mut()
+        {
+            w.command_received();
         }
         if let Some(command) = self.line.pop_due(tick) {
             if let Some(a) = self.actuation.as_mut() {

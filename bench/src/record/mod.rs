@@ -81,9 +81,15 @@ pub struct RecordSummary {
     pub dropped: u64,
 }
 
+/// What the recorder thread is handed: a message, or a file to attach (MCAP attachment).
+enum Item {
+    Message(RecordMessage),
+    Attachment(mcap::Attachment<'static>),
+}
+
 /// Handle of a running recorder.
 pub struct Recorder {
-    tx: Option<Sender<RecordMessage>>,
+    tx: Option<Sender<Item>>,
     handle: Option<JoinHandle<Result<u64, RecordError>>>,
     lossless: bool,
     dropped: u64,
@@ -133,10 +139,24 @@ impl Recorder {
         let Some(tx) = &self.tx else { return };
         if self.lossless {
             // A send fails only if the thread ended (an IO error): finish() reports it.
-            let _ = tx.send(msg);
-        } else if let Err(TrySendError::Full(_)) = tx.try_send(msg) {
+            let _ = tx.send(Item::Message(msg));
+        } else if let Err(TrySendError::Full(_)) = tx.try_send(Item::Message(msg)) {
             self.dropped += 1;
         }
+    }
+
+    /// Attach a file (`name`, `media_type`, its bytes) to the record: the scenario, sail and
+    /// law texts and the applied-command schedule a replay reads (docs/replay.md). Never
+    /// dropped (waits when the channel is full).
+    pub fn attach(&mut self, name: &str, media_type: &str, data: Vec<u8>) {
+        let Some(tx) = &self.tx else { return };
+        let _ = tx.send(Item::Attachment(mcap::Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: name.into(),
+            media_type: media_type.into(),
+            data: data.into(),
+        }));
     }
 
     /// Messages dropped so far.
@@ -169,13 +189,23 @@ impl Drop for Recorder {
 fn write_loop<W: Write + Seek>(
     mut mcap: mcap::Writer<W>,
     channels: [u16; TOPICS.len()],
-    rx: Receiver<RecordMessage>,
+    rx: Receiver<Item>,
 ) -> Result<u64, RecordError> {
     let mut sequence = [0u32; TOPICS.len()];
     let mut buf = Vec::with_capacity(16 << 10);
     let mut written = 0;
     let mut result = Ok(());
-    for msg in rx.iter() {
+    for item in rx.iter() {
+        let msg = match item {
+            Item::Message(msg) => msg,
+            Item::Attachment(a) => {
+                if let Err(e) = mcap.attach(&a) {
+                    result = Err(e.into());
+                    break;
+                }
+                continue;
+            }
+        };
         let topic = msg.topic_index();
         buf.clear();
         if let Err(source) = msg.write_json(&mut buf) {

@@ -171,8 +171,12 @@ impl Join {
 pub struct StreamSettings {
     /// Overwrite the oldest sample of a full subscriber queue instead of waiting.
     pub safe_overflow: bool,
-    /// Depth of each subscriber's queue, samples.
+    /// Depth of each process's subscriber queue, samples.
     pub subscriber_buffer: usize,
+    /// Depth of a recording subscriber's queue ([`Bus::recording_subscriber`], the bench),
+    /// samples: deep enough for the burst of a resumed process's backlog, so that a record
+    /// holds every estimate and command a replay needs.
+    pub recorder_buffer: usize,
     /// Publishers admitted.
     pub max_publishers: usize,
     /// Subscribers admitted.
@@ -187,18 +191,21 @@ pub fn stream_settings(stream: Stream, mode: Mode) -> StreamSettings {
         Stream::State => StreamSettings {
             safe_overflow: overwrite,
             subscriber_buffer: 8,
+            recorder_buffer: 8,
             max_publishers: 1,
             max_subscribers: 8,
         },
         Stream::Estimate => StreamSettings {
             safe_overflow: overwrite,
             subscriber_buffer: 16,
+            recorder_buffer: 64,
             max_publishers: 1,
             max_subscribers: 8,
         },
         Stream::Command => StreamSettings {
             safe_overflow: overwrite,
             subscriber_buffer: 16,
+            recorder_buffer: 64,
             max_publishers: 1,
             max_subscribers: 8,
         },
@@ -207,6 +214,7 @@ pub fn stream_settings(stream: Stream, mode: Mode) -> StreamSettings {
         Stream::Control => StreamSettings {
             safe_overflow: false,
             subscriber_buffer: 256,
+            recorder_buffer: 256,
             max_publishers: 2,
             max_subscribers: 8,
         },
@@ -214,6 +222,7 @@ pub fn stream_settings(stream: Stream, mode: Mode) -> StreamSettings {
         Stream::Status => StreamSettings {
             safe_overflow: true,
             subscriber_buffer: 64,
+            recorder_buffer: 64,
             max_publishers: 8,
             max_subscribers: 8,
         },
@@ -360,8 +369,23 @@ impl Bus {
 
     /// A subscriber of `T`.
     pub fn subscriber<T: Payload>(&self) -> Result<Subscriber<Ipc, T, ()>, ConnectError> {
+        let depth = stream_settings(T::STREAM, self.mode()).subscriber_buffer;
+        self.subscriber_with_depth(depth)
+    }
+
+    /// A subscriber with the deeper queue of a recorder (`StreamSettings::recorder_buffer`).
+    pub fn recording_subscriber<T: Payload>(&self) -> Result<Subscriber<Ipc, T, ()>, ConnectError> {
+        let depth = stream_settings(T::STREAM, self.mode()).recorder_buffer;
+        self.subscriber_with_depth(depth)
+    }
+
+    fn subscriber_with_depth<T: Payload>(
+        &self,
+        depth: usize,
+    ) -> Result<Subscriber<Ipc, T, ()>, ConnectError> {
         T::service(self)
             .subscriber_builder()
+            .buffer_size(depth)
             .create()
             .map_err(|source| ConnectError::Subscriber {
                 service: service_name(&self.names, T::STREAM),
@@ -527,7 +551,7 @@ fn open_stream<T: Payload>(
         .publish_subscribe::<T>()
         .max_publishers(settings.max_publishers)
         .max_subscribers(settings.max_subscribers)
-        .subscriber_max_buffer_size(settings.subscriber_buffer)
+        .subscriber_max_buffer_size(settings.subscriber_buffer.max(settings.recorder_buffer))
         .history_size(0)
         .max_nodes(16);
     match requested {

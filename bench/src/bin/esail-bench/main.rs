@@ -9,6 +9,7 @@ mod margin;
 mod point;
 mod ports;
 mod raw_floor;
+mod replay;
 mod run;
 mod sweep;
 mod validate;
@@ -24,6 +25,7 @@ use std::process::ExitCode;
     about,
     after_help = "Examples:\n  \
     esail-bench run configs/scenarios/quickstart.toml\n  \
+    esail-bench replay out/quickstart-1766000000/run.mcap\n  \
     esail-bench check configs/scenarios/*.toml\n  \
     esail-bench calibrate --duration-s 10\n  \
     esail-bench validate                 # every fast scenario, a table of verdicts\n  \
@@ -40,6 +42,9 @@ struct Cli {
 enum Command {
     /// Run a scenario: start the processes, drive the timeline, record, report, judge.
     Run(run::RunArgs),
+    /// Run a recorded run again in lockstep with its recorded timing forced and check that
+    /// every state, estimate and command is bit-identical (docs/replay.md).
+    Replay(replay::ReplayArgs),
     /// Validate scenario files without running them (exit 0 valid, 2 not).
     #[command(after_help = "Example:\n  esail-bench check configs/scenarios/quickstart.toml")]
     Check {
@@ -195,6 +200,7 @@ fn main() -> ExitCode {
     iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
     let result = match cli.command {
         Command::Run(args) => run::run(args),
+        Command::Replay(args) => replay::replay(args),
         Command::Check { scenarios } => Ok(check(&scenarios)),
         Command::Calibrate(args) => calibrate_command(args),
         Command::Validate(args) => validate::validate(args),

@@ -77,8 +77,8 @@ impl BenchPorts {
         }
         Ok(BenchPorts {
             states: bus.subscriber()?,
-            estimates: bus.subscriber()?,
-            commands: bus.subscriber()?,
+            estimates: bus.recording_subscriber()?,
+            commands: bus.recording_subscriber()?,
             status: bus.subscriber()?,
             control: bus.publisher()?,
             control_ready: bus.notifier(Stream::Control)?,

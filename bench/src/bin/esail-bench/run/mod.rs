@@ -13,6 +13,7 @@ use clap::Args;
 use esail_bench::metrics::control::ControlParams;
 use esail_bench::metrics::{Metrics, MetricsParams};
 use esail_bench::record::{Recorder, RecorderOptions};
+use esail_bench::replay::RECORD_LAYOUT;
 use esail_bench::scenario::{SailSource, Scenario, TimingMode};
 use esail_bus::ControlKind;
 use esail_bus::connect::Mode;
@@ -105,6 +106,37 @@ fn materialize(s: &Scenario, out: &Path) -> anyhow::Result<(PathBuf, Option<Path
     Ok((sail, law))
 }
 
+/// What a replay hands the processes (docs/replay.md): the recorded applied-command
+/// schedule the plant forces, and the inputs the estimator and the controller answer.
+#[derive(Debug, Clone)]
+pub struct ReplayInputs {
+    /// `esail-plant run --forced-schedule`.
+    pub schedule: PathBuf,
+    /// `esail-estimator --answer-only` (state sequence numbers).
+    pub estimator_answers: PathBuf,
+    /// `esail-controller --answer-only` (estimate sequence numbers).
+    pub controller_answers: PathBuf,
+}
+
+/// The texts the run read, by their attachment name: the scenario, the sail and the law
+/// config (a replay reads them back).
+fn input_texts(
+    s: &Scenario,
+    sail: &Path,
+    law: Option<&Path>,
+) -> anyhow::Result<Vec<(&'static str, String)>> {
+    let read =
+        |p: &Path| std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()));
+    let mut texts = vec![
+        ("scenario.toml", read(&s.file)?),
+        ("sail.toml", read(sail)?),
+    ];
+    if let Some(law) = law {
+        texts.push(("law.toml", read(law)?));
+    }
+    Ok(texts)
+}
+
 /// Run a scenario; the exit code.
 pub fn run(args: RunArgs) -> Result<i32, Failure> {
     let invoked = std::time::Instant::now();
@@ -130,11 +162,15 @@ pub fn run(args: RunArgs) -> Result<i32, Failure> {
         &prefix,
         &args,
         invoked,
+        None,
     )
     .map_err(Failure::Run)
 }
 
-fn drive(
+/// Drives one run of `scenario` into `out`; with `replay`, the processes are handed the
+/// recorded schedule and answer lists.
+#[allow(clippy::too_many_arguments)]
+pub fn drive(
     scenario: &Scenario,
     facts: &esail_bench::scenario::SailFacts,
     bin_dir: Option<&Path>,
@@ -142,6 +178,7 @@ fn drive(
     prefix: &str,
     args: &RunArgs,
     invoked: std::time::Instant,
+    replay: Option<&ReplayInputs>,
 ) -> anyhow::Result<i32> {
     let run_id = fresh_run_id();
     let environment = environment::record();
@@ -183,8 +220,15 @@ fn drive(
     let (sail_path, law_path) = materialize(scenario, out)?;
     let mut ports = BenchPorts::open(prefix, mode, run_id, args.attach)?;
     let mut children = Children::default();
+    let schedule_path = out.join("schedule.txt");
+    let mut command_lines_used: Vec<(&str, Vec<String>)> = Vec::new();
     if let Some(dir) = bin_dir {
-        let plant_args = command_lines::plant(scenario, prefix, run_id, &sail_path);
+        let mut plant_args = command_lines::plant(scenario, prefix, run_id, &sail_path);
+        plant_args.extend(["--schedule-out".into(), schedule_path.display().to_string()]);
+        if let Some(r) = replay {
+            plant_args.extend(["--forced-schedule".into(), r.schedule.display().to_string()]);
+        }
+        command_lines_used.push(("command.plant", plant_args.clone()));
         children.spawn(dir, Role::Plant, plant_args, out.join("plant.log"))?;
         let external = |role| {
             command_lines::external(
@@ -196,25 +240,30 @@ fn drive(
                 law_path.as_deref(),
             )
         };
+        let answer_only = |a: &mut Vec<String>, list: Option<&PathBuf>| {
+            if let Some(list) = list {
+                a.extend(["--answer-only".into(), list.display().to_string()]);
+            }
+        };
         let log = out.join("estimator.log");
         match external(Role::Estimator)? {
             Some(own) => children.spawn_external(Role::Estimator, own, log)?,
-            None => children.spawn(
-                dir,
-                Role::Estimator,
-                command_lines::estimator(scenario, prefix, facts.n_main),
-                log,
-            )?,
+            None => {
+                let mut a = command_lines::estimator(scenario, prefix, facts.n_main);
+                answer_only(&mut a, replay.map(|r| &r.estimator_answers));
+                command_lines_used.push(("command.estimator", a.clone()));
+                children.spawn(dir, Role::Estimator, a, log)?
+            }
         }
         let log = out.join("controller.log");
         match external(Role::Controller)? {
             Some(own) => children.spawn_external(Role::Controller, own, log)?,
-            None => children.spawn(
-                dir,
-                Role::Controller,
-                command_lines::controller(scenario, prefix, law_path.as_deref()),
-                log,
-            )?,
+            None => {
+                let mut a = command_lines::controller(scenario, prefix, law_path.as_deref());
+                answer_only(&mut a, replay.map(|r| &r.controller_answers));
+                command_lines_used.push(("command.controller", a.clone()));
+                children.spawn(dir, Role::Controller, a, log)?
+            }
         }
     }
     let Some(mut phases) = ports.wait_ready(&mut children, Duration::from_secs(120))? else {
@@ -250,13 +299,32 @@ fn drive(
             ("prefix", prefix.to_string()),
             ("run_id", run_id.to_string()),
             ("mode", scenario.mode.as_str().to_string()),
+            ("record_layout", RECORD_LAYOUT.to_string()),
+            (
+                "version",
+                format!("esail-bench {}", env!("CARGO_PKG_VERSION")),
+            ),
+            ("estimator_seed", scenario.estimator.seed.to_string()),
+            ("state_every", scenario.record.state_every.to_string()),
+            ("replay", replay.is_some().to_string()),
         ] {
             options.metadata.insert(k.into(), v);
         }
-        Some(Recorder::spawn(
-            std::io::BufWriter::with_capacity(1 << 20, file),
-            options,
-        )?)
+        for (k, line) in &command_lines_used {
+            options.metadata.insert(k.to_string(), line.join(" "));
+        }
+        let texts = input_texts(scenario, &sail_path, law_path.as_deref())?;
+        for (name, text) in &texts {
+            options
+                .metadata
+                .insert(format!("file.{name}"), text.clone());
+        }
+        let mut recorder =
+            Recorder::spawn(std::io::BufWriter::with_capacity(1 << 20, file), options)?;
+        for (name, text) in texts {
+            recorder.attach(name, "application/toml", text.into_bytes());
+        }
+        Some(recorder)
     } else {
         None
     };
@@ -287,6 +355,11 @@ fn drive(
     progress.finish_and_clear();
     let _ = ports.send_kind(ControlKind::Stop);
     children.wait_all(Duration::from_secs(5));
+    // The plant has written its schedule by now: into the record, not beside it.
+    if let (Some(r), Ok(schedule)) = (session.recorder.as_mut(), std::fs::read(&schedule_path)) {
+        r.attach("schedule.txt", "text/plain", schedule);
+        let _ = std::fs::remove_file(&schedule_path);
+    }
     drop(ports);
     let restarts = children.restarts;
     drop(children);
