@@ -191,7 +191,9 @@ pub fn stream_settings(stream: Stream, mode: Mode) -> StreamSettings {
         Stream::State => StreamSettings {
             safe_overflow: overwrite,
             subscriber_buffer: 8,
-            recorder_buffer: 8,
+            // The bench keeps every state of a realtime run through a loaded machine's stalls
+            // (a replay refuses a record with a lost state).
+            recorder_buffer: 32,
             max_publishers: 1,
             max_subscribers: 8,
         },

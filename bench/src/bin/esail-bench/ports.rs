@@ -76,7 +76,7 @@ impl BenchPorts {
             );
         }
         Ok(BenchPorts {
-            states: bus.subscriber()?,
+            states: bus.recording_subscriber()?,
             estimates: bus.recording_subscriber()?,
             commands: bus.recording_subscriber()?,
             status: bus.subscriber()?,
