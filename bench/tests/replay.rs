@@ -34,7 +34,11 @@ fn stdout(out: &std::process::Output) -> String {
 fn a_lockstep_run_replays_bit_identical_and_an_edited_command_is_named() {
     ensure_process_binaries();
     let dir = tempfile::tempdir().unwrap();
-    let s = scenario(dir.path(), "ls.toml", "duration-s = 20\nmode = \"lockstep\"");
+    let s = scenario(
+        dir.path(),
+        "ls.toml",
+        "duration-s = 20\nmode = \"lockstep\"",
+    );
     let run_out = dir.path().join("run");
     let run = run_scenario(&s, &run_out, &prefix("rpl"));
     assert_eq!(run.status.code(), Some(0), "{}", text(&run));
@@ -61,7 +65,9 @@ fn a_lockstep_run_replays_bit_identical_and_an_edited_command_is_named() {
     assert_eq!(out.status.code(), Some(1), "{}", text(&out));
     let said = stdout(&out);
     assert!(
-        said.contains("replay diverges at control tick 57 (t = 5.7 s), /command field voltage_v[2]"),
+        said.contains(
+            "replay diverges at control tick 57 (t = 5.7 s), /command field voltage_v[2]"
+        ),
         "{}",
         text(&out)
     );
@@ -81,13 +87,15 @@ fn a_realtime_run_with_a_controller_pause_replays_bit_identical() {
     let run = run_scenario(&s, &run_out, &prefix("rpr"));
     assert_eq!(run.status.code(), Some(0), "{}", text(&run));
     let report = report(&run_out);
-    let misses = report["timing"]["deadline_misses"]
-        .as_f64()
-        .unwrap_or(0.0);
+    let misses = report["timing"]["deadline_misses"].as_f64().unwrap_or(0.0);
     assert!(misses > 50.0, "the pause makes misses: {misses}");
     let out = replay(&run_out.join("run.mcap"), &dir.path().join("replay"));
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
-    assert!(stdout(&out).contains("replay identical: 401 /state"), "{}", text(&out));
+    assert!(
+        stdout(&out).contains("replay identical: 401 /state"),
+        "{}",
+        text(&out)
+    );
 }
 
 #[test]
@@ -109,7 +117,10 @@ fn a_record_with_decimated_states_or_no_record_is_refused() {
         "{}",
         text(&out)
     );
-    let out = replay(&dir.path().join("nothing.mcap"), &dir.path().join("replay2"));
+    let out = replay(
+        &dir.path().join("nothing.mcap"),
+        &dir.path().join("replay2"),
+    );
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     assert!(text(&out).contains("nothing.mcap"), "{}", text(&out));
 }
