@@ -76,9 +76,9 @@ impl BenchPorts {
             );
         }
         Ok(BenchPorts {
-            states: bus.subscriber()?,
-            estimates: bus.subscriber()?,
-            commands: bus.subscriber()?,
+            states: bus.recording_subscriber()?,
+            estimates: bus.recording_subscriber()?,
+            commands: bus.recording_subscriber()?,
             status: bus.subscriber()?,
             control: bus.publisher()?,
             control_ready: bus.notifier(Stream::Control)?,
