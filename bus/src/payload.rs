@@ -328,11 +328,20 @@ pub enum ControlKind {
     VoltageStuck = 5,
     /// Thruster of remote unit `index` failed (gives no force).
     ThrusterFailed = 6,
-    /// Add `values[0]` s of delay before publishing on the stream `index`
-    /// (0 state, 1 estimate, 2 command).
-    InjectDelay = 7,
     /// Clear every fault.
     ClearFaults = 8,
+    /// A timing fault window on a stream, applied by the stream's receiver
+    /// ([`crate::faults`]): `header.sim_time_s` its start, `header.step` its end in simulated
+    /// ns (`u64::MAX`: to the end of the run), `header.seq` the scenario seed; `index` =
+    /// stream (0 state, 1 estimate, 2 command) | fault << 8 (1 delay, 2 jitter, 3 drop,
+    /// 4 drop burst, 5 stale) | distribution << 16 (0 constant, 1 uniform, 2 normal,
+    /// 3 exponential, 4 empirical); `values`: delay ms, the distribution's parameters in ms,
+    /// the drop probability, or [burst, every].
+    StreamFault = 9,
+    /// Extra compute time per answer of a process: `index` = process kind (2 estimator,
+    /// 3 controller) | distribution << 16, `values` its parameters in µs; header as
+    /// [`ControlKind::StreamFault`].
+    SlowCompute = 10,
 }
 
 /// A message from the bench to the processes: start, stop, scenario events, setpoints.
@@ -539,8 +548,9 @@ wire_enum!(ControlKind {
     SolarWind,
     VoltageStuck,
     ThrusterFailed,
-    InjectDelay,
-    ClearFaults
+    ClearFaults,
+    StreamFault,
+    SlowCompute
 });
 wire_enum!(ProcessKind {
     Plant,

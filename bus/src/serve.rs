@@ -9,10 +9,18 @@
 //! no allocation per sample and keeps the processes' wake-up pattern: one WaitSet on the
 //! input and control events with the heartbeat period as timeout.
 //!
-//! Timed events ([`ControlKind::InjectDelay`] on the stage's own output stream, and the kinds
-//! the responder [handles](Responder::handles)) are queued in [`TimedEvents`] and take
-//! effect at the first input sample whose `header.sim_time_s` is at or after their time, as
-//! in the plant; Start and Stop act at once.
+//! Timed events (the kinds the responder [handles](Responder::handles)) are queued in
+//! [`TimedEvents`] and take effect at the first input sample whose `header.sim_time_s` is at
+//! or after their time, as in the plant; Start and Stop act at once.
+//!
+//! Timing faults on the stage's input stream ([`ControlKind::StreamFault`]) are realised
+//! here by a [`FaultedStream`]: each input is handed to the responder now, later, never, or
+//! replaced by the previous one. In lockstep every input is still answered (the plant waits
+//! for it): an input with nothing to hand is answered with the previous output again
+//! (hold-last), and every answer names the input's tick in `source.state_seq` so the plant
+//! goes on; in realtime an answer is published only when something is handed, tagged with
+//! the data it was computed from, so the plant sees the loss or the delay as in the field.
+//! [`ControlKind::SlowCompute`] adds a busy wait to each answer before it is published.
 //!
 //! The loop runs on any thread against any [`Bus`] (a test opens one under a unique prefix
 //! and publishes the plant's states itself); it reads the process-wide termination flag of
@@ -28,8 +36,9 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::connect::{Bus, ConnectError, Payload, Role, Stream};
+use crate::connect::{Bus, ConnectError, Mode, Payload, Role, Stream};
 use crate::events::TimedEvents;
+use crate::faults::{FaultStream, FaultedStream, Handed, SlowCompute, StreamFaults};
 use crate::process::{
     GapCounter, HEARTBEAT_PERIOD_NS, Heartbeat, StatusReport, answer_header, loan_in_place,
 };
@@ -44,19 +53,27 @@ use std::time::Duration;
 /// linked to the input it answers.
 pub trait Stage {
     /// The sample answered.
-    type In: Payload;
+    type In: Payload + Copy;
     /// The answer.
-    type Out: Payload;
+    type Out: Payload + Copy;
     /// Role on the bus.
     const ROLE: Role;
     /// Process kind in the status stream.
     const PROCESS: ProcessKind;
-    /// `BenchControl::index` of an [`ControlKind::InjectDelay`] on this stage's output.
-    const DELAY_INDEX: u32;
+    /// The stream of its input, whose timing faults it realises.
+    const INPUT_STREAM: FaultStream;
     /// Process name in log lines.
     const NAME: &'static str;
     /// Header of an input sample.
     fn input_header(input: &Self::In) -> &Header;
+    /// The control tick of the plant state an input belongs to (what the plant waits for).
+    fn input_tick(input: &Self::In) -> u64;
+    /// Names control tick `tick` as the state `out` answers (`source.state_seq`).
+    fn set_answered_tick(out: &mut Self::Out, tick: u64);
+    /// An input with every field zero (fills the pool of held inputs).
+    fn blank_input() -> Self::In;
+    /// An output with every field zero.
+    fn blank_output() -> Self::Out;
     /// The no-work answer of [`Echo`]: counts copied, nothing computed.
     fn echo(input: &Self::In, out: &mut Self::Out);
     /// Fills the fields linking `out` to `input`: `source` and the upstream timing, with
@@ -75,11 +92,27 @@ impl Stage for EstimatorStage {
     type Out = Estimate;
     const ROLE: Role = Role::Estimator;
     const PROCESS: ProcessKind = ProcessKind::Estimator;
-    const DELAY_INDEX: u32 = 1;
+    const INPUT_STREAM: FaultStream = FaultStream::State;
     const NAME: &'static str = "esail-estimator";
 
     fn input_header(input: &PlantState) -> &Header {
         &input.header
+    }
+
+    fn input_tick(input: &PlantState) -> u64 {
+        input.header.seq
+    }
+
+    fn set_answered_tick(out: &mut Estimate, tick: u64) {
+        out.source.state_seq = tick;
+    }
+
+    fn blank_input() -> PlantState {
+        PlantState::zeroed()
+    }
+
+    fn blank_output() -> Estimate {
+        Estimate::zeroed()
     }
 
     fn echo(input: &PlantState, out: &mut Estimate) {
@@ -110,11 +143,27 @@ impl Stage for ControllerStage {
     type Out = Command;
     const ROLE: Role = Role::Controller;
     const PROCESS: ProcessKind = ProcessKind::Controller;
-    const DELAY_INDEX: u32 = 2;
+    const INPUT_STREAM: FaultStream = FaultStream::Estimate;
     const NAME: &'static str = "esail-controller";
 
     fn input_header(input: &Estimate) -> &Header {
         &input.header
+    }
+
+    fn input_tick(input: &Estimate) -> u64 {
+        input.source.state_seq
+    }
+
+    fn set_answered_tick(out: &mut Command, tick: u64) {
+        out.source.state_seq = tick;
+    }
+
+    fn blank_input() -> Estimate {
+        Estimate::zeroed()
+    }
+
+    fn blank_output() -> Command {
+        Command::zeroed()
     }
 
     fn echo(input: &Estimate, out: &mut Command) {
@@ -180,6 +229,108 @@ impl Responder<Estimate, Command> for Echo {
     }
     fn label(&self) -> &str {
         "echo"
+    }
+}
+
+/// Simulated time `t_s` (s) in whole ns: the clock of lockstep holds.
+pub fn sim_time_ns(t_s: f64) -> u64 {
+    (t_s * 1e9).round().max(0.0) as u64
+}
+
+type OutputPort<S> = iceoryx2::port::publisher::Publisher<crate::connect::Ipc, <S as Stage>::Out, ()>;
+
+/// The outputs of a serve loop: their numbering and the last one (the hold-last answer).
+struct Answers<S: Stage> {
+    seq: u64,
+    last_out: Box<S::Out>,
+    answered_any: bool,
+}
+
+impl<S: Stage> Answers<S> {
+    /// Lockstep: answers `input` (the plant waits for it) with what the faults handed, or
+    /// with the last output again when they handed nothing. Always publishes (true).
+    fn lockstep<R: Responder<S::In, S::Out>>(
+        &mut self,
+        outputs: &OutputPort<S>,
+        responder: &mut R,
+        slow: &SlowCompute,
+        handed: Handed<'_, S::In>,
+        input: &S::In,
+        received_ns: u64,
+    ) -> Result<bool, ServeError> {
+        let mut sample = loan_in_place(outputs).map_err(ipc_err("loaning an output sample"))?;
+        let out = sample.payload_mut();
+        match handed {
+            Handed::Fresh(data) | Handed::Stale(data) => {
+                self.compute(responder, slow, data, out, received_ns)
+            }
+            Handed::Nothing => {
+                *out = *self.last_out;
+                if !self.answered_any {
+                    S::echo(input, out);
+                }
+                S::link(input, out, received_ns, 0);
+            }
+        }
+        S::set_answered_tick(out, S::input_tick(input));
+        *self.last_out = *out;
+        self.answered_any = true;
+        S::set_header(out, answer_header(S::input_header(input), self.seq));
+        sample.send().map_err(ipc_err("sending the output"))?;
+        self.seq += 1;
+        Ok(true)
+    }
+
+    /// Realtime: answers what the faults handed, tagged with the data it comes from; nothing
+    /// is published when they handed nothing (false).
+    fn realtime<R: Responder<S::In, S::Out>>(
+        &mut self,
+        outputs: &OutputPort<S>,
+        responder: &mut R,
+        slow: &SlowCompute,
+        handed: Handed<'_, S::In>,
+        received_ns: u64,
+    ) -> Result<bool, ServeError> {
+        let data = match handed {
+            Handed::Fresh(data) | Handed::Stale(data) => data,
+            Handed::Nothing => return Ok(false),
+        };
+        let mut sample = loan_in_place(outputs).map_err(ipc_err("loaning an output sample"))?;
+        let out = sample.payload_mut();
+        self.compute(responder, slow, data, out, received_ns);
+        if !slow.is_empty() {
+            *self.last_out = *out;
+        }
+        self.answered_any = true;
+        S::set_header(out, answer_header(S::input_header(data), self.seq));
+        sample.send().map_err(ipc_err("sending the output"))?;
+        self.seq += 1;
+        Ok(true)
+    }
+
+    /// The responder's answer to `data` (with the slow-compute busy wait), linked to it.
+    fn compute<R: Responder<S::In, S::Out>>(
+        &mut self,
+        responder: &mut R,
+        slow: &SlowCompute,
+        data: &S::In,
+        out: &mut S::Out,
+        received_ns: u64,
+    ) {
+        responder.respond(data, out);
+        if !slow.is_empty() {
+            let header = S::input_header(data);
+            let extra_ns = slow.extra_ns(header.seq, header.sim_time_s);
+            if extra_ns > 0 {
+                // A busy wait, not a sleep: the process holds its CPU as a slow law would.
+                let end = monotonic_ns() + extra_ns;
+                while monotonic_ns() < end {
+                    std::hint::spin_loop();
+                }
+            }
+        }
+        let compute_ns = monotonic_ns() - received_ns;
+        S::link(data, out, received_ns, compute_ns);
     }
 }
 
@@ -292,14 +443,25 @@ pub fn serve<S: Stage, R: Responder<S::In, S::Out>>(
         .map_err(ipc_err("attaching the control event"))?;
     let mut events = TimedEvents::with_capacity(64);
     let mut gaps = GapCounter::default();
-    let mut seq = 0u64;
-    let mut delay = Duration::ZERO;
+    let lockstep = bus.mode() == Mode::Lockstep;
+    let mut faults = FaultedStream::new(StreamFaults::new(S::INPUT_STREAM, 0), S::blank_input());
+    let mut slow = SlowCompute::new(S::PROCESS);
+    let mut answers = Answers::<S> {
+        seq: 0,
+        last_out: Box::new(S::blank_output()),
+        answered_any: false,
+    };
     let mut plant_seen = false;
     let outcome: Result<ServeEnd, ServeError> = 'run: loop {
-        // Wakes on an input or control event, or after one heartbeat period.
+        // Wakes on an input or control event, after one heartbeat period, or when a held
+        // input is due (realtime).
+        let mut timeout_ns = HEARTBEAT_PERIOD_NS;
+        if let Some(release_ns) = faults.next_release_ns() {
+            timeout_ns = timeout_ns.min(release_ns.saturating_sub(monotonic_ns()).max(1));
+        }
         let _ = waitset.wait_and_process_once_with_timeout(
             |_| CallbackProgression::Continue,
-            Duration::from_nanos(HEARTBEAT_PERIOD_NS),
+            Duration::from_nanos(timeout_ns),
         );
         if termination_requested() {
             break Ok(ServeEnd::Terminated);
@@ -320,8 +482,11 @@ pub fn serve<S: Stage, R: Responder<S::In, S::Out>>(
                     report.phase = Phase::Running;
                     heartbeat.publish(&report);
                 }
-                Ok(ControlKind::InjectDelay) if message.index == S::DELAY_INDEX => {
-                    events.push(*message)
+                Ok(ControlKind::StreamFault) => {
+                    faults.take_control(&message);
+                }
+                Ok(ControlKind::SlowCompute) => {
+                    slow.take_control(&message);
                 }
                 Ok(kind) if responder.handles(kind) => events.push(*message),
                 _ => {}
@@ -339,33 +504,49 @@ pub fn serve<S: Stage, R: Responder<S::In, S::Out>>(
             gaps.observe(upstream.seq);
             // Timed events take effect at the first input of a state at or after their time.
             while let Some(event) = events.pop_due(upstream.sim_time_s) {
-                match event.kind() {
-                    Ok(ControlKind::InjectDelay) if event.index == S::DELAY_INDEX => {
-                        delay = Duration::from_secs_f64(event.values[0].max(0.0));
-                    }
-                    _ => responder.on_event(&event),
-                }
+                responder.on_event(&event);
             }
-            let mut sample = match loan_in_place(&outputs) {
-                Ok(sample) => sample,
-                Err(e) => break 'run Err(ipc_err("loaning an output sample")(e)),
+            // Lockstep holds count simulated time (whole ticks), realtime ones wall time.
+            let now_ns = if lockstep {
+                sim_time_ns(upstream.sim_time_s)
+            } else {
+                received_ns
             };
-            let out = sample.payload_mut();
-            responder.respond(input, out);
-            let compute_ns = monotonic_ns() - received_ns;
-            S::link(input, out, received_ns, compute_ns);
-            if !delay.is_zero() {
-                std::thread::sleep(delay);
-            }
-            S::set_header(out, answer_header(upstream, seq));
-            if let Err(e) = sample.send() {
-                break 'run Err(ipc_err("sending the output")(e));
+            let handed = faults.pass(input, upstream.seq, upstream.sim_time_s, now_ns);
+            let answered = if lockstep {
+                answers.lockstep(&outputs, responder, &slow, handed, input, received_ns)
+            } else {
+                answers.realtime(&outputs, responder, &slow, handed, received_ns)
+            };
+            match answered {
+                Ok(false) => continue,
+                Ok(true) => {}
+                Err(e) => break 'run Err(e),
             }
             if let Err(e) = output_ready.notify() {
                 break 'run Err(ipc_err("notifying the output")(e));
             }
-            seq += 1;
-            if report.answered(upstream, seq, gaps.lost) {
+            if report.answered(upstream, answers.seq, gaps.lost) {
+                heartbeat.publish(&report);
+            }
+        }
+        // Realtime: inputs whose hold has ended.
+        while !lockstep && faults.next_release_ns().is_some() {
+            let received_ns = monotonic_ns();
+            let handed = faults.release(received_ns);
+            let upstream = match &handed {
+                Handed::Fresh(input) => *S::input_header(input),
+                _ => break,
+            };
+            match answers.realtime(&outputs, responder, &slow, handed, received_ns) {
+                Ok(false) => break,
+                Ok(true) => {}
+                Err(e) => break 'run Err(e),
+            }
+            if let Err(e) = output_ready.notify() {
+                break 'run Err(ipc_err("notifying the output")(e));
+            }
+            if report.answered(&upstream, answers.seq, gaps.lost) {
                 heartbeat.publish(&report);
             }
         }
