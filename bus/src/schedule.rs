@@ -45,6 +45,7 @@ pub enum ScheduleError {
 pub struct TickSchedule {
     steps_per_control_tick: u64,
     actuation_delay_ticks: u64,
+    tick_period_ns: u64,
 }
 
 impl TickSchedule {
@@ -71,12 +72,18 @@ impl TickSchedule {
         Ok(TickSchedule {
             steps_per_control_tick: steps as u64,
             actuation_delay_ticks,
+            tick_period_ns: (steps * dt_s * 1e9).round() as u64,
         })
     }
 
     /// Plant steps per control tick.
     pub fn steps_per_control_tick(&self) -> u64 {
         self.steps_per_control_tick
+    }
+
+    /// Simulated time of one control tick, ns.
+    pub fn tick_period_ns(&self) -> u64 {
+        self.tick_period_ns
     }
 
     /// Control ticks between a state and the activation of its command.

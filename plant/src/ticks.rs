@@ -5,6 +5,14 @@
 //! and the in-process closed loop (esail-tests) both drive it, so that both apply the same
 //! command at the same step.
 //!
+//! Timing faults on the command stream ([`esail_bus::faults`]) are realised here, so the
+//! plant process and the in-process loop realise them alike: in lockstep a command held N
+//! ticks becomes active N ticks later than it would have (on top of the actuation delay), a
+//! dropped one is never taken (the command in force is held, the watchdog counts the
+//! silence), a stale one is the previous command taken again; the tick still counts as
+//! answered, so the lockstep plant goes on. In realtime a held command is taken when its
+//! wall-time hold ends ([`release_held`](CommandLedger::release_held)), stamped then.
+//!
 //! Per control tick `tick`, in this order:
 //! 1. [`receive`](CommandLedger::receive) each command as it arrives;
 //! 2. [`activate_due`](CommandLedger::activate_due)`(tick)` before the state of `tick` is
@@ -34,8 +42,9 @@
 //! ```
 
 use crate::{ActuationLimits, ActuatorInput, SailConfig, validate_command};
+use esail_bus::faults::{FaultCounters, FaultStream, FaultedStream, Handed, StreamFaults};
 use esail_bus::schedule::{DelayLine, TickSchedule, Watchdog, WatchdogTransition};
-use esail_bus::{Command, CommandTiming, PlantCounters, PlantState};
+use esail_bus::{BenchControl, Command, CommandTiming, PlantCounters, PlantState};
 
 /// The actuator inputs of a model: limits, the safe input, the one in force, and scratch
 /// for validating on receipt.
@@ -62,6 +71,9 @@ pub struct CommandLedger {
     received_since_tick: bool,
     next_open_tick: u64,
     line: DelayLine<Command>,
+    faults: FaultedStream<Command>,
+    realtime: bool,
+    last_receive_ns: u64,
 }
 
 impl CommandLedger {
@@ -90,7 +102,30 @@ impl CommandLedger {
             received_since_tick: false,
             next_open_tick: 0,
             line: DelayLine::with_capacity(schedule.actuation_delay_ticks() as usize + 8),
+            faults: FaultedStream::new(
+                StreamFaults::new(FaultStream::Command, 0),
+                Command::zeroed(),
+            ),
+            realtime: false,
+            last_receive_ns: 0,
         }
+    }
+
+    /// Realises the command-stream faults in wall time (realtime mode) instead of control
+    /// ticks (lockstep, the default).
+    pub fn set_realtime(&mut self, realtime: bool) {
+        self.realtime = realtime;
+    }
+
+    /// Takes a [`esail_bus::ControlKind::StreamFault`] message for the command stream (call
+    /// before the run starts). True when it was one.
+    pub fn take_fault(&mut self, message: &BenchControl) -> bool {
+        self.faults.take_control(message)
+    }
+
+    /// What the command-stream faults did so far.
+    pub fn fault_counters(&self) -> FaultCounters {
+        self.faults.counters
     }
 
     /// The tick schedule.
@@ -127,15 +162,65 @@ impl CommandLedger {
         }
     }
 
-    /// A command received at `received_ns`: counted, validated (rejected ones are dropped,
-    /// the command in force is held), queued to its activation tick.
+    /// A command received at `received_ns`: through the command-stream faults, then counted,
+    /// validated (rejected ones are dropped, the command in force is held), queued to its
+    /// activation tick.
     pub fn receive(&mut self, command: &Command, received_ns: u64) {
+        if self.faults.is_empty() {
+            self.take(command, received_ns, None);
+            return;
+        }
+        self.last_receive_ns = received_ns;
+        let (seq, t_s) = (command.header.seq, command.header.sim_time_s);
+        if self.realtime {
+            if let Handed::Fresh(c) | Handed::Stale(c) = self.faults.pass(command, seq, t_s, received_ns) {
+                let c = *c;
+                self.take(&c, received_ns, None);
+            }
+            return;
+        }
+        // Lockstep: this state is answered whatever the faults do, so the plant goes on.
+        self.note_answered(command.source.state_seq);
+        let tick = self.next_open_tick;
+        let now_ns = tick * self.schedule.tick_period_ns();
+        if let Handed::Fresh(c) | Handed::Stale(c) = self.faults.pass(command, seq, t_s, now_ns) {
+            let c = *c;
+            self.take(&c, received_ns, Some(tick));
+        }
+    }
+
+    /// Realtime: takes the held commands whose hold has ended by `now_ns` (call at every
+    /// wake-up); they count as received then.
+    pub fn release_held(&mut self, now_ns: u64) {
+        while self.realtime && self.faults.next_release_ns().is_some() {
+            let Handed::Fresh(c) = self.faults.release(now_ns) else {
+                return;
+            };
+            let c = *c;
+            self.take(&c, now_ns, None);
+        }
+    }
+
+    /// Realtime: when the next held command is due, CLOCK_MONOTONIC ns.
+    pub fn next_held_release_ns(&self) -> Option<u64> {
+        self.faults.next_release_ns().filter(|_| self.realtime)
+    }
+
+    fn note_answered(&mut self, state_seq: u64) {
+        self.newest_answered = Some(self.newest_answered.map_or(state_seq, |n| n.max(state_seq)));
+    }
+
+    /// Takes `command` as received at `received_ns`; `handed_tick`: the lockstep tick the
+    /// faults handed it at (it activates no earlier than that tick plus the actuation delay).
+    fn take(&mut self, command: &Command, received_ns: u64, handed_tick: Option<u64>) {
         self.counters.commands_received += 1;
         let seq = command.source.state_seq;
-        let due = self.schedule.activation_tick(seq);
+        let due = self
+            .schedule
+            .activation_tick(handed_tick.map_or(seq, |tick| seq.max(tick)));
         let late = due < self.next_open_tick;
         self.last_command = CommandTiming::from_command(command, received_ns, late);
-        self.newest_answered = Some(self.newest_answered.map_or(seq, |n| n.max(seq)));
+        self.note_answered(seq);
         if command.header.run_id != self.run_id {
             self.counters.commands_rejected += 1;
             return;
@@ -159,8 +244,16 @@ impl CommandLedger {
         self.line.push(due.max(self.next_open_tick), *command);
     }
 
-    /// Makes the newest command due at `tick` the one in force.
+    /// Makes the newest command due at `tick` the one in force (in lockstep, commands held by
+    /// faults until this tick are taken first).
     pub fn activate_due(&mut self, tick: u64) {
+        if !self.realtime && self.faults.next_release_ns().is_some() {
+            let now_ns = tick * self.schedule.tick_period_ns();
+            if let Handed::Fresh(c) = self.faults.release(now_ns) {
+                let c = *c;
+                self.take(&c, self.last_receive_ns, Some(tick));
+            }
+        }
         if let Some(command) = self.line.pop_due(tick) {
             if let Some(a) = self.actuation.as_mut() {
                 // Validated on receipt: this only converts it (counted once, on receipt).

@@ -2,10 +2,14 @@
 //! three processes, with the same control-tick bookkeeping as the plant process
 //! (`esail_plant::ticks::CommandLedger`, in the lockstep order).
 //! Comparing its states with those of a lockstep run on the bus proves that the bus changes
-//! no semantics.
+//! no semantics. Timing faults are realised at the same three places as on the bus (the
+//! estimator's input, the controller's input, the command ledger) by the same
+//! [`esail_bus::faults::FaultedStream`], in the lockstep order of the serve loop.
 
+use esail_bus::faults::{FaultStream, FaultedStream, Handed, StreamFaults};
 use esail_bus::schedule::TickSchedule;
-use esail_bus::{Command, Estimate, Header, PlantState, SourceRef};
+use esail_bus::serve::{ControllerStage, EstimatorStage, Stage, sim_time_ns};
+use esail_bus::{BenchControl, Command, Estimate, Header, PlantState, SourceRef};
 use esail_controllers::{ControlLaw, LawConfig, Setpoint, law_by_name};
 use esail_estimator::{Estimator, EstimatorConfig};
 use esail_plant::ticks::CommandLedger;
@@ -30,6 +34,9 @@ pub struct LoopConfig {
     pub setpoint: Setpoint,
     /// Run id written in every header. Default 0.
     pub run_id: u64,
+    /// Timing-fault windows, as the bench sends them (`ControlKind::StreamFault`). Default
+    /// none.
+    pub faults: Vec<BenchControl>,
 }
 
 impl LoopConfig {
@@ -44,6 +51,7 @@ impl LoopConfig {
             law_config: LawConfig::default(),
             setpoint: Setpoint::default(),
             run_id: 0,
+            faults: Vec::new(),
         }
     }
 }
@@ -58,6 +66,9 @@ pub struct InProcessLoop {
     state: Box<PlantState>,
     estimate: Box<Estimate>,
     command: Box<Command>,
+    state_faults: FaultedStream<PlantState>,
+    estimate_faults: FaultedStream<Estimate>,
+    answered_any: bool,
 }
 
 impl InProcessLoop {
@@ -69,8 +80,23 @@ impl InProcessLoop {
             config.control_hz,
             config.actuation_delay_ticks,
         )?;
+        let mut commands = CommandLedger::new(Some(&config.sail), schedule, config.run_id, None);
+        let mut state_faults = FaultedStream::new(
+            StreamFaults::new(FaultStream::State, 0),
+            PlantState::zeroed(),
+        );
+        let mut estimate_faults =
+            FaultedStream::new(StreamFaults::new(FaultStream::Estimate, 0), Estimate::zeroed());
+        for message in &config.faults {
+            let _ = state_faults.take_control(message)
+                || estimate_faults.take_control(message)
+                || commands.take_fault(message);
+        }
         Ok(InProcessLoop {
-            commands: CommandLedger::new(Some(&config.sail), schedule, config.run_id, None),
+            commands,
+            state_faults,
+            estimate_faults,
+            answered_any: false,
             estimator: Estimator::new(config.estimator.clone())?,
             law: law_by_name(&config.law, &config.law_config)?,
             setpoint: config.setpoint,
@@ -110,7 +136,16 @@ impl InProcessLoop {
             if tick == ticks {
                 break;
             }
-            self.estimator.update(&self.state, &mut self.estimate);
+            // The serve loop's lockstep answers: what the faults hand, else the last output.
+            let t_s = self.state.header.sim_time_s;
+            let now_ns = sim_time_ns(t_s);
+            match self.state_faults.pass(&self.state, tick, t_s, now_ns) {
+                Handed::Fresh(s) | Handed::Stale(s) => self.estimator.update(s, &mut self.estimate),
+                Handed::Nothing if !self.answered_any => {
+                    EstimatorStage::echo(&self.state, &mut self.estimate)
+                }
+                Handed::Nothing => {}
+            }
             self.estimate.header = Header {
                 seq: tick,
                 ..self.state.header
@@ -119,8 +154,16 @@ impl InProcessLoop {
                 state_seq: tick,
                 ..SourceRef::ZERO
             };
-            self.law
-                .compute(&self.estimate, &self.setpoint, &mut self.command);
+            match self.estimate_faults.pass(&self.estimate, tick, t_s, now_ns) {
+                Handed::Fresh(e) | Handed::Stale(e) => {
+                    self.law.compute(e, &self.setpoint, &mut self.command)
+                }
+                Handed::Nothing if !self.answered_any => {
+                    ControllerStage::echo(&self.estimate, &mut self.command)
+                }
+                Handed::Nothing => {}
+            }
+            self.answered_any = true;
             self.command.header = Header {
                 seq: tick,
                 ..self.state.header

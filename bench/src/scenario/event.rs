@@ -2,10 +2,16 @@
 //!
 //! Two kinds of events: those the processes apply themselves at the first step with
 //! `t >= at-s` (sent as timed [`BenchControl`] messages before `Start`, so lockstep runs stay
-//! deterministic), and those the bench performs on a process (kill, pause, resume, restart) at the
-//! wall time the simulated time is reached.
+//! deterministic), and those the bench performs on a process (kill, pause, resume, restart,
+//! cpu-hog) at the wall time the simulated time is reached. Timing faults (`delay`, `jitter`,
+//! `drop`, `stale`, `slow-compute`, `cpu-hog`) last from `at-s` to `until-s` (or for
+//! `duration-s`, or to the end of the run).
 
-use esail_bus::{BenchControl, ControlKind, Header};
+use super::faults::{DistributionKeys, DistributionName, KeyProblem, TimingStream};
+use esail_bus::faults::{
+    Distribution, FaultKind, FaultStream, FaultWindow, encode_slow_compute, encode_stream_fault,
+};
+use esail_bus::{BenchControl, ControlKind, Header, ProcessKind};
 use serde::{Deserialize, Serialize};
 
 /// One entry of `[[event]]`: what happens and when.
@@ -13,6 +19,9 @@ use serde::{Deserialize, Serialize};
 pub struct TimedEvent {
     /// Simulated time at which the event takes effect, s (key `at-s`).
     pub at_s: f64,
+    /// End of a fault window, simulated s (key `until-s`, or `at-s` + `duration-s`); `None`:
+    /// to the end of the run (and for events that are not windows).
+    pub until_s: Option<f64>,
     /// What happens.
     pub action: EventAction,
 }
@@ -54,12 +63,84 @@ pub enum EventAction {
     },
     /// Every fault is cleared.
     ClearFaults,
-    /// Delay before each publication on `stream` (0 clears it).
-    InjectDelay {
-        /// The stream delayed.
-        stream: DelayedStream,
-        /// Added delay, ms of wall time.
+    /// A fixed delay on each sample of `stream`.
+    Delay {
+        /// The stream.
+        stream: TimingStream,
+        /// The delay, ms: wall time in realtime; simulated time, rounded up to whole control
+        /// ticks, in lockstep.
         delay_ms: f64,
+    },
+    /// A random extra delay per sample of `stream`, from a seeded distribution (ms).
+    Jitter {
+        /// The stream.
+        stream: TimingStream,
+        /// The distribution.
+        distribution: DistributionName,
+        /// Uniform: lower bound, ms.
+        min_ms: Option<f64>,
+        /// Uniform: upper bound, ms.
+        max_ms: Option<f64>,
+        /// Normal, exponential: mean, ms.
+        mean_ms: Option<f64>,
+        /// Normal: standard deviation, ms.
+        std_ms: Option<f64>,
+        /// Empirical: a report.json of an earlier run (relative to the scenario).
+        from_report: Option<String>,
+        /// Empirical: the latency histogram of that report to replay.
+        hop: Option<String>,
+        /// Empirical: its percentiles p50, p90, p99, p999 in ms (read when parsed).
+        #[serde(skip)]
+        profile_ms: Option<[f64; 4]>,
+    },
+    /// Samples of `stream` lost: each with `probability`, or `burst` in a row in every
+    /// `every`.
+    Drop {
+        /// The stream.
+        stream: TimingStream,
+        /// Probability of losing each sample, [0, 1].
+        probability: Option<f64>,
+        /// Samples lost in a row.
+        burst: Option<u32>,
+        /// ...in every this many samples.
+        every: Option<u32>,
+    },
+    /// The receiver of `stream` is handed the previous sample again.
+    Stale {
+        /// The stream.
+        stream: TimingStream,
+    },
+    /// The process spends an extra time per answer (busy), `extra-us` or drawn from a
+    /// distribution of the `-us` keys.
+    SlowCompute {
+        /// Which process (default controller).
+        #[serde(default)]
+        process: TargetProcess,
+        /// A fixed extra time, µs.
+        extra_us: Option<f64>,
+        /// Or a distribution.
+        distribution: Option<DistributionName>,
+        /// Uniform: lower bound, µs.
+        min_us: Option<f64>,
+        /// Uniform: upper bound, µs.
+        max_us: Option<f64>,
+        /// Normal, exponential: mean, µs.
+        mean_us: Option<f64>,
+        /// Normal: standard deviation, µs.
+        std_us: Option<f64>,
+        /// Empirical: a report.json of an earlier run.
+        from_report: Option<String>,
+        /// Empirical: the histogram of that report to replay.
+        hop: Option<String>,
+        /// Empirical: its percentiles in µs (read when parsed).
+        #[serde(skip)]
+        profile_us: Option<[f64; 4]>,
+    },
+    /// A busy process on the target process's CPU for the window (realtime only).
+    CpuHog {
+        /// Which process (default controller).
+        #[serde(default)]
+        process: TargetProcess,
     },
     /// The process is killed (SIGKILL).
     Kill {
@@ -87,19 +168,6 @@ pub enum EventAction {
     },
 }
 
-/// A stream an [`EventAction::InjectDelay`] applies to; the wire index is that of
-/// [`ControlKind::InjectDelay`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum DelayedStream {
-    /// Plant state (index 0).
-    State,
-    /// Estimate (index 1).
-    Estimate,
-    /// Command (index 2).
-    Command,
-}
-
 /// A process the bench may act on during a run (the plant is the run: it is never a target).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -109,6 +177,16 @@ pub enum TargetProcess {
     /// esail-controller (the default).
     #[default]
     Controller,
+}
+
+impl TargetProcess {
+    /// The bus's process kind.
+    pub fn kind(self) -> ProcessKind {
+        match self {
+            TargetProcess::Estimator => ProcessKind::Estimator,
+            TargetProcess::Controller => ProcessKind::Controller,
+        }
+    }
 }
 
 /// What the bench does to a process (see [`EventAction::process_action`]).
@@ -136,6 +214,101 @@ impl EventAction {
         }
     }
 
+    /// True for the kinds that last a window (`until-s`, `duration-s`).
+    pub fn is_window(&self) -> bool {
+        matches!(
+            self,
+            EventAction::Delay { .. }
+                | EventAction::Jitter { .. }
+                | EventAction::Drop { .. }
+                | EventAction::Stale { .. }
+                | EventAction::SlowCompute { .. }
+                | EventAction::CpuHog { .. }
+        )
+    }
+
+    /// The stream of a timing fault and what it does to each sample, or the first key that
+    /// is wrong. `None` for the other kinds.
+    pub fn stream_fault(&self) -> Option<Result<(FaultStream, FaultKind), KeyProblem>> {
+        let (stream, kind) = match *self {
+            EventAction::Delay { stream, delay_ms } => (stream, Ok(FaultKind::Delay { delay_ms })),
+            EventAction::Jitter {
+                stream,
+                distribution,
+                min_ms,
+                max_ms,
+                mean_ms,
+                std_ms,
+                profile_ms,
+                ..
+            } => {
+                let keys = DistributionKeys {
+                    name: distribution,
+                    min: min_ms,
+                    max: max_ms,
+                    mean: mean_ms,
+                    std: std_ms,
+                    profile: profile_ms,
+                    unit: "ms",
+                };
+                (stream, keys.resolve().map(|distribution_ms| FaultKind::Jitter { distribution_ms }))
+            }
+            EventAction::Drop {
+                stream,
+                probability,
+                burst,
+                every,
+            } => (stream, drop_kind(probability, burst, every)),
+            EventAction::Stale { stream } => (stream, Ok(FaultKind::Stale)),
+            _ => return None,
+        };
+        Some(kind.map(|k| (stream.bus(), k)))
+    }
+
+    /// The process and extra-time distribution (µs) of a slow-compute event, or the first
+    /// key that is wrong. `None` for the other kinds.
+    pub fn slow_compute(&self) -> Option<Result<(TargetProcess, Distribution), KeyProblem>> {
+        let EventAction::SlowCompute {
+            process,
+            extra_us,
+            distribution,
+            min_us,
+            max_us,
+            mean_us,
+            std_us,
+            profile_us,
+            ..
+        } = *self
+        else {
+            return None;
+        };
+        let resolved = match (extra_us, distribution) {
+            (Some(x), None) if x.is_finite() && x >= 0.0 => Ok(Distribution::Constant { value: x }),
+            (Some(x), None) => Err(("extra-us".into(), "a time >= 0, µs".into(), x.to_string())),
+            (None, Some(name)) => DistributionKeys {
+                name,
+                min: min_us,
+                max: max_us,
+                mean: mean_us,
+                std: std_us,
+                profile: profile_us,
+                unit: "us",
+            }
+            .resolve(),
+            (Some(_), Some(_)) => Err((
+                "extra-us".into(),
+                "either extra-us or a distribution, not both".into(),
+                "both".into(),
+            )),
+            (None, None) => Err((
+                "extra-us".into(),
+                "extra-us or a distribution (with its -us keys)".into(),
+                "neither".into(),
+            )),
+        };
+        Some(resolved.map(|d| (process, d)))
+    }
+
     /// Short name of the kind, as written in the file.
     pub fn kind_name(&self) -> &'static str {
         match self {
@@ -144,7 +317,12 @@ impl EventAction {
             EventAction::VoltageStuck { .. } => "voltage-stuck",
             EventAction::ThrusterFailed { .. } => "thruster-failed",
             EventAction::ClearFaults => "clear-faults",
-            EventAction::InjectDelay { .. } => "inject-delay",
+            EventAction::Delay { .. } => "delay",
+            EventAction::Jitter { .. } => "jitter",
+            EventAction::Drop { .. } => "drop",
+            EventAction::Stale { .. } => "stale",
+            EventAction::SlowCompute { .. } => "slow-compute",
+            EventAction::CpuHog { .. } => "cpu-hog",
             EventAction::Kill { .. } => "kill",
             EventAction::Pause { .. } => "pause",
             EventAction::Resume { .. } => "resume",
@@ -198,11 +376,66 @@ pub fn wrap_deg(angle_deg: f64) -> f64 {
     if wrapped == -180.0 { 180.0 } else { wrapped }
 }
 
+fn drop_kind(
+    probability: Option<f64>,
+    burst: Option<u32>,
+    every: Option<u32>,
+) -> Result<FaultKind, KeyProblem> {
+    match (probability, burst, every) {
+        (Some(p), None, None) if (0.0..=1.0).contains(&p) => Ok(FaultKind::Drop { probability: p }),
+        (Some(p), None, None) => Err(("probability".into(), "a probability in [0, 1]".into(), p.to_string())),
+        (None, Some(burst), Some(every)) if burst >= 1 && burst <= every => {
+            Ok(FaultKind::DropBurst { burst, every })
+        }
+        (None, Some(burst), Some(every)) => Err((
+            "burst".into(),
+            format!("1 <= burst <= every = {every}"),
+            burst.to_string(),
+        )),
+        _ => Err((
+            "probability".into(),
+            "either `probability`, or `burst` and `every`".into(),
+            "another combination".into(),
+        )),
+    }
+}
+
 impl TimedEvent {
+    /// The end of the event's window, s (infinite: to the end of the run).
+    pub fn end_s(&self) -> f64 {
+        self.until_s.unwrap_or(f64::INFINITY)
+    }
+
+    /// The stream and window of a timing fault (`None` for other kinds or wrong keys, which
+    /// [`crate::scenario::Scenario::validate`] reports).
+    pub fn fault_window(&self) -> Option<(FaultStream, FaultWindow)> {
+        let (stream, kind) = self.action.stream_fault()?.ok()?;
+        Some((
+            stream,
+            FaultWindow {
+                from_s: self.at_s,
+                until_s: self.end_s(),
+                kind,
+            },
+        ))
+    }
+
     /// The timed control message the processes apply, for the events they handle; `None` for
     /// the events the bench performs itself. `setpoint` is the full setpoint in force after this
-    /// event (the bench resolves omitted keys, so a process always receives every value).
-    pub fn to_control(&self, run_id: u64, setpoint: &SetpointDeg) -> Option<BenchControl> {
+    /// event (the bench resolves omitted keys, so a process always receives every value);
+    /// `seed` is the scenario's, for the fault draws.
+    pub fn to_control(&self, run_id: u64, setpoint: &SetpointDeg, seed: u64) -> Option<BenchControl> {
+        if let Some((stream, window)) = self.fault_window() {
+            let mut msg = encode_stream_fault(stream, &window, seed);
+            msg.header.run_id = run_id;
+            return Some(msg);
+        }
+        if let Some(Ok((process, distribution_us))) = self.action.slow_compute() {
+            let mut msg =
+                encode_slow_compute(process.kind(), self.at_s, self.end_s(), distribution_us, seed);
+            msg.header.run_id = run_id;
+            return Some(msg);
+        }
         let (kind, index, values) = match self.action {
             EventAction::Setpoint { .. } => {
                 let sp = setpoint.normalized();
@@ -229,12 +462,13 @@ impl TimedEvent {
                 (ControlKind::ThrusterFailed, unit - 1, [0.0; 4])
             }
             EventAction::ClearFaults => (ControlKind::ClearFaults, 0, [0.0; 4]),
-            EventAction::InjectDelay { stream, delay_ms } => (
-                ControlKind::InjectDelay,
-                stream as u32,
-                [delay_ms * 1e-3, 0.0, 0.0, 0.0],
-            ),
-            EventAction::Kill { .. }
+            EventAction::Delay { .. }
+            | EventAction::Jitter { .. }
+            | EventAction::Drop { .. }
+            | EventAction::Stale { .. }
+            | EventAction::SlowCompute { .. }
+            | EventAction::CpuHog { .. }
+            | EventAction::Kill { .. }
             | EventAction::Pause { .. }
             | EventAction::Resume { .. }
             | EventAction::Restart { .. } => return None,
@@ -280,12 +514,13 @@ mod tests {
         };
         let ev = TimedEvent {
             at_s: 12.5,
+            until_s: None,
             action: EventAction::VoltageStuck {
                 tether: 3,
                 voltage_kv: 40.0,
             },
         };
-        let msg = ev.to_control(7, &sp).unwrap();
+        let msg = ev.to_control(7, &sp, 0).unwrap();
         assert_eq!(msg.kind(), Ok(ControlKind::VoltageStuck));
         assert_eq!(msg.index, 2);
         assert_eq!(msg.values[0], 40e3);
@@ -293,10 +528,11 @@ mod tests {
         assert_eq!(msg.header.run_id, 7);
         let kill = TimedEvent {
             at_s: 1.0,
+            until_s: None,
             action: EventAction::Kill {
                 process: TargetProcess::Controller,
             },
         };
-        assert!(kill.to_control(7, &sp).is_none());
+        assert!(kill.to_control(7, &sp, 0).is_none());
     }
 }

@@ -26,15 +26,15 @@ mod assertion;
 mod check;
 mod error;
 mod event;
+mod faults;
 mod sail;
 mod settings;
 mod validate;
 
 pub use assertion::{Assertion, AssertionOutcome};
 pub use error::ScenarioError;
-pub use event::{
-    DelayedStream, EventAction, ProcessAction, SetpointDeg, TargetProcess, TimedEvent, wrap_deg,
-};
+pub use event::{EventAction, ProcessAction, SetpointDeg, TargetProcess, TimedEvent, wrap_deg};
+pub use faults::{DistributionKeys, DistributionName, TimingStream, read_profile_us};
 pub use sail::{SailFacts, SailSource, load_sail_facts, sail_facts, sail_text};
 pub use settings::*;
 
@@ -62,6 +62,8 @@ struct ScenarioFile {
     actuation_delay_ticks: u32,
     #[serde(default)]
     on_crash: CrashPolicy,
+    #[serde(default)]
+    seed: u64,
     #[serde(default)]
     plant: PlantSettings,
     #[serde(default)]
@@ -113,6 +115,8 @@ pub struct Scenario {
     pub actuation_delay_ticks: u32,
     /// `on-crash` (default `fail`).
     pub on_crash: CrashPolicy,
+    /// `seed`: of every random draw of the timing faults (default 0).
+    pub seed: u64,
     /// `[plant]`.
     pub plant: PlantSettings,
     /// `[estimator]`.
@@ -192,6 +196,7 @@ impl Scenario {
             control_hz: raw.control_hz,
             actuation_delay_ticks: raw.actuation_delay_ticks,
             on_crash: raw.on_crash,
+            seed: raw.seed,
             plant: raw.plant,
             estimator: raw.estimator,
             controller: raw.controller,
@@ -293,13 +298,73 @@ fn parse_event(value: toml::Value, path: &Path, i: usize) -> Result<TimedEvent, 
             ));
         }
     };
-    let action: EventAction =
+    if table.get("kind").and_then(|k| k.as_str()) == Some("inject-delay") {
+        return Err(ScenarioError::invalid(
+            path,
+            format!("{key}.kind"),
+            "`delay` (kind `inject-delay` was folded into `delay`: same `stream` and \
+             `delay-ms`, with `until-s` or `duration-s` instead of a second event of 0 ms)",
+            "\"inject-delay\"",
+        ));
+    }
+    let time = |table: &mut toml::Table, name: &str| match table.remove(name) {
+        Some(toml::Value::Float(t)) => Ok(Some(t)),
+        Some(toml::Value::Integer(t)) => Ok(Some(t as f64)),
+        Some(other) => Err(ScenarioError::invalid(
+            path,
+            format!("{key}.{name}"),
+            "a time in seconds",
+            other.type_str(),
+        )),
+        None => Ok(None),
+    };
+    let until_s = match (time(&mut table, "until-s")?, time(&mut table, "duration-s")?) {
+        (Some(_), Some(_)) => {
+            return Err(ScenarioError::invalid(
+                path,
+                format!("{key}.duration-s"),
+                "either until-s or duration-s, not both",
+                "both",
+            ));
+        }
+        (Some(until), None) => Some(until),
+        (None, Some(duration)) => Some(at_s + duration),
+        (None, None) => None,
+    };
+    let mut action: EventAction =
         toml::Value::Table(table)
             .try_into()
             .map_err(|source| ScenarioError::Entry {
                 file: path.to_path_buf(),
-                key,
+                key: key.clone(),
                 source: Box::new(source),
             })?;
-    Ok(TimedEvent { at_s, action })
+    // A measured profile is read now, so that a missing report is an error of this file.
+    match &mut action {
+        EventAction::Jitter {
+            distribution: DistributionName::Empirical,
+            from_report: Some(report),
+            hop,
+            profile_ms,
+            ..
+        } => {
+            let us = read_profile_us(path, &key, report, hop.as_deref())?;
+            *profile_ms = Some(us.map(|x| x * 1e-3));
+        }
+        EventAction::SlowCompute {
+            distribution: Some(DistributionName::Empirical),
+            from_report: Some(report),
+            hop,
+            profile_us,
+            ..
+        } => {
+            *profile_us = Some(read_profile_us(path, &key, report, hop.as_deref())?);
+        }
+        _ => {}
+    }
+    Ok(TimedEvent {
+        at_s,
+        until_s,
+        action,
+    })
 }

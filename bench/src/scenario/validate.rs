@@ -1,8 +1,10 @@
 //! Checks of the values of a parsed scenario against each other and against the sail.
 
 use super::{
-    CrashPolicy, EstimatorMethod, EventAction, SailFacts, Scenario, ScenarioError, TimingMode,
+    CrashPolicy, EstimatorMethod, EventAction, SailFacts, Scenario, ScenarioError, TargetProcess,
+    TimedEvent, TimingMode, TimingStream,
 };
+use esail_bus::faults::{FaultKind, MAX_HELD_SAMPLES};
 use crate::report::keys;
 
 /// Most timed events one scenario may send (the control service keeps 64; see
@@ -172,6 +174,25 @@ impl Scenario {
                     ev.at_s,
                 ));
             }
+            if let Some(until) = ev.until_s {
+                if !ev.action.is_window() {
+                    return Err(ScenarioError::invalid(
+                        f,
+                        key("until-s"),
+                        "no until-s or duration-s: only delay, jitter, drop, stale, \
+                         slow-compute and cpu-hog last a window",
+                        until,
+                    ));
+                }
+                if !(until.is_finite() && until > ev.at_s) {
+                    return Err(ScenarioError::invalid(
+                        f,
+                        key("until-s"),
+                        format!("an end after at-s = {} s (duration-s > 0)", ev.at_s),
+                        until,
+                    ));
+                }
+            }
             let n = sail.n_main;
             match ev.action {
                 EventAction::Setpoint {
@@ -231,13 +252,24 @@ impl Scenario {
                         ));
                     }
                 }
-                EventAction::InjectDelay { delay_ms, .. } => {
-                    if !(delay_ms.is_finite() && (0.0..=60_000.0).contains(&delay_ms)) {
+                EventAction::Delay { .. }
+                | EventAction::Jitter { .. }
+                | EventAction::Drop { .. }
+                | EventAction::Stale { .. } => self.validate_stream_fault(ev, &key)?,
+                EventAction::SlowCompute { .. } => {
+                    if let Some(Err((k, expected, found))) = ev.action.slow_compute() {
+                        return Err(ScenarioError::invalid(f, key(&k), expected, found));
+                    }
+                    self.refuse_own_process(ev, &key)?;
+                }
+                EventAction::CpuHog { .. } => {
+                    if self.mode == TimingMode::Lockstep {
                         return Err(ScenarioError::invalid(
                             f,
-                            key("delay-ms"),
-                            "a delay in [0, 60000] ms",
-                            delay_ms,
+                            key("kind"),
+                            "an event that changes outputs: in lockstep a busy CPU only slows \
+                             the run down, so cpu-hog needs mode = \"realtime\"",
+                            "\"cpu-hog\"",
                         ));
                     }
                 }
@@ -258,7 +290,7 @@ impl Scenario {
                     }
                 }
             }
-            if ev.action.process_action().is_none() {
+            if ev.action.process_action().is_none() && !matches!(ev.action, EventAction::CpuHog { .. }) {
                 timed += 1;
             }
         }
@@ -271,6 +303,87 @@ impl Scenario {
             ));
         }
         Ok(())
+    }
+
+    /// A delay, jitter, drop or stale event: its keys, and that its stream's receiver is one
+    /// of ours (lockstep delays must fit the receiver's pool of held samples).
+    fn validate_stream_fault(
+        &self,
+        ev: &TimedEvent,
+        key: &dyn Fn(&str) -> String,
+    ) -> Result<(), ScenarioError> {
+        let f = self.file.as_path();
+        let (_, kind) = match ev.action.stream_fault() {
+            Some(Ok(fault)) => fault,
+            Some(Err((k, expected, found))) => {
+                return Err(ScenarioError::invalid(f, key(&k), expected, found));
+            }
+            None => return Ok(()),
+        };
+        if let FaultKind::Delay { delay_ms } = kind {
+            if !(delay_ms.is_finite() && (0.0..=60_000.0).contains(&delay_ms)) {
+                return Err(ScenarioError::invalid(
+                    f,
+                    key("delay-ms"),
+                    "a delay in [0, 60000] ms",
+                    delay_ms,
+                ));
+            }
+            let ticks = (delay_ms * 1e-3 * self.control_hz).ceil();
+            if self.mode == TimingMode::Lockstep && ticks > MAX_HELD_SAMPLES as f64 {
+                return Err(ScenarioError::invalid(
+                    f,
+                    key("delay-ms"),
+                    format!(
+                        "at most {MAX_HELD_SAMPLES} control ticks of delay in lockstep \
+                         ({} ms at control-hz = {})",
+                        MAX_HELD_SAMPLES as f64 * 1e3 / self.control_hz,
+                        self.control_hz
+                    ),
+                    delay_ms,
+                ));
+            }
+        }
+        self.refuse_own_process(ev, key)
+    }
+
+    /// Faults realised by esail-estimator or esail-controller cannot act on a process of the
+    /// user's own, which knows nothing of them.
+    fn refuse_own_process(
+        &self,
+        ev: &TimedEvent,
+        key: &dyn Fn(&str) -> String,
+    ) -> Result<(), ScenarioError> {
+        let own = match ev.action {
+            EventAction::SlowCompute { process: TargetProcess::Estimator, .. }
+            | EventAction::Delay { stream: TimingStream::State, .. }
+            | EventAction::Jitter { stream: TimingStream::State, .. }
+            | EventAction::Drop { stream: TimingStream::State, .. }
+            | EventAction::Stale { stream: TimingStream::State } => {
+                self.estimator.command.is_some().then_some("estimator")
+            }
+            EventAction::SlowCompute { process: TargetProcess::Controller, .. }
+            | EventAction::Delay { stream: TimingStream::Estimate, .. }
+            | EventAction::Jitter { stream: TimingStream::Estimate, .. }
+            | EventAction::Drop { stream: TimingStream::Estimate, .. }
+            | EventAction::Stale { stream: TimingStream::Estimate } => {
+                self.controller.command.is_some().then_some("controller")
+            }
+            _ => None,
+        };
+        match own {
+            Some(process) => Err(ScenarioError::invalid(
+                &self.file,
+                key("kind"),
+                format!(
+                    "a fault esail-{process} realises: [{process}] command runs a process of \
+                     your own, which does not (faults on the command stream are realised by \
+                     the plant and work with any controller)"
+                ),
+                format!("{:?}", ev.action.kind_name()),
+            )),
+            None => Ok(()),
+        }
     }
 
     fn validate_assertions(&self) -> Result<(), ScenarioError> {

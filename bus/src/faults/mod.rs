@@ -149,8 +149,12 @@ impl StreamFaults {
     }
 
     /// Adds a window (in the order the scenario lists them: a window's draws are keyed by its
-    /// place).
+    /// place); one equal to a window already there is ignored (a restarted process's timeline
+    /// is sent to every process again).
     pub fn push(&mut self, window: FaultWindow) {
+        if self.windows.contains(&window) {
+            return;
+        }
         if self.windows.is_empty() {
             self.windows.reserve_exact(MAX_WINDOWS);
         }
@@ -363,7 +367,9 @@ impl SlowCompute {
                 if self.windows.is_empty() {
                     self.windows.reserve_exact(MAX_WINDOWS);
                 }
-                self.windows.push((from_s, until, distribution));
+                if !self.windows.contains(&(from_s, until, distribution)) {
+                    self.windows.push((from_s, until, distribution));
+                }
                 true
             }
             _ => false,

@@ -119,6 +119,7 @@ impl Ports {
         while let Some(command) = self.commands.receive()? {
             core.receive_command(&command, monotonic_ns());
         }
+        core.commands.release_held(monotonic_ns());
         Ok(())
     }
 
@@ -133,9 +134,6 @@ impl Ports {
         let mut sample = loan_in_place(&self.states)?;
         let out = sample.payload_mut();
         core.write_state(out, tick, scheduled_ns, wake_ns);
-        if core.publish_delay_s > 0.0 {
-            std::thread::sleep(std::time::Duration::from_secs_f64(core.publish_delay_s));
-        }
         out.header.publish_time_ns = monotonic_ns();
         sample.send()?;
         self.state_ready.notify()?;
@@ -180,6 +178,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
         .then(|| Watchdog::new((args.watchdog_s * args.control_hz).ceil().max(1.0) as u64));
     let mut core = ledger::Ledger::new(config.as_ref(), args.echo, schedule, args.run_id, watchdog)
         .context("building the plant")?;
+    core.commands.set_realtime(args.mode == Mode::Realtime);
     if args.mode == Mode::Realtime || args.fifo.is_some() || args.cpu.is_some() || args.mlock {
         for warning in apply_realtime(args.fifo, args.cpu, args.mlock).warnings {
             eprintln!("esail-plant: warning: {warning}");

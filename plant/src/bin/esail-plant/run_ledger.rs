@@ -20,8 +20,6 @@ pub struct Ledger {
     pub events: TimedEvents,
     /// Plant steps taken (echo mode counts them too).
     pub step: u64,
-    /// Delay injected before each state publish, s (`InjectDelay` on stream 0).
-    pub publish_delay_s: f64,
     pub started: bool,
     pub stop_requested: bool,
 }
@@ -63,7 +61,6 @@ impl Ledger {
             n_main,
             events: TimedEvents::with_capacity(64),
             step: 0,
-            publish_delay_s: 0.0,
             started: false,
             stop_requested: false,
         })
@@ -92,7 +89,14 @@ impl Ledger {
                 }
             }
             Ok(ControlKind::Stop) => self.stop_requested = true,
-            Ok(ControlKind::Nop) | Ok(ControlKind::Setpoint) | Err(_) => {}
+            // Faults on the command stream are windows of their own, not events at a time.
+            Ok(ControlKind::StreamFault) => {
+                self.commands.take_fault(message);
+            }
+            Ok(ControlKind::Nop)
+            | Ok(ControlKind::Setpoint)
+            | Ok(ControlKind::SlowCompute)
+            | Err(_) => {}
             Ok(_) => self.events.push(*message),
         }
     }
@@ -103,9 +107,6 @@ impl Ledger {
         while let Some(event) = self.events.pop_due(t) {
             let index = event.index as usize;
             match (event.kind(), self.model.as_mut()) {
-                (Ok(ControlKind::InjectDelay), _) if event.index == 0 => {
-                    self.publish_delay_s = event.values[0].max(0.0);
-                }
                 (Ok(ControlKind::SolarWind), Some(m)) => {
                     m.set_solar_wind_override(Some(event.values[0]))
                 }

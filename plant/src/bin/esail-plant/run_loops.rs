@@ -185,7 +185,12 @@ fn wait_until(
             ports.drain_commands(core)?;
             core::hint::spin_loop();
         } else {
-            listen(ports, deadline_ns - MARGIN_NS - now);
+            // Wake for a command whose fault hold ends before the deadline, too.
+            let until = core
+                .commands
+                .next_held_release_ns()
+                .map_or(deadline_ns - MARGIN_NS, |r| r.clamp(now + 1, deadline_ns - MARGIN_NS));
+            listen(ports, until - now);
             ports.drain_commands(core)?;
         }
     }

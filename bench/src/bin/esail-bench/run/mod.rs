@@ -261,7 +261,7 @@ fn drive(
         // The setpoint in force after this event (omitted keys resolved).
         let i = setpoints.partition_point(|(from, _)| *from <= ev.at_s);
         let sp = setpoints[i.saturating_sub(1)].1;
-        if let Some(msg) = ev.to_control(run_id, &sp) {
+        if let Some(msg) = ev.to_control(run_id, &sp, scenario.seed) {
             ports.send(msg)?;
         }
     }

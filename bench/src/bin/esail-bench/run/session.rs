@@ -191,21 +191,27 @@ impl<'a> Session<'a> {
     /// Send a restarted process the setpoint in force, the events still to come, and Start
     /// (it missed the timeline sent before the first Start). The other processes receive them
     /// too, which changes nothing for them: every timed event sets a value (a setpoint, a
-    /// speed, a fault, a delay), so applying it twice is applying it once.
+    /// speed, a fault), so applying it twice is applying it once, and a fault window received
+    /// twice is kept once.
     fn resend_timeline(&mut self, ports: &mut BenchPorts) -> anyhow::Result<()> {
         let now = self.sim_time_s;
         let sp = self.setpoint_at(now);
         let current = TimedEvent {
             at_s: now,
+            until_s: None,
             action: EventAction::Setpoint {
                 sail_angle_deg: Some(sp.sail_angle_deg),
                 clock_angle_deg: Some(sp.clock_angle_deg),
                 spin_rate_rad_s: Some(sp.spin_rate_rad_s),
             },
         };
-        let mut messages = vec![current.to_control(ports.run_id, &sp)];
-        for ev in self.scenario.events.iter().filter(|e| e.at_s > now) {
-            messages.push(ev.to_control(ports.run_id, &self.setpoint_at(ev.at_s)));
+        let seed = self.scenario.seed;
+        let mut messages = vec![current.to_control(ports.run_id, &sp, seed)];
+        // Every fault window again, ended ones too: a window's draws are keyed by its place
+        // among its stream's windows, and a receiver keeps one copy of each.
+        let windows = |e: &&TimedEvent| e.at_s > now || e.action.is_window();
+        for ev in self.scenario.events.iter().filter(windows) {
+            messages.push(ev.to_control(ports.run_id, &self.setpoint_at(ev.at_s), seed));
         }
         for msg in messages.into_iter().flatten() {
             ports.send(msg)?;
