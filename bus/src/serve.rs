@@ -237,7 +237,8 @@ pub fn sim_time_ns(t_s: f64) -> u64 {
     (t_s * 1e9).round().max(0.0) as u64
 }
 
-type OutputPort<S> = iceoryx2::port::publisher::Publisher<crate::connect::Ipc, <S as Stage>::Out, ()>;
+type OutputPort<S> =
+    iceoryx2::port::publisher::Publisher<crate::connect::Ipc, <S as Stage>::Out, ()>;
 
 /// The outputs of a serve loop: their numbering and the last one (the hold-last answer).
 struct Answers<S: Stage> {

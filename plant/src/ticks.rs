@@ -173,7 +173,9 @@ impl CommandLedger {
         self.last_receive_ns = received_ns;
         let (seq, t_s) = (command.header.seq, command.header.sim_time_s);
         if self.realtime {
-            if let Handed::Fresh(c) | Handed::Stale(c) = self.faults.pass(command, seq, t_s, received_ns) {
+            if let Handed::Fresh(c) | Handed::Stale(c) =
+                self.faults.pass(command, seq, t_s, received_ns)
+            {
                 let c = *c;
                 self.take(&c, received_ns, None);
             }

@@ -85,8 +85,10 @@ impl InProcessLoop {
             StreamFaults::new(FaultStream::State, 0),
             PlantState::zeroed(),
         );
-        let mut estimate_faults =
-            FaultedStream::new(StreamFaults::new(FaultStream::Estimate, 0), Estimate::zeroed());
+        let mut estimate_faults = FaultedStream::new(
+            StreamFaults::new(FaultStream::Estimate, 0),
+            Estimate::zeroed(),
+        );
         for message in &config.faults {
             let _ = state_faults.take_control(message)
                 || estimate_faults.take_control(message)

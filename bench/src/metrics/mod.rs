@@ -16,6 +16,7 @@
 //! ```
 
 pub mod control;
+pub mod faults;
 pub mod histogram;
 pub mod hub;
 pub mod stability;
@@ -44,6 +45,9 @@ pub struct MetricsParams {
     pub tick_period_wall_ns: Option<u64>,
     /// Whether the sail has auxiliary tethers (their tension is reported only then).
     pub has_aux: bool,
+    /// The timing-fault windows of the run, as sent to the processes (their effects are
+    /// counted by replaying them: [`faults::FaultMetrics`]).
+    pub faults: Vec<esail_bus::BenchControl>,
 }
 
 impl MetricsParams {
@@ -66,6 +70,7 @@ impl MetricsParams {
             },
             tick_period_wall_ns: None,
             has_aux: true,
+            faults: Vec::new(),
         }
     }
 }
@@ -97,6 +102,8 @@ pub struct Metrics {
     window_s: Option<[f64; 2]>,
     /// Timing histograms and counters.
     pub timing: TimingMetrics,
+    /// What the timing faults did.
+    pub faults: faults::FaultMetrics,
     stability: StabilityMetrics,
     control: ControlMetrics,
     hub: HubMetrics,
@@ -121,6 +128,7 @@ impl Metrics {
     pub fn new(params: MetricsParams, window_s: Option<[f64; 2]>) -> Self {
         Metrics {
             timing: TimingMetrics::new(params.tick_period_wall_ns),
+            faults: faults::FaultMetrics::new(&params.faults, params.tick_period_wall_ns.is_none()),
             params,
             window_s,
             stability: StabilityMetrics::default(),
@@ -166,6 +174,7 @@ impl Metrics {
             _ => {}
         }
         self.timing.on_state(s);
+        self.faults.on_state(s);
         let truth = Truth::of(s);
         self.stability.on_state(s, &truth, self.params.has_aux);
         self.control.on_state(&self.params.control, s, &truth);
@@ -213,6 +222,7 @@ impl Metrics {
             return;
         }
         self.timing.on_estimate(e);
+        self.faults.on_estimate(e);
         self.estimates += 1;
         if e.valid == 0 {
             return;
@@ -240,6 +250,7 @@ impl Metrics {
             return;
         }
         self.timing.on_command(c);
+        self.faults.on_command(c);
         self.control.on_command(&self.params.control, c);
     }
 
@@ -301,6 +312,26 @@ impl Metrics {
             Some(t.lost_command.lost as f64),
         );
         put("run.control_ticks", Some(self.ticks as f64));
+        for stream in esail_bus::faults::FaultStream::ALL {
+            let c = self.faults.counters(stream);
+            let name = stream.name();
+            for (what, n) in [
+                ("delayed", c.delayed),
+                ("dropped", c.dropped),
+                ("repeated", c.repeated),
+                ("reordered", c.reordered),
+            ] {
+                put(&format!("timing.faults.{name}.{what}"), Some(n as f64));
+            }
+        }
+        put(
+            "timing.faults.slow_compute.estimator",
+            Some(self.faults.slowed[0] as f64),
+        );
+        put(
+            "timing.faults.slow_compute.controller",
+            Some(self.faults.slowed[1] as f64),
+        );
         let judged = self.estimates_valid > 0;
         put(
             "estimator.axis_error_max_deg",

@@ -102,6 +102,8 @@ pub struct RunInfo {
     pub prefix: String,
     /// The run id in every header.
     pub run_id: u64,
+    /// The scenario's `seed` (of the timing-fault draws).
+    pub seed: u64,
     /// The verdict.
     pub verdict: Verdict,
     /// The exit code of `esail-bench run`.

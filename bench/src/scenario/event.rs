@@ -251,7 +251,11 @@ impl EventAction {
                     profile: profile_ms,
                     unit: "ms",
                 };
-                (stream, keys.resolve().map(|distribution_ms| FaultKind::Jitter { distribution_ms }))
+                (
+                    stream,
+                    keys.resolve()
+                        .map(|distribution_ms| FaultKind::Jitter { distribution_ms }),
+                )
             }
             EventAction::Drop {
                 stream,
@@ -383,7 +387,11 @@ fn drop_kind(
 ) -> Result<FaultKind, KeyProblem> {
     match (probability, burst, every) {
         (Some(p), None, None) if (0.0..=1.0).contains(&p) => Ok(FaultKind::Drop { probability: p }),
-        (Some(p), None, None) => Err(("probability".into(), "a probability in [0, 1]".into(), p.to_string())),
+        (Some(p), None, None) => Err((
+            "probability".into(),
+            "a probability in [0, 1]".into(),
+            p.to_string(),
+        )),
         (None, Some(burst), Some(every)) if burst >= 1 && burst <= every => {
             Ok(FaultKind::DropBurst { burst, every })
         }
@@ -424,15 +432,25 @@ impl TimedEvent {
     /// the events the bench performs itself. `setpoint` is the full setpoint in force after this
     /// event (the bench resolves omitted keys, so a process always receives every value);
     /// `seed` is the scenario's, for the fault draws.
-    pub fn to_control(&self, run_id: u64, setpoint: &SetpointDeg, seed: u64) -> Option<BenchControl> {
+    pub fn to_control(
+        &self,
+        run_id: u64,
+        setpoint: &SetpointDeg,
+        seed: u64,
+    ) -> Option<BenchControl> {
         if let Some((stream, window)) = self.fault_window() {
             let mut msg = encode_stream_fault(stream, &window, seed);
             msg.header.run_id = run_id;
             return Some(msg);
         }
         if let Some(Ok((process, distribution_us))) = self.action.slow_compute() {
-            let mut msg =
-                encode_slow_compute(process.kind(), self.at_s, self.end_s(), distribution_us, seed);
+            let mut msg = encode_slow_compute(
+                process.kind(),
+                self.at_s,
+                self.end_s(),
+                distribution_us,
+                seed,
+            );
             msg.header.run_id = run_id;
             return Some(msg);
         }

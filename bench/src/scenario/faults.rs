@@ -100,7 +100,11 @@ impl DistributionKeys<'_> {
                     ));
                 }
                 (true, Some(v)) if !v.is_finite() || (*v < 0.0 && i != 2) => {
-                    return Err((key.clone(), format!("a finite value >= 0, {u}"), v.to_string()));
+                    return Err((
+                        key.clone(),
+                        format!("a finite value >= 0, {u}"),
+                        v.to_string(),
+                    ));
                 }
                 _ => {}
             }
@@ -109,14 +113,28 @@ impl DistributionKeys<'_> {
         Ok(match self.name {
             DistributionName::Uniform => {
                 if v(0) > v(1) {
-                    return Err((given[1].0.clone(), format!("max-{u} >= min-{u} = {}", v(0)), v(1).to_string()));
+                    return Err((
+                        given[1].0.clone(),
+                        format!("max-{u} >= min-{u} = {}", v(0)),
+                        v(1).to_string(),
+                    ));
                 }
-                Distribution::Uniform { min: v(0), max: v(1) }
+                Distribution::Uniform {
+                    min: v(0),
+                    max: v(1),
+                }
             }
-            DistributionName::Normal => Distribution::Normal { mean: v(2), std: v(3) },
+            DistributionName::Normal => Distribution::Normal {
+                mean: v(2),
+                std: v(3),
+            },
             DistributionName::Exponential => {
                 if v(2) <= 0.0 {
-                    return Err((given[2].0.clone(), format!("a mean > 0, {u}"), v(2).to_string()));
+                    return Err((
+                        given[2].0.clone(),
+                        format!("a mean > 0, {u}"),
+                        v(2).to_string(),
+                    ));
                 }
                 Distribution::Exponential { mean: v(2) }
             }
@@ -178,7 +196,10 @@ pub fn read_profile_us(
                 return Err(ScenarioError::invalid(
                     scenario,
                     format!("{key}.hop"),
-                    format!("a latency histogram of {} with a value for {stat}", path.display()),
+                    format!(
+                        "a latency histogram of {} with a value for {stat}",
+                        path.display()
+                    ),
                     format!("{hop:?}"),
                 ));
             }

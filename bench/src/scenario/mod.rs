@@ -318,7 +318,10 @@ fn parse_event(value: toml::Value, path: &Path, i: usize) -> Result<TimedEvent, 
         )),
         None => Ok(None),
     };
-    let until_s = match (time(&mut table, "until-s")?, time(&mut table, "duration-s")?) {
+    let until_s = match (
+        time(&mut table, "until-s")?,
+        time(&mut table, "duration-s")?,
+    ) {
         (Some(_), Some(_)) => {
             return Err(ScenarioError::invalid(
                 path,

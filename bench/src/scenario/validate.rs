@@ -4,8 +4,8 @@ use super::{
     CrashPolicy, EstimatorMethod, EventAction, SailFacts, Scenario, ScenarioError, TargetProcess,
     TimedEvent, TimingMode, TimingStream,
 };
-use esail_bus::faults::{FaultKind, MAX_HELD_SAMPLES};
 use crate::report::keys;
+use esail_bus::faults::{FaultKind, MAX_HELD_SAMPLES};
 
 /// Most timed events one scenario may send (the control service keeps 64; see
 /// docs/architecture.md, "Requests from the bench").
@@ -290,7 +290,9 @@ impl Scenario {
                     }
                 }
             }
-            if ev.action.process_action().is_none() && !matches!(ev.action, EventAction::CpuHog { .. }) {
+            if ev.action.process_action().is_none()
+                && !matches!(ev.action, EventAction::CpuHog { .. })
+            {
                 timed += 1;
             }
         }
@@ -355,20 +357,44 @@ impl Scenario {
         key: &dyn Fn(&str) -> String,
     ) -> Result<(), ScenarioError> {
         let own = match ev.action {
-            EventAction::SlowCompute { process: TargetProcess::Estimator, .. }
-            | EventAction::Delay { stream: TimingStream::State, .. }
-            | EventAction::Jitter { stream: TimingStream::State, .. }
-            | EventAction::Drop { stream: TimingStream::State, .. }
-            | EventAction::Stale { stream: TimingStream::State } => {
-                self.estimator.command.is_some().then_some("estimator")
+            EventAction::SlowCompute {
+                process: TargetProcess::Estimator,
+                ..
             }
-            EventAction::SlowCompute { process: TargetProcess::Controller, .. }
-            | EventAction::Delay { stream: TimingStream::Estimate, .. }
-            | EventAction::Jitter { stream: TimingStream::Estimate, .. }
-            | EventAction::Drop { stream: TimingStream::Estimate, .. }
-            | EventAction::Stale { stream: TimingStream::Estimate } => {
-                self.controller.command.is_some().then_some("controller")
+            | EventAction::Delay {
+                stream: TimingStream::State,
+                ..
             }
+            | EventAction::Jitter {
+                stream: TimingStream::State,
+                ..
+            }
+            | EventAction::Drop {
+                stream: TimingStream::State,
+                ..
+            }
+            | EventAction::Stale {
+                stream: TimingStream::State,
+            } => self.estimator.command.is_some().then_some("estimator"),
+            EventAction::SlowCompute {
+                process: TargetProcess::Controller,
+                ..
+            }
+            | EventAction::Delay {
+                stream: TimingStream::Estimate,
+                ..
+            }
+            | EventAction::Jitter {
+                stream: TimingStream::Estimate,
+                ..
+            }
+            | EventAction::Drop {
+                stream: TimingStream::Estimate,
+                ..
+            }
+            | EventAction::Stale {
+                stream: TimingStream::Estimate,
+            } => self.controller.command.is_some().then_some("controller"),
             _ => None,
         };
         match own {

@@ -176,7 +176,10 @@ mod tests {
         let u: Vec<f64> = (0..N).map(|seq| DrawKey { seq, ..key }.unit(0)).collect();
         let (mean, std) = mean_std(&u);
         // Uniform [0, 1): mean 1/2, std 1/√12; the standard error of the mean is 0.29/√N.
-        assert!((mean - 0.5).abs() < 5.0 * 0.2887 / (N as f64).sqrt(), "{mean}");
+        assert!(
+            (mean - 0.5).abs() < 5.0 * 0.2887 / (N as f64).sqrt(),
+            "{mean}"
+        );
         assert!((std - 0.2887).abs() < 0.002, "{std}");
         assert!(u.iter().all(|x| (0.0..1.0).contains(x)));
         let base = key.unit(0);
@@ -196,7 +199,10 @@ mod tests {
     fn uniform_has_its_mean_and_bounds() {
         let x = draws(Distribution::Uniform { min: 2.0, max: 6.0 }, N);
         let (mean, std) = mean_std(&x);
-        assert!((mean - 4.0).abs() < 5.0 * 1.155 / (N as f64).sqrt(), "{mean}");
+        assert!(
+            (mean - 4.0).abs() < 5.0 * 1.155 / (N as f64).sqrt(),
+            "{mean}"
+        );
         assert!((std - 4.0 / 12f64.sqrt()).abs() < 0.01, "{std}");
         assert!(x.iter().all(|v| (2.0..=6.0).contains(v)));
     }
@@ -211,10 +217,19 @@ mod tests {
             N,
         );
         let (mean, std) = mean_std(&x);
-        assert!((mean - 50.0).abs() < 5.0 * 5.0 / (N as f64).sqrt(), "{mean}");
+        assert!(
+            (mean - 50.0).abs() < 5.0 * 5.0 / (N as f64).sqrt(),
+            "{mean}"
+        );
         assert!((std - 5.0).abs() < 0.05, "{std}");
         // Mean 0: half the draws are negative and truncated to 0.
-        let x = draws(Distribution::Normal { mean: 0.0, std: 1.0 }, N);
+        let x = draws(
+            Distribution::Normal {
+                mean: 0.0,
+                std: 1.0,
+            },
+            N,
+        );
         let zeros = x.iter().filter(|v| **v == 0.0).count() as f64 / N as f64;
         assert!((zeros - 0.5).abs() < 0.01, "{zeros}");
         assert!(x.iter().all(|v| *v >= 0.0));
@@ -224,7 +239,10 @@ mod tests {
     fn exponential_has_its_mean_and_std() {
         let x = draws(Distribution::Exponential { mean: 20.0 }, N);
         let (mean, std) = mean_std(&x);
-        assert!((mean - 20.0).abs() < 5.0 * 20.0 / (N as f64).sqrt(), "{mean}");
+        assert!(
+            (mean - 20.0).abs() < 5.0 * 20.0 / (N as f64).sqrt(),
+            "{mean}"
+        );
         assert!((std - 20.0).abs() < 0.3, "{std}");
     }
 
@@ -248,7 +266,10 @@ mod tests {
         for d in [
             Distribution::Constant { value: 3.0 },
             Distribution::Uniform { min: 1.0, max: 2.0 },
-            Distribution::Normal { mean: 1.0, std: 2.0 },
+            Distribution::Normal {
+                mean: 1.0,
+                std: 2.0,
+            },
             Distribution::Exponential { mean: 4.0 },
             Distribution::Empirical {
                 percentiles: [1.0, 2.0, 3.0, 4.0],

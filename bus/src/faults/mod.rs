@@ -21,7 +21,7 @@
 mod draw;
 mod stream;
 
-pub use draw::{DrawKey, Distribution, EMPIRICAL_PROBABILITIES};
+pub use draw::{Distribution, DrawKey, EMPIRICAL_PROBABILITIES};
 pub use stream::{FaultCounters, FaultedStream, Handed, MAX_HELD_SAMPLES};
 
 use crate::{BenchControl, ControlKind, Header, ProcessKind};
@@ -40,7 +40,11 @@ pub enum FaultStream {
 
 impl FaultStream {
     /// The three streams, in wire order.
-    pub const ALL: [FaultStream; 3] = [FaultStream::State, FaultStream::Estimate, FaultStream::Command];
+    pub const ALL: [FaultStream; 3] = [
+        FaultStream::State,
+        FaultStream::Estimate,
+        FaultStream::Command,
+    ];
 
     /// The name in scenarios and reports.
     pub fn name(self) -> &'static str {
@@ -257,7 +261,14 @@ fn until_s(until_ns: u64) -> f64 {
     }
 }
 
-fn fault_message(kind: ControlKind, index: u32, from_s: f64, until: f64, seed: u64, values: [f64; 4]) -> BenchControl {
+fn fault_message(
+    kind: ControlKind,
+    index: u32,
+    from_s: f64,
+    until: f64,
+    seed: u64,
+    values: [f64; 4],
+) -> BenchControl {
     let mut msg = BenchControl::new(kind);
     msg.header = Header {
         seq: seed,
@@ -285,7 +296,14 @@ pub fn encode_stream_fault(stream: FaultStream, window: &FaultWindow, seed: u64)
         FaultKind::Stale => (KIND_STALE, 0, [0.0; 4]),
     };
     let index = stream as u32 | code << 8 | distribution << 16;
-    fault_message(ControlKind::StreamFault, index, window.from_s, window.until_s, seed, values)
+    fault_message(
+        ControlKind::StreamFault,
+        index,
+        window.from_s,
+        window.until_s,
+        seed,
+        values,
+    )
 }
 
 /// The stream, window and seed of a [`ControlKind::StreamFault`] message (`None` for any
@@ -387,7 +405,14 @@ pub fn encode_slow_compute(
     seed: u64,
 ) -> BenchControl {
     let (code, p) = distribution_us.to_wire();
-    fault_message(ControlKind::SlowCompute, process as u32 | code << 16, from_s, until_s, seed, p)
+    fault_message(
+        ControlKind::SlowCompute,
+        process as u32 | code << 16,
+        from_s,
+        until_s,
+        seed,
+        p,
+    )
 }
 
 /// The process, window and seed of a [`ControlKind::SlowCompute`] message.
@@ -440,8 +465,13 @@ mod tests {
             .count() as f64;
         // Binomial: std √(n p (1 − p)) = 126.
         assert!((dropped - 0.2 * n as f64).abs() < 5.0 * 126.5, "{dropped}");
-        let f = faults(FaultKind::DropBurst { burst: 3, every: 10 });
-        let lost: Vec<u64> = (0..25).filter(|s| f.decide(*s, 2.0) == Decision::Drop).collect();
+        let f = faults(FaultKind::DropBurst {
+            burst: 3,
+            every: 10,
+        });
+        let lost: Vec<u64> = (0..25)
+            .filter(|s| f.decide(*s, 2.0) == Decision::Drop)
+            .collect();
         assert_eq!(lost, [0, 1, 2, 10, 11, 12, 20, 21, 22]);
         assert!(faults(FaultKind::Drop { probability: 0.0 }).decide(5, 2.0) == Decision::Deliver);
         assert!(faults(FaultKind::Drop { probability: 1.0 }).decide(5, 2.0) == Decision::Drop);
@@ -455,8 +485,18 @@ mod tests {
             until_s: f64::INFINITY,
             kind: FaultKind::Delay { delay_ms: 50.0 },
         });
-        assert_eq!(f.decide(0, 2.0), Decision::Hold { delay_ns: 150_000_000 });
-        assert_eq!(f.decide(0, 5.0), Decision::Hold { delay_ns: 50_000_000 });
+        assert_eq!(
+            f.decide(0, 2.0),
+            Decision::Hold {
+                delay_ns: 150_000_000
+            }
+        );
+        assert_eq!(
+            f.decide(0, 5.0),
+            Decision::Hold {
+                delay_ns: 50_000_000
+            }
+        );
         f.push(FaultWindow {
             from_s: 4.0,
             until_s: 6.0,
@@ -485,7 +525,10 @@ mod tests {
         assert_ne!(seq_a, seq_c);
         let mut reseeded = faults(jitter);
         reseeded.set_seed(8);
-        assert_ne!((0..50).map(|s| reseeded.decide(s, 2.0)).collect::<Vec<_>>(), seq_a);
+        assert_ne!(
+            (0..50).map(|s| reseeded.decide(s, 2.0)).collect::<Vec<_>>(),
+            seq_a
+        );
     }
 
     #[test]
@@ -493,10 +536,16 @@ mod tests {
         let windows = [
             FaultKind::Delay { delay_ms: 50.0 },
             FaultKind::Jitter {
-                distribution_ms: Distribution::Normal { mean: 1.0, std: 2.0 },
+                distribution_ms: Distribution::Normal {
+                    mean: 1.0,
+                    std: 2.0,
+                },
             },
             FaultKind::Drop { probability: 0.25 },
-            FaultKind::DropBurst { burst: 3, every: 10 },
+            FaultKind::DropBurst {
+                burst: 3,
+                every: 10,
+            },
             FaultKind::Stale,
         ];
         for (i, kind) in windows.into_iter().enumerate() {
@@ -506,7 +555,10 @@ mod tests {
                 kind,
             };
             let msg = encode_stream_fault(FaultStream::Command, &w, 99);
-            assert_eq!(decode_stream_fault(&msg), Some((FaultStream::Command, w, 99)));
+            assert_eq!(
+                decode_stream_fault(&msg),
+                Some((FaultStream::Command, w, 99))
+            );
             let mut on_state = StreamFaults::new(FaultStream::State, 0);
             assert!(!on_state.take_control(&msg));
             assert!(on_state.is_empty());

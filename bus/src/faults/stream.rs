@@ -144,11 +144,14 @@ impl<T: Copy> FaultedStream<T> {
                     self.slots[slot] = *sample;
                     let release_ns = now_ns.saturating_add(delay_ns);
                     let at = self.held.partition_point(|h| h.release_ns <= release_ns);
-                    self.held.insert(at, Held {
-                        release_ns,
-                        seq,
-                        slot,
-                    });
+                    self.held.insert(
+                        at,
+                        Held {
+                            release_ns,
+                            seq,
+                            slot,
+                        },
+                    );
                 }
                 self.release(now_ns)
             }
@@ -216,7 +219,9 @@ impl<T: Copy> FaultedStream<T> {
     }
 
     fn take_slot(&mut self) -> usize {
-        self.free.pop().expect("the pool has a slot per held sample and two more")
+        self.free
+            .pop()
+            .expect("the pool has a slot per held sample and two more")
     }
 
     /// `slot` (sample `seq`) is handed: it becomes the previous sample.
@@ -263,7 +268,19 @@ mod tests {
     fn a_delay_of_three_ticks_hands_sample_k_minus_3() {
         let mut s = stream(&[(0.0, f64::INFINITY, FaultKind::Delay { delay_ms: 300.0 })]);
         let handed = run(&mut s, 8);
-        assert_eq!(handed, [None, None, None, Some(0), Some(1), Some(2), Some(3), Some(4)]);
+        assert_eq!(
+            handed,
+            [
+                None,
+                None,
+                None,
+                Some(0),
+                Some(1),
+                Some(2),
+                Some(3),
+                Some(4)
+            ]
+        );
         assert_eq!(s.counters.delayed, 8);
         // A delay that is not a whole number of ticks is rounded up.
         let mut s = stream(&[(0.0, f64::INFINITY, FaultKind::Delay { delay_ms: 250.0 })]);
@@ -275,7 +292,10 @@ mod tests {
         let mut s = stream(&[(0.2, 0.45, FaultKind::Delay { delay_ms: 200.0 })]);
         // Samples 2, 3, 4 held two ticks; 5 comes at once and overtakes 3 and 4.
         let handed = run(&mut s, 7);
-        assert_eq!(handed, [Some(0), Some(1), None, None, Some(2), Some(5), Some(6)]);
+        assert_eq!(
+            handed,
+            [Some(0), Some(1), None, None, Some(2), Some(5), Some(6)]
+        );
         assert_eq!(s.counters.delayed, 3);
         assert_eq!(s.counters.reordered, 2);
     }
@@ -289,7 +309,16 @@ mod tests {
         let handed = run(&mut s, 8);
         assert_eq!(
             handed,
-            [Some(0), Some(1), None, None, Some(4), Some(1004), Some(1004), Some(7)]
+            [
+                Some(0),
+                Some(1),
+                None,
+                None,
+                Some(4),
+                Some(1004),
+                Some(1004),
+                Some(7)
+            ]
         );
         assert_eq!(s.counters.dropped, 2);
         assert_eq!(s.counters.repeated, 2);

@@ -3,6 +3,7 @@
 mod calibrate;
 mod child_run;
 mod children;
+mod cpu_hog;
 mod environment;
 mod ports;
 mod run;
@@ -49,6 +50,13 @@ enum Command {
     /// Run a scenario over a grid or Monte Carlo samples of key values, one run per point, and
     /// gather a table of verdicts and metrics (docs/sweeps.md).
     Sweep(sweep::SweepArgs),
+    /// A busy loop pinned to one CPU (the child a `cpu-hog` event starts).
+    #[command(hide = true)]
+    CpuHog {
+        /// The CPU to spin on.
+        #[arg(long)]
+        cpu: usize,
+    },
 }
 
 /// Arguments of `esail-bench calibrate`.
@@ -185,6 +193,7 @@ fn main() -> ExitCode {
         Command::Calibrate(args) => calibrate_command(args),
         Command::Validate(args) => validate::validate(args),
         Command::Sweep(args) => sweep::sweep(args),
+        Command::CpuHog { cpu } => cpu_hog::run_hog(cpu),
     };
     let code = match result {
         Ok(code) => code,

@@ -189,7 +189,9 @@ fn wait_until(
             let until = core
                 .commands
                 .next_held_release_ns()
-                .map_or(deadline_ns - MARGIN_NS, |r| r.clamp(now + 1, deadline_ns - MARGIN_NS));
+                .map_or(deadline_ns - MARGIN_NS, |r| {
+                    r.clamp(now + 1, deadline_ns - MARGIN_NS)
+                });
             listen(ports, until - now);
             ports.drain_commands(core)?;
         }

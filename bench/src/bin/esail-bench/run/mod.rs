@@ -219,6 +219,7 @@ fn drive(
         tick_period_wall_ns: (scenario.mode == TimingMode::Realtime)
             .then(|| (control_period_s / scenario.rtf * 1e9) as u64),
         has_aux: facts.has_aux,
+        faults: fault_messages(scenario),
     };
     let mut metrics = vec![Metrics::new(params.clone(), None)];
     metrics.extend(
@@ -268,6 +269,7 @@ fn drive(
     ports.send_kind(ControlKind::Start)?;
     session.event("start", format!("prefix {prefix}, run id {run_id}"), false);
     let ending = session.drive(&mut ports, &mut children, &mut phases);
+    session.stop_cpu_hogs();
     progress.finish_and_clear();
     let _ = ports.send_kind(ControlKind::Stop);
     children.wait_all(Duration::from_secs(5));
@@ -286,4 +288,16 @@ fn drive(
         run_id,
         restarts,
     })
+}
+
+/// The timing-fault windows of the scenario as the processes receive them (for the bench's
+/// replay of their decisions).
+fn fault_messages(scenario: &Scenario) -> Vec<esail_bus::BenchControl> {
+    let sp = scenario.initial_setpoint();
+    scenario
+        .events
+        .iter()
+        .filter(|e| e.action.is_window())
+        .filter_map(|e| e.to_control(0, &sp, scenario.seed))
+        .collect()
 }

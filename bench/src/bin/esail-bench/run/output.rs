@@ -51,6 +51,7 @@ pub fn finish(f: Finish<'_>) -> anyhow::Result<i32> {
         Some(session.sim_time_s / wall_s.max(1e-9)),
     );
     values.insert("run.restarts".into(), Some(restarts as f64));
+    values.insert("timing.faults.cpu_hog_s".into(), Some(session.cpu_hog_s()));
     report::add_ratios(&mut values);
     let leftovers = esail_bus::connect::run_resources(prefix);
     if !leftovers.is_empty() {
@@ -118,6 +119,7 @@ pub fn finish(f: Finish<'_>) -> anyhow::Result<i32> {
         run: RunInfo {
             prefix: prefix.into(),
             run_id,
+            seed: scenario.seed,
             verdict,
             exit_code: verdict.exit_code(),
             notes,

@@ -2,6 +2,7 @@
 //! process events, watch the children, stop on Finished, a crash or Ctrl-C.
 
 use crate::children::{Children, Role};
+use crate::cpu_hog::CpuHog;
 use crate::ports::{BenchPorts, Phases};
 use esail_bench::metrics::Metrics;
 use esail_bench::metrics::truth::Truth;
@@ -56,6 +57,11 @@ pub struct Session<'a> {
     progress: ProgressBar,
     started: Instant,
     last_state_at: Instant,
+    /// Running cpu-hog children: the event's index, its end (simulated s) and the child.
+    hogs: Vec<(usize, f64, CpuHog)>,
+    /// Events whose hog was started (or failed to start).
+    hogs_started: Vec<usize>,
+    hog_wall_s: f64,
 }
 
 fn role_of(p: TargetProcess) -> (Role, ProcessKind) {
@@ -94,6 +100,65 @@ impl<'a> Session<'a> {
             progress,
             started: Instant::now(),
             last_state_at: Instant::now(),
+            hogs: Vec::new(),
+            hogs_started: Vec::new(),
+            hog_wall_s: 0.0,
+        }
+    }
+
+    /// Wall time the cpu-hog children ran, s (those still running count until now).
+    pub fn cpu_hog_s(&self) -> f64 {
+        self.hog_wall_s
+    }
+
+    /// Starts the cpu-hog windows that have begun and stops those that have ended.
+    fn cpu_hogs(&mut self, children: &mut Children) {
+        let now = self.sim_time_s;
+        let mut i = 0;
+        while i < self.hogs.len() {
+            if self.hogs[i].1 <= now {
+                let (_, _, hog) = self.hogs.swap_remove(i);
+                let (cpu, pid) = (hog.cpu, hog.pid());
+                self.hog_wall_s += hog.stop();
+                self.event("cpu-hog-end", format!("pid {pid} on CPU {cpu}"), false);
+            } else {
+                i += 1;
+            }
+        }
+        for (index, ev) in self.scenario.events.iter().enumerate() {
+            let EventAction::CpuHog { process } = ev.action else {
+                continue;
+            };
+            if ev.at_s > now || ev.end_s() <= now || self.hogs_started.contains(&index) {
+                continue;
+            }
+            self.hogs_started.push(index);
+            let (role, _) = role_of(process);
+            let started = children
+                .pid(role)
+                .ok_or_else(|| anyhow::anyhow!("{} is not running", children.name(role)))
+                .and_then(CpuHog::start);
+            let detail = match started {
+                Ok(hog) => {
+                    let detail = format!(
+                        "pid {} on CPU {} of {}",
+                        hog.pid(),
+                        hog.cpu,
+                        children.name(role)
+                    );
+                    self.hogs.push((index, ev.end_s(), hog));
+                    detail
+                }
+                Err(e) => format!("not started: {e:#}"),
+            };
+            self.event("cpu-hog", detail, true);
+        }
+    }
+
+    /// Stops every cpu-hog child (the end of the run, whatever ended it).
+    pub fn stop_cpu_hogs(&mut self) {
+        for (_, _, hog) in self.hogs.drain(..) {
+            self.hog_wall_s += hog.stop();
         }
     }
 
@@ -295,6 +360,7 @@ impl<'a> Session<'a> {
                 self.resend_timeline(ports)?;
             }
             self.process_events(children)?;
+            self.cpu_hogs(children);
             if termination_requested() {
                 return Ok(Ending::Interrupted(termination_signal()));
             }
