@@ -8,6 +8,9 @@ use esail_bus::serve::{
     ControllerStage, Echo, EstimatorStage, Responder, ServeEnd, ServeOptions, ServeOutcome, Stage,
     serve,
 };
+use esail_bus::faults::{
+    Distribution, FaultKind, FaultStream, FaultWindow, encode_slow_compute, encode_stream_fault,
+};
 use esail_bus::{BenchControl, Command, ControlKind, Estimate, Phase, ProcessKind, Status};
 use iceoryx2::port::subscriber::Subscriber;
 use std::thread::JoinHandle;
@@ -67,8 +70,20 @@ impl<S: Stage> Upstream<S> {
         message.header.sim_time_s = at_s;
         message.index = index;
         message.values = values;
+        self.send(message);
+    }
+
+    fn send(&self, message: BenchControl) {
         self.control.send_copy(message).unwrap();
         self.control_ready.notify().unwrap();
+    }
+
+    /// A slow-compute window of `DELAY_S` per answer for `process`.
+    fn send_slow_compute(&self, process: ProcessKind, from_s: f64, until_s: f64) {
+        let extra = Distribution::Constant {
+            value: DELAY_S * 1e6,
+        };
+        self.send(encode_slow_compute(process, from_s, until_s, extra, 0));
     }
 
     /// Publishes one input (filled by `fill`) and waits for its answer.
@@ -165,16 +180,16 @@ fn hold_s(source: &esail_bus::SourceRef, publish_time_ns: u64) -> f64 {
 }
 
 #[test]
-fn estimator_echo_holds_a_timed_delay_until_the_first_state_at_its_time() {
+fn estimator_echo_is_slowed_from_the_first_state_in_a_slow_compute_window() {
     let p = prefix("estimator");
     let up = Upstream::<EstimatorStage>::new(&p);
     let server = spawn(&p, EstimatorStage, || Echo);
     up.wait_for_server();
     let status = up.status_after_ready(ProcessKind::Estimator);
     up.send_control(ControlKind::Start, 0.0, 0, [0.0; 4]);
-    // A delay on the estimate stream at t = 1 s, and one on the command stream (not its own).
-    up.send_control(ControlKind::InjectDelay, 1.0, 1, [DELAY_S, 0.0, 0.0, 0.0]);
-    up.send_control(ControlKind::InjectDelay, 0.0, 2, [1.0, 0.0, 0.0, 0.0]);
+    // Slow compute of the estimator from t = 1 s to 2 s, and of the controller (not itself).
+    up.send_slow_compute(ProcessKind::Estimator, 1.0, 2.0);
+    up.send_slow_compute(ProcessKind::Controller, 0.0, 10.0);
     let mut holds = Vec::new();
     for (seq, t) in [0.0, 0.5, 0.9, 1.0, 1.5].into_iter().enumerate() {
         let out = up.round_trip(|s| {
@@ -192,8 +207,7 @@ fn estimator_echo_holds_a_timed_delay_until_the_first_state_at_its_time() {
         assert_eq!((out.n_main, out.valid), (7, 0));
         holds.push(hold_s(&out.source, out.header.publish_time_ns));
     }
-    // Clear the delay at t = 2 s.
-    up.send_control(ControlKind::InjectDelay, 2.0, 1, [0.0; 4]);
+    // The window ends at t = 2 s.
     let out = up.round_trip(|s| {
         s.header.seq = 6; // state 5 lost
         s.header.sim_time_s = 2.0;
@@ -207,7 +221,7 @@ fn estimator_echo_holds_a_timed_delay_until_the_first_state_at_its_time() {
             "answer {i} held {hold} s: {holds:?}"
         );
         if !delayed {
-            // Far below the delay (and the command stream's 1 s is never applied).
+            // Far below the extra time (and the controller's window is never applied).
             assert!(*hold < DELAY_S / 2.0, "answer {i} held {hold} s: {holds:?}");
         }
     }
@@ -261,9 +275,9 @@ fn controller_applies_timed_events_at_their_time_and_links_the_command() {
     up.wait_for_server();
     up.send_control(ControlKind::Setpoint, 1.0, 0, [0.25, 0.0, 0.0, 0.0]);
     up.send_control(ControlKind::Setpoint, 3.0, 0, [0.5, 0.0, 0.0, 0.0]);
-    up.send_control(ControlKind::InjectDelay, 2.0, 2, [DELAY_S, 0.0, 0.0, 0.0]);
-    // Not the controller's stream: ignored.
-    up.send_control(ControlKind::InjectDelay, 0.0, 1, [1.0, 0.0, 0.0, 0.0]);
+    up.send_slow_compute(ProcessKind::Controller, 2.0, f64::INFINITY);
+    // Not the controller: ignored.
+    up.send_slow_compute(ProcessKind::Estimator, 0.0, 10.0);
     let mut holds = Vec::new();
     for (seq, t) in [0.0, 1.0, 1.5, 2.5, 3.0].into_iter().enumerate() {
         let out = up.round_trip(|e| {
@@ -338,6 +352,83 @@ fn a_plant_that_has_gone_ends_the_loop() {
     assert_eq!(outcome.end, ServeEnd::PlantGone);
     assert_eq!(outcome.answered, 1);
     drop(up.bus);
+    let left = run_resources(&p);
+    assert!(left.is_empty(), "run {p} left {left:?}");
+}
+
+/// Records the estimate sequence numbers it is handed.
+#[derive(Default)]
+struct Handed {
+    seqs: Vec<u64>,
+}
+
+impl Responder<Estimate, Command> for Handed {
+    fn respond(&mut self, estimate: &Estimate, out: &mut Command) {
+        self.seqs.push(estimate.header.seq);
+        out.n_main = estimate.n_main;
+        out.actuators = 0;
+        // The answer's content says which estimate it was computed from.
+        out.hub_torque_nm = [estimate.header.seq as f64, 0.0, 0.0];
+    }
+    fn label(&self) -> &str {
+        "handed"
+    }
+}
+
+/// Lockstep: a delay of two ticks, a drop burst and a stale window on the estimate stream.
+/// Every estimate is still answered, naming its own tick (the plant waits for it); what the
+/// law is handed is held back, missing (hold-last answer) or the previous estimate again.
+#[test]
+fn controller_realises_estimate_faults_and_answers_every_tick_in_lockstep() {
+    let p = prefix("faults");
+    let up = Upstream::<ControllerStage>::new(&p);
+    let server = spawn(&p, ControllerStage, Handed::default);
+    up.wait_for_server();
+    let window = |from_s, until_s, kind| FaultWindow {
+        from_s,
+        until_s,
+        kind,
+    };
+    for w in [
+        window(0.3, 0.6, FaultKind::Delay { delay_ms: 200.0 }),
+        window(1.0, 1.2, FaultKind::DropBurst { burst: 1, every: 1 }),
+        window(1.5, 1.7, FaultKind::Stale),
+    ] {
+        up.send(encode_stream_fault(FaultStream::Estimate, &w, 9));
+    }
+    // A fault on another stream: not the controller's.
+    up.send(encode_stream_fault(
+        FaultStream::State,
+        &window(0.0, 10.0, FaultKind::Stale),
+        9,
+    ));
+    let mut answers = Vec::new();
+    for k in 0..20u64 {
+        let out = up.round_trip(|e| {
+            e.header.seq = k;
+            e.header.sim_time_s = k as f64 * 0.1 + 1e-12;
+            e.source.state_seq = k;
+            e.n_main = 5;
+        });
+        assert_eq!(out.source.state_seq, k, "every answer names its own tick");
+        assert_eq!(out.header.seq, k);
+        answers.push((out.hub_torque_nm[0] as u64, out.estimate_seq));
+    }
+    up.send_control(ControlKind::Stop, 0.0, 0, [0.0; 4]);
+    let (outcome, handed) = server.join().unwrap();
+    assert_eq!(outcome.answered, 20);
+    let computed_from: Vec<u64> = answers.iter().map(|a| a.0).collect();
+    // 3, 4, 5 held two ticks: 3 at tick 5; 4 and 5 are overtaken by 6 at tick 6. Ticks 10, 11
+    // dropped: the answer of tick 9 again. Ticks 15, 16 stale: estimate 14 again.
+    assert_eq!(
+        computed_from,
+        [0, 1, 2, 2, 2, 3, 6, 7, 8, 9, 9, 9, 12, 13, 14, 14, 14, 17, 18, 19]
+    );
+    assert_eq!(handed.seqs, [0, 1, 2, 3, 6, 7, 8, 9, 12, 13, 14, 14, 14, 17, 18, 19]);
+    // A stale estimate keeps its sequence number: the command names the old one.
+    assert_eq!(answers[15].1, 14);
+    assert_eq!(answers[16].1, 14);
+    drop(up);
     let left = run_resources(&p);
     assert!(left.is_empty(), "run {p} left {left:?}");
 }
