@@ -147,6 +147,12 @@ impl Harness {
         self.control_ready.notify().expect("notify control");
     }
 
+    /// Publishes a control message as it is (a fault window, say).
+    pub fn send_message(&self, message: BenchControl) {
+        self.control.send_copy(message).expect("send control");
+        self.control_ready.notify().expect("notify control");
+    }
+
     /// Reads every status waiting.
     pub fn read_status(&mut self) {
         while let Some(status) = self.status.receive().expect("status") {
