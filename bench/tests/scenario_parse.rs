@@ -2,8 +2,9 @@
 //! message names the file, the key and what was expected.
 
 use esail_bench::scenario::{
-    DelayedStream, EventAction, SailFacts, SailSource, Scenario, ScenarioError, TimingMode,
+    EventAction, SailFacts, SailSource, Scenario, ScenarioError, TimingMode, TimingStream,
 };
+use esail_bus::faults::{Distribution, FaultKind, FaultStream};
 use std::path::Path;
 
 const FACTS: SailFacts = SailFacts {
@@ -29,7 +30,8 @@ kind = "setpoint"
 sail-angle-deg = 10
 [[event]]
 at-s = 30
-kind = "inject-delay"
+duration-s = 10
+kind = "delay"
 stream = "command"
 delay-ms = 150
 [[event]]
@@ -75,11 +77,13 @@ fn a_good_scenario_parses_with_its_timeline_sorted_and_setpoints_resolved() {
     assert_eq!(times, [30.0, 60.0, 90.0]);
     assert_eq!(
         s.events[0].action,
-        EventAction::InjectDelay {
-            stream: DelayedStream::Command,
+        EventAction::Delay {
+            stream: TimingStream::Command,
             delay_ms: 150.0
         }
     );
+    assert_eq!(s.events[0].until_s, Some(40.0));
+    assert_eq!(s.seed, 0);
     let sp = s.setpoints();
     assert_eq!(sp.len(), 2);
     assert_eq!(sp[1].0, 60.0);
@@ -281,4 +285,134 @@ fn docs_report_md_lists_every_key_and_no_unknown_one() {
             "docs/report.md lists `{key}`, which the code does not know"
         );
     }
+}
+
+/// GOOD with its delay event replaced by `event` (keys after `at-s = 30`).
+fn with_fault(event: &str) -> String {
+    GOOD.replace(
+        "duration-s = 10\nkind = \"delay\"\nstream = \"command\"\ndelay-ms = 150",
+        event,
+    )
+}
+
+#[test]
+fn inject_delay_is_refused_with_a_pointer_to_delay() {
+    let msg = error_of(&with_fault("kind = \"inject-delay\"\nstream = \"command\"\ndelay-ms = 5"));
+    assert!(msg.contains("event[1].kind") && msg.contains("`delay`"), "{msg}");
+}
+
+#[test]
+fn fault_events_give_their_window_and_kind() {
+    let text = format!(
+        "seed = 7\n{}",
+        with_fault(
+            "until-s = 50\nkind = \"jitter\"\nstream = \"estimate\"\ndistribution = \"normal\"\n\
+             mean-ms = 5\nstd-ms = 2"
+        )
+    );
+    let s = Scenario::from_toml_str(&text, path()).unwrap();
+    s.validate(&FACTS).unwrap();
+    assert_eq!(s.seed, 7);
+    let (stream, window) = s.events[0].fault_window().unwrap();
+    assert_eq!(stream, FaultStream::Estimate);
+    assert_eq!((window.from_s, window.until_s), (30.0, 50.0));
+    assert_eq!(
+        window.kind,
+        FaultKind::Jitter {
+            distribution_ms: Distribution::Normal { mean: 5.0, std: 2.0 }
+        }
+    );
+    let drop = with_fault("kind = \"drop\"\nstream = \"state\"\nburst = 3\nevery = 10");
+    let s = Scenario::from_toml_str(&drop, path()).unwrap();
+    s.validate(&FACTS).unwrap();
+    let (_, window) = s.events[0].fault_window().unwrap();
+    assert_eq!(window.until_s, f64::INFINITY, "no end: to the end of the run");
+    assert_eq!(window.kind, FaultKind::DropBurst { burst: 3, every: 10 });
+}
+
+#[test]
+fn fault_values_are_checked() {
+    for (event, key, expected) in [
+        ("kind = \"delay\"\nstream = \"radio\"\ndelay-ms = 5", "event[1]", "command"),
+        ("kind = \"delay\"\nstream = \"state\"\ndelay-ms = -5", "delay-ms", "[0, 60000]"),
+        ("kind = \"delay\"\nstream = \"state\"\ndelay-ms = nan", "delay-ms", "[0, 60000]"),
+        ("until-s = 20\nkind = \"stale\"\nstream = \"state\"", "until-s", "after at-s"),
+        ("until-s = 40\nduration-s = 1\nkind = \"stale\"\nstream = \"state\"", "duration-s", "not both"),
+        ("kind = \"drop\"\nstream = \"command\"\nprobability = 1.5", "probability", "[0, 1]"),
+        ("kind = \"drop\"\nstream = \"command\"\nburst = 5\nevery = 3", "burst", "every = 3"),
+        ("kind = \"drop\"\nstream = \"command\"", "probability", "either"),
+        ("kind = \"jitter\"\nstream = \"command\"\ndistribution = \"uniform\"\nmin-ms = 3", "max-ms", "needs it"),
+        ("kind = \"jitter\"\nstream = \"command\"\ndistribution = \"exponential\"\nmean-ms = 3\nstd-ms = 1", "std-ms", "no such key"),
+        ("kind = \"jitter\"\nstream = \"command\"\ndistribution = \"uniform\"\nmin-ms = 3\nmax-ms = 1", "max-ms", "min-ms"),
+        ("kind = \"slow-compute\"\nextra-us = -1", "extra-us", ">= 0"),
+        ("kind = \"slow-compute\"", "extra-us", "neither"),
+        ("duration-s = 5\nkind = \"restart\"", "until-s", "only delay"),
+    ] {
+        let msg = error_of(&with_fault(event));
+        assert!(msg.contains("event[") && msg.contains(key) && msg.contains(expected), "{event}: {msg}");
+    }
+}
+
+#[test]
+fn lockstep_refuses_cpu_hog_and_delays_beyond_the_held_pool() {
+    let lockstep = |event: &str| {
+        with_fault(event)
+            .replace("mode = \"realtime\"", "mode = \"lockstep\"")
+            .replace("kind = \"restart\"", "kind = \"clear-faults\"")
+    };
+    let msg = error_of(&lockstep("kind = \"cpu-hog\"\nprocess = \"estimator\""));
+    assert!(msg.contains("cpu-hog") && msg.contains("realtime"), "{msg}");
+    let msg = error_of(&lockstep("kind = \"delay\"\nstream = \"state\"\ndelay-ms = 6500"));
+    assert!(msg.contains("delay-ms") && msg.contains("64 control ticks"), "{msg}");
+    let ok = lockstep("kind = \"delay\"\nstream = \"state\"\ndelay-ms = 6400");
+    Scenario::from_toml_str(&ok, path()).unwrap().validate(&FACTS).unwrap();
+}
+
+#[test]
+fn faults_a_process_of_your_own_cannot_realise_are_refused() {
+    let own = |event: &str| format!("{}\n[estimator]\ncommand = [\"my-estimator\"]\n", with_fault(event));
+    let msg = error_of(&own("kind = \"stale\"\nstream = \"state\""));
+    assert!(msg.contains("esail-estimator") && msg.contains("your own"), "{msg}");
+    let msg = error_of(&own("kind = \"slow-compute\"\nprocess = \"estimator\"\nextra-us = 5"));
+    assert!(msg.contains("esail-estimator"), "{msg}");
+    // The command stream is realised by the plant: any controller will do.
+    let ok = own("kind = \"stale\"\nstream = \"command\"");
+    Scenario::from_toml_str(&ok, path()).unwrap().validate(&FACTS).unwrap();
+}
+
+#[test]
+fn an_empirical_jitter_replays_the_percentiles_of_an_earlier_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("case.toml");
+    std::fs::write(
+        dir.path().join("earlier.json"),
+        r#"{"timing": {"hop": {"controller_to_plant_us": {"p50": 100.0, "p90": 400.0, "p99": 2000.0, "p999": 9000.0}}}}"#,
+    )
+    .unwrap();
+    let text = |report: &str, hop: &str| {
+        with_fault(&format!(
+            "kind = \"jitter\"\nstream = \"command\"\ndistribution = \"empirical\"\n\
+             from-report = \"{report}\"\nhop = \"{hop}\""
+        ))
+    };
+    let s = Scenario::from_toml_str(&text("earlier.json", "timing.hop.controller_to_plant_us"), &scenario)
+        .unwrap();
+    s.validate(&FACTS).unwrap();
+    let (_, window) = s.events[0].fault_window().unwrap();
+    assert_eq!(
+        window.kind,
+        FaultKind::Jitter {
+            distribution_ms: Distribution::Empirical {
+                percentiles: [0.1, 0.4, 2.0, 9.0]
+            }
+        }
+    );
+    let err = Scenario::from_toml_str(&text("missing.json", "timing.loop_latency_us"), &scenario)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("event[1].from-report") && err.contains("missing.json"), "{err}");
+    let err = Scenario::from_toml_str(&text("earlier.json", "timing.loop_latency_us"), &scenario)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("event[1].hop") && err.contains("p50"), "{err}");
 }
