@@ -40,8 +40,9 @@ class ControlKind(enum.IntEnum):
     SOLAR_WIND = 4
     VOLTAGE_STUCK = 5
     THRUSTER_FAILED = 6
-    INJECT_DELAY = 7
     CLEAR_FAULTS = 8
+    STREAM_FAULT = 9
+    SLOW_COMPUTE = 10
 
 
 class ProcessKind(enum.IntEnum):

@@ -8,8 +8,10 @@ protocol of docs/contract.md:
 - creates its ports in the contract's order (input and control subscribers and listeners,
   then the output publisher and notifier, then status), publishes Status Ready, Running on
   Start, a heartbeat every 100 ms, Finished on the way out (Failed on an error);
-- reads `control` before its input at every wake-up, queues timed events (Setpoint; InjectDelay
-  on its own output) by simulated time and applies each at the first input at or after it;
+- reads `control` before its input at every wake-up, queues timed events (Setpoint) by
+  simulated time and applies each at the first input at or after it (timing faults on its
+  input stream are realised only by the Rust serve loop: the bench refuses them for a process
+  of your own, and realises faults on the command stream in the plant);
 - answers every input with one output whose header, `source`, timing and link fields are
   filled exactly as the Rust stage does (the plant computes loop latency and hops from them);
 - ends on Stop, SIGINT/SIGTERM, or when the plant has gone: removes its ports and node (so
@@ -91,11 +93,11 @@ def settings_from_env() -> dict:
 
 
 class _Stage:
-    """One answering hop: input and output types, process kind, InjectDelay index, link."""
+    """One answering hop: input and output types, process kind, link."""
 
-    def __init__(self, role, process, inp, out, delay_index, link):
+    def __init__(self, role, process, inp, out, link):
         self.role, self.process, self.inp, self.out = role, process, inp, out
-        self.delay_index, self.link = delay_index, link
+        self.link = link
 
 
 def _link_command(e: bt.Estimate, c: bt.Command, received_ns: int, compute_ns: int) -> None:
@@ -116,8 +118,8 @@ def _link_estimate(s: bt.PlantState, e: bt.Estimate, received_ns: int, compute_n
     e.source.compute_ns = compute_ns
 
 
-CONTROLLER = _Stage("controller", bt.ProcessKind.CONTROLLER, bt.Estimate, bt.Command, 2, _link_command)
-ESTIMATOR = _Stage("estimator", bt.ProcessKind.ESTIMATOR, bt.PlantState, bt.Estimate, 1, _link_estimate)
+CONTROLLER = _Stage("controller", bt.ProcessKind.CONTROLLER, bt.Estimate, bt.Command, _link_command)
+ESTIMATOR = _Stage("estimator", bt.ProcessKind.ESTIMATOR, bt.PlantState, bt.Estimate, _link_estimate)
 
 
 class _Terminate:
@@ -294,7 +296,6 @@ def _serve(stage: _Stage, respond, on_event, handles, prefix, join_timeout_s, lo
         guards = [waitset.attach_notification(bus.input_ready), waitset.attach_notification(bus.control_ready)]
         timeout = iox2.Duration.from_nanos(bt.HEARTBEAT_PERIOD_NS)
         pending = []  # timed events, sorted by sim time, ties in arrival order
-        delay_s = 0.0
         seq = 0
         last_seq = None
         lost = 0
@@ -321,7 +322,7 @@ def _serve(stage: _Stage, respond, on_event, handles, prefix, join_timeout_s, lo
                     heartbeat.run_id = m.header.run_id
                     heartbeat.phase = bt.Phase.RUNNING
                     heartbeat.publish()
-                elif (kind == bt.ControlKind.INJECT_DELAY and m.index == stage.delay_index) or kind in handles:
+                elif kind in handles:
                     event = bt.BenchControl.from_buffer_copy(m)
                     t = event.header.sim_time_s
                     at = len(pending)
@@ -344,11 +345,7 @@ def _serve(stage: _Stage, respond, on_event, handles, prefix, join_timeout_s, lo
                 last_seq = upstream.seq
                 t = upstream.sim_time_s
                 while pending and pending[0].header.sim_time_s <= t:
-                    event = pending.pop(0)
-                    if event.kind == bt.ControlKind.INJECT_DELAY and event.index == stage.delay_index:
-                        delay_s = max(event.values[0], 0.0)
-                    else:
-                        on_event(event)
+                    on_event(pending.pop(0))
                 answer = respond(inp)
                 out = bus.outputs.loan_uninit()
                 o = out.payload().contents
@@ -360,8 +357,6 @@ def _serve(stage: _Stage, respond, on_event, handles, prefix, join_timeout_s, lo
                 # Receipt to the answer written in the sample (the Rust law writes in place).
                 compute_ns = time.monotonic_ns() - received_ns
                 stage.link(inp, o, received_ns, compute_ns)
-                if delay_s > 0.0:
-                    time.sleep(delay_s)
                 o.header.run_id = upstream.run_id
                 o.header.seq = seq
                 o.header.sim_time_s = upstream.sim_time_s
