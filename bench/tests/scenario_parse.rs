@@ -297,8 +297,13 @@ fn with_fault(event: &str) -> String {
 
 #[test]
 fn inject_delay_is_refused_with_a_pointer_to_delay() {
-    let msg = error_of(&with_fault("kind = \"inject-delay\"\nstream = \"command\"\ndelay-ms = 5"));
-    assert!(msg.contains("event[1].kind") && msg.contains("`delay`"), "{msg}");
+    let msg = error_of(&with_fault(
+        "kind = \"inject-delay\"\nstream = \"command\"\ndelay-ms = 5",
+    ));
+    assert!(
+        msg.contains("event[1].kind") && msg.contains("`delay`"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -319,37 +324,101 @@ fn fault_events_give_their_window_and_kind() {
     assert_eq!(
         window.kind,
         FaultKind::Jitter {
-            distribution_ms: Distribution::Normal { mean: 5.0, std: 2.0 }
+            distribution_ms: Distribution::Normal {
+                mean: 5.0,
+                std: 2.0
+            }
         }
     );
     let drop = with_fault("kind = \"drop\"\nstream = \"state\"\nburst = 3\nevery = 10");
     let s = Scenario::from_toml_str(&drop, path()).unwrap();
     s.validate(&FACTS).unwrap();
     let (_, window) = s.events[0].fault_window().unwrap();
-    assert_eq!(window.until_s, f64::INFINITY, "no end: to the end of the run");
-    assert_eq!(window.kind, FaultKind::DropBurst { burst: 3, every: 10 });
+    assert_eq!(
+        window.until_s,
+        f64::INFINITY,
+        "no end: to the end of the run"
+    );
+    assert_eq!(
+        window.kind,
+        FaultKind::DropBurst {
+            burst: 3,
+            every: 10
+        }
+    );
 }
 
 #[test]
 fn fault_values_are_checked() {
     for (event, key, expected) in [
-        ("kind = \"delay\"\nstream = \"radio\"\ndelay-ms = 5", "event[1]", "command"),
-        ("kind = \"delay\"\nstream = \"state\"\ndelay-ms = -5", "delay-ms", "[0, 60000]"),
-        ("kind = \"delay\"\nstream = \"state\"\ndelay-ms = nan", "delay-ms", "[0, 60000]"),
-        ("until-s = 20\nkind = \"stale\"\nstream = \"state\"", "until-s", "after at-s"),
-        ("until-s = 40\nduration-s = 1\nkind = \"stale\"\nstream = \"state\"", "duration-s", "not both"),
-        ("kind = \"drop\"\nstream = \"command\"\nprobability = 1.5", "probability", "[0, 1]"),
-        ("kind = \"drop\"\nstream = \"command\"\nburst = 5\nevery = 3", "burst", "every = 3"),
-        ("kind = \"drop\"\nstream = \"command\"", "probability", "either"),
-        ("kind = \"jitter\"\nstream = \"command\"\ndistribution = \"uniform\"\nmin-ms = 3", "max-ms", "needs it"),
-        ("kind = \"jitter\"\nstream = \"command\"\ndistribution = \"exponential\"\nmean-ms = 3\nstd-ms = 1", "std-ms", "no such key"),
-        ("kind = \"jitter\"\nstream = \"command\"\ndistribution = \"uniform\"\nmin-ms = 3\nmax-ms = 1", "max-ms", "min-ms"),
+        (
+            "kind = \"delay\"\nstream = \"radio\"\ndelay-ms = 5",
+            "event[1]",
+            "command",
+        ),
+        (
+            "kind = \"delay\"\nstream = \"state\"\ndelay-ms = -5",
+            "delay-ms",
+            "[0, 60000]",
+        ),
+        (
+            "kind = \"delay\"\nstream = \"state\"\ndelay-ms = nan",
+            "delay-ms",
+            "[0, 60000]",
+        ),
+        (
+            "until-s = 20\nkind = \"stale\"\nstream = \"state\"",
+            "until-s",
+            "after at-s",
+        ),
+        (
+            "until-s = 40\nduration-s = 1\nkind = \"stale\"\nstream = \"state\"",
+            "duration-s",
+            "not both",
+        ),
+        (
+            "kind = \"drop\"\nstream = \"command\"\nprobability = 1.5",
+            "probability",
+            "[0, 1]",
+        ),
+        (
+            "kind = \"drop\"\nstream = \"command\"\nburst = 5\nevery = 3",
+            "burst",
+            "every = 3",
+        ),
+        (
+            "kind = \"drop\"\nstream = \"command\"",
+            "probability",
+            "either",
+        ),
+        (
+            "kind = \"jitter\"\nstream = \"command\"\ndistribution = \"uniform\"\nmin-ms = 3",
+            "max-ms",
+            "needs it",
+        ),
+        (
+            "kind = \"jitter\"\nstream = \"command\"\ndistribution = \"exponential\"\nmean-ms = 3\nstd-ms = 1",
+            "std-ms",
+            "no such key",
+        ),
+        (
+            "kind = \"jitter\"\nstream = \"command\"\ndistribution = \"uniform\"\nmin-ms = 3\nmax-ms = 1",
+            "max-ms",
+            "min-ms",
+        ),
         ("kind = \"slow-compute\"\nextra-us = -1", "extra-us", ">= 0"),
         ("kind = \"slow-compute\"", "extra-us", "neither"),
-        ("duration-s = 5\nkind = \"restart\"", "until-s", "only delay"),
+        (
+            "duration-s = 5\nkind = \"restart\"",
+            "until-s",
+            "only delay",
+        ),
     ] {
         let msg = error_of(&with_fault(event));
-        assert!(msg.contains("event[") && msg.contains(key) && msg.contains(expected), "{event}: {msg}");
+        assert!(
+            msg.contains("event[") && msg.contains(key) && msg.contains(expected),
+            "{event}: {msg}"
+        );
     }
 }
 
@@ -362,22 +431,43 @@ fn lockstep_refuses_cpu_hog_and_delays_beyond_the_held_pool() {
     };
     let msg = error_of(&lockstep("kind = \"cpu-hog\"\nprocess = \"estimator\""));
     assert!(msg.contains("cpu-hog") && msg.contains("realtime"), "{msg}");
-    let msg = error_of(&lockstep("kind = \"delay\"\nstream = \"state\"\ndelay-ms = 6500"));
-    assert!(msg.contains("delay-ms") && msg.contains("64 control ticks"), "{msg}");
+    let msg = error_of(&lockstep(
+        "kind = \"delay\"\nstream = \"state\"\ndelay-ms = 6500",
+    ));
+    assert!(
+        msg.contains("delay-ms") && msg.contains("64 control ticks"),
+        "{msg}"
+    );
     let ok = lockstep("kind = \"delay\"\nstream = \"state\"\ndelay-ms = 6400");
-    Scenario::from_toml_str(&ok, path()).unwrap().validate(&FACTS).unwrap();
+    Scenario::from_toml_str(&ok, path())
+        .unwrap()
+        .validate(&FACTS)
+        .unwrap();
 }
 
 #[test]
 fn faults_a_process_of_your_own_cannot_realise_are_refused() {
-    let own = |event: &str| format!("{}\n[estimator]\ncommand = [\"my-estimator\"]\n", with_fault(event));
+    let own = |event: &str| {
+        format!(
+            "{}\n[estimator]\ncommand = [\"my-estimator\"]\n",
+            with_fault(event)
+        )
+    };
     let msg = error_of(&own("kind = \"stale\"\nstream = \"state\""));
-    assert!(msg.contains("esail-estimator") && msg.contains("your own"), "{msg}");
-    let msg = error_of(&own("kind = \"slow-compute\"\nprocess = \"estimator\"\nextra-us = 5"));
+    assert!(
+        msg.contains("esail-estimator") && msg.contains("your own"),
+        "{msg}"
+    );
+    let msg = error_of(&own(
+        "kind = \"slow-compute\"\nprocess = \"estimator\"\nextra-us = 5",
+    ));
     assert!(msg.contains("esail-estimator"), "{msg}");
     // The command stream is realised by the plant: any controller will do.
     let ok = own("kind = \"stale\"\nstream = \"command\"");
-    Scenario::from_toml_str(&ok, path()).unwrap().validate(&FACTS).unwrap();
+    Scenario::from_toml_str(&ok, path())
+        .unwrap()
+        .validate(&FACTS)
+        .unwrap();
 }
 
 #[test]
@@ -395,8 +485,11 @@ fn an_empirical_jitter_replays_the_percentiles_of_an_earlier_report() {
              from-report = \"{report}\"\nhop = \"{hop}\""
         ))
     };
-    let s = Scenario::from_toml_str(&text("earlier.json", "timing.hop.controller_to_plant_us"), &scenario)
-        .unwrap();
+    let s = Scenario::from_toml_str(
+        &text("earlier.json", "timing.hop.controller_to_plant_us"),
+        &scenario,
+    )
+    .unwrap();
     s.validate(&FACTS).unwrap();
     let (_, window) = s.events[0].fault_window().unwrap();
     assert_eq!(
@@ -410,7 +503,10 @@ fn an_empirical_jitter_replays_the_percentiles_of_an_earlier_report() {
     let err = Scenario::from_toml_str(&text("missing.json", "timing.loop_latency_us"), &scenario)
         .unwrap_err()
         .to_string();
-    assert!(err.contains("event[1].from-report") && err.contains("missing.json"), "{err}");
+    assert!(
+        err.contains("event[1].from-report") && err.contains("missing.json"),
+        "{err}"
+    );
     let err = Scenario::from_toml_str(&text("earlier.json", "timing.loop_latency_us"), &scenario)
         .unwrap_err()
         .to_string();

@@ -375,7 +375,7 @@ mod tests {
         let model = model();
         let control = &model.enums[0];
         assert_eq!(control.variants[0], ("Nop".to_string(), 0));
-        assert_eq!(control.variants.len(), 9);
+        assert_eq!(control.variants.len(), 10);
         assert_eq!(model.enums[2].variants.len(), 4);
     }
 }

@@ -3,13 +3,13 @@
 //! bench: it publishes the inputs and control messages and reads the answers and statuses.
 
 use esail_bus::connect::{Bus, Ipc, Join, Mode, Role, Stream, run_resources};
+use esail_bus::faults::{
+    Distribution, FaultKind, FaultStream, FaultWindow, encode_slow_compute, encode_stream_fault,
+};
 use esail_bus::process::loan_in_place;
 use esail_bus::serve::{
     ControllerStage, Echo, EstimatorStage, Responder, ServeEnd, ServeOptions, ServeOutcome, Stage,
     serve,
-};
-use esail_bus::faults::{
-    Distribution, FaultKind, FaultStream, FaultWindow, encode_slow_compute, encode_stream_fault,
 };
 use esail_bus::{BenchControl, Command, ControlKind, Estimate, Phase, ProcessKind, Status};
 use iceoryx2::port::subscriber::Subscriber;
@@ -422,9 +422,14 @@ fn controller_realises_estimate_faults_and_answers_every_tick_in_lockstep() {
     // dropped: the answer of tick 9 again. Ticks 15, 16 stale: estimate 14 again.
     assert_eq!(
         computed_from,
-        [0, 1, 2, 2, 2, 3, 6, 7, 8, 9, 9, 9, 12, 13, 14, 14, 14, 17, 18, 19]
+        [
+            0, 1, 2, 2, 2, 3, 6, 7, 8, 9, 9, 9, 12, 13, 14, 14, 14, 17, 18, 19
+        ]
     );
-    assert_eq!(handed.seqs, [0, 1, 2, 3, 6, 7, 8, 9, 12, 13, 14, 14, 14, 17, 18, 19]);
+    assert_eq!(
+        handed.seqs,
+        [0, 1, 2, 3, 6, 7, 8, 9, 12, 13, 14, 14, 14, 17, 18, 19]
+    );
     // A stale estimate keeps its sequence number: the command names the old one.
     assert_eq!(answers[15].1, 14);
     assert_eq!(answers[16].1, 14);

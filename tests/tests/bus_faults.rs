@@ -8,9 +8,7 @@
 //!   lasts, and not before or after.
 
 use esail_bus::connect::Mode;
-use esail_bus::faults::{
-    Distribution, FaultKind, FaultStream, FaultWindow, encode_stream_fault,
-};
+use esail_bus::faults::{Distribution, FaultKind, FaultStream, FaultWindow, encode_stream_fault};
 use esail_bus::{BenchControl, ControlKind, Phase, PlantState, ProcessKind};
 use esail_plant::SailConfig;
 use esail_tests::harness::Harness;
@@ -47,8 +45,18 @@ fn every_fault() -> Vec<BenchControl> {
         fault(State, 1.05, 3.05, FaultKind::Delay { delay_ms: 300.0 }),
         fault(State, 4.05, 5.05, FaultKind::Stale),
         fault(State, 5.55, 6.55, FaultKind::Drop { probability: 0.5 }),
-        fault(Estimate, 2.05, 4.05, jitter(Distribution::Exponential { mean: 150.0 })),
-        fault(Estimate, 6.05, 7.05, FaultKind::DropBurst { burst: 2, every: 5 }),
+        fault(
+            Estimate,
+            2.05,
+            4.05,
+            jitter(Distribution::Exponential { mean: 150.0 }),
+        ),
+        fault(
+            Estimate,
+            6.05,
+            7.05,
+            FaultKind::DropBurst { burst: 2, every: 5 },
+        ),
         fault(Estimate, 7.55, 8.05, FaultKind::Stale),
         fault(Command, 0.55, 2.55, FaultKind::Delay { delay_ms: 200.0 }),
         fault(
@@ -67,9 +75,18 @@ fn every_fault() -> Vec<BenchControl> {
 
 /// A lockstep bus run of the small sail for `duration_s` with `faults` and actuation delay
 /// `delay_ticks`: every state it published.
-fn lockstep_run(tag: &str, duration_s: f64, delay_ticks: u64, faults: &[BenchControl]) -> Vec<PlantState> {
+fn lockstep_run(
+    tag: &str,
+    duration_s: f64,
+    delay_ticks: u64,
+    faults: &[BenchControl],
+) -> Vec<PlantState> {
     let mut h = Harness::new(tag, Mode::Lockstep);
-    let (sail, duration, delay) = (small_sail(), duration_s.to_string(), delay_ticks.to_string());
+    let (sail, duration, delay) = (
+        small_sail(),
+        duration_s.to_string(),
+        delay_ticks.to_string(),
+    );
     let mut plant = h.plant(&[
         "--sail",
         &sail,
@@ -94,7 +111,12 @@ fn lockstep_run(tag: &str, duration_s: f64, delay_ticks: u64, faults: &[BenchCon
         plant.log_text()
     );
     let ticks = (duration_s * CONTROL_HZ).round() as usize + 1;
-    assert_eq!(states.len(), ticks, "{tag}: every state received\n{}", plant.log_text());
+    assert_eq!(
+        states.len(),
+        ticks,
+        "{tag}: every state received\n{}",
+        plant.log_text()
+    );
     h.stop_and_check_clean(&mut [&mut plant, &mut estimator, &mut controller]);
     states
 }
@@ -122,10 +144,16 @@ fn lockstep_faults_on_every_stream_are_bit_identical_across_runs_and_to_the_in_p
     let faults = every_fault();
     let first = digests(&lockstep_run("faults-a", DURATION_S, 0, &faults));
     let second = digests(&lockstep_run("faults-b", DURATION_S, 0, &faults));
-    assert_eq!(first, second, "two lockstep runs with the same faults differ");
+    assert_eq!(
+        first, second,
+        "two lockstep runs with the same faults differ"
+    );
     let in_process = digests(&in_process_run(DURATION_S, 0, &faults));
     let mismatch = first.iter().zip(&in_process).position(|(a, b)| a != b);
-    assert_eq!(mismatch, None, "bus and in-process loops diverge at this tick");
+    assert_eq!(
+        mismatch, None,
+        "bus and in-process loops diverge at this tick"
+    );
     assert_eq!(first.len(), in_process.len());
     // The faults changed the run: without them the trajectory is another one.
     let clean = digests(&in_process_run(DURATION_S, 0, &[]));
@@ -148,16 +176,21 @@ fn a_lockstep_command_delay_of_n_ticks_moves_the_activation_by_n() {
     // the commands of states 45..=47 dropped; from 5.05 s to 5.55 s the previous command again.
     let faults = [
         fault(Command, 1.95, 3.95, FaultKind::Delay { delay_ms: 300.0 }),
-        fault(Command, 4.45, 4.75, FaultKind::DropBurst { burst: 1, every: 1 }),
+        fault(
+            Command,
+            4.45,
+            4.75,
+            FaultKind::DropBurst { burst: 1, every: 1 },
+        ),
         fault(Command, 5.05, 5.55, FaultKind::Stale),
     ];
     let states = lockstep_run("faults-activation", 7.0, 1, &faults);
     let active = active_commands(&states);
     let expected: Vec<u64> = (0..active.len() as u64)
         .map(|j| match j {
-            0 => u64::MAX,       // the safe input before the first command is due
-            21..=23 => 19,       // commands 20, 21, 22 are held: 19 stays in force
-            24..=40 => j - 4,    // command k activates at k + 1 + 3
+            0 => u64::MAX,    // the safe input before the first command is due
+            21..=23 => 19,    // commands 20, 21, 22 are held: 19 stays in force
+            24..=40 => j - 4, // command k activates at k + 1 + 3
             // 41: command 40 comes at once (38, 39 are overtaken and discarded);
             // 46..=48: 45, 46, 47 dropped, 44 held; 51..=56: stale, 50 again.
             46..=48 => 44,
