@@ -406,7 +406,16 @@ fn fault_values_are_checked() {
             "max-ms",
             "min-ms",
         ),
-        ("kind = \"slow-compute\"\nextra-us = -1", "extra-us", ">= 0"),
+        (
+            "kind = \"slow-compute\"\nextra-us = -1",
+            "extra-us",
+            "[0, 1000000]",
+        ),
+        (
+            "kind = \"slow-compute\"\nextra-us = 2e6",
+            "extra-us",
+            "[0, 1000000]",
+        ),
         ("kind = \"slow-compute\"", "extra-us", "neither"),
         (
             "duration-s = 5\nkind = \"restart\"",

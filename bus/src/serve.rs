@@ -299,9 +299,6 @@ impl<S: Stage> Answers<S> {
         let mut sample = loan_in_place(outputs).map_err(ipc_err("loaning an output sample"))?;
         let out = sample.payload_mut();
         self.compute(responder, slow, data, out, received_ns);
-        if !slow.is_empty() {
-            *self.last_out = *out;
-        }
         self.answered_any = true;
         S::set_header(out, answer_header(S::input_header(data), self.seq));
         sample.send().map_err(ipc_err("sending the output"))?;

@@ -9,7 +9,8 @@
 
 use super::faults::{DistributionKeys, DistributionName, KeyProblem, TimingStream};
 use esail_bus::faults::{
-    Distribution, FaultKind, FaultStream, FaultWindow, encode_slow_compute, encode_stream_fault,
+    Distribution, FaultKind, FaultStream, FaultWindow, MAX_SLOW_COMPUTE_US, encode_slow_compute,
+    encode_stream_fault,
 };
 use esail_bus::{BenchControl, ControlKind, Header, ProcessKind};
 use serde::{Deserialize, Serialize};
@@ -287,8 +288,14 @@ impl EventAction {
             return None;
         };
         let resolved = match (extra_us, distribution) {
-            (Some(x), None) if x.is_finite() && x >= 0.0 => Ok(Distribution::Constant { value: x }),
-            (Some(x), None) => Err(("extra-us".into(), "a time >= 0, µs".into(), x.to_string())),
+            (Some(x), None) if x.is_finite() && (0.0..=MAX_SLOW_COMPUTE_US).contains(&x) => {
+                Ok(Distribution::Constant { value: x })
+            }
+            (Some(x), None) => Err((
+                "extra-us".into(),
+                format!("a time in [0, {MAX_SLOW_COMPUTE_US}] µs"),
+                x.to_string(),
+            )),
             (None, Some(name)) => DistributionKeys {
                 name,
                 min: min_us,

@@ -335,7 +335,12 @@ pub fn decode_stream_fault(message: &BenchControl) -> Option<(FaultStream, Fault
     Some((stream, window, message.header.seq))
 }
 
-/// Slow-compute windows of one process: an extra busy time per answer.
+/// Most extra compute time per answer, µs: longer draws are cut to it (a busy wait this long
+/// already silences the process's heartbeat for ten periods).
+pub const MAX_SLOW_COMPUTE_US: f64 = 1e6;
+
+/// Slow-compute windows of one process: an extra busy time per answer (at most
+/// [`MAX_SLOW_COMPUTE_US`]).
 #[derive(Debug, Clone)]
 pub struct SlowCompute {
     process: ProcessKind,
@@ -373,7 +378,7 @@ impl SlowCompute {
                 extra_us += distribution_us.sample(key.unit(0), key.unit(1));
             }
         }
-        (extra_us * 1e3).round() as u64
+        (extra_us.min(MAX_SLOW_COMPUTE_US) * 1e3).round() as u64
     }
 
     /// Adds the window of a [`ControlKind::SlowCompute`] message for this process. True when
