@@ -1,11 +1,15 @@
 //! `esail-bench`: run scripted scenarios against the plant, estimator and controller processes.
 
+mod budget;
 mod calibrate;
 mod child_run;
 mod children;
 mod cpu_hog;
 mod environment;
+mod margin;
+mod point;
 mod ports;
+mod raw_floor;
 mod run;
 mod sweep;
 mod validate;
@@ -25,7 +29,8 @@ use std::process::ExitCode;
     esail-bench calibrate --duration-s 10\n  \
     esail-bench validate                 # every fast scenario, a table of verdicts\n  \
     esail-bench validate --long --filter solar-wind\n  \
-    esail-bench sweep configs/scenarios/quickstart.toml --set duration-s=20 --set actuation-delay-ticks=0,1,2"
+    esail-bench sweep configs/scenarios/quickstart.toml --set duration-s=20 --set actuation-delay-ticks=0,1,2\n  \
+    esail-bench margin configs/scenarios/margin-spin-rate-reduced.toml --fault command-delay"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -57,6 +62,15 @@ enum Command {
         #[arg(long)]
         cpu: usize,
     },
+    /// Find the largest magnitude of a fault (delay, jitter, drop, slow compute) or value of a
+    /// key at which every assertion of a scenario holds (docs/timing-budget.md).
+    Margin(margin::MarginArgs),
+    /// The timing budget of scenarios' laws: a margin search per fault and this machine's
+    /// loop latency, as one table (docs/timing-budget.md).
+    Budget(budget::BudgetArgs),
+    /// One relay of the raw iceoryx2 floor (started by the calibration itself).
+    #[command(hide = true)]
+    RawRelay(raw_floor::RelayArgs),
 }
 
 /// Arguments of `esail-bench calibrate`.
@@ -194,6 +208,9 @@ fn main() -> ExitCode {
         Command::Validate(args) => validate::validate(args),
         Command::Sweep(args) => sweep::sweep(args),
         Command::CpuHog { cpu } => cpu_hog::run_hog(cpu),
+        Command::Margin(args) => margin::margin(args),
+        Command::Budget(args) => budget::budget(args),
+        Command::RawRelay(args) => Ok(raw_floor::relay(args)),
     };
     let code = match result {
         Ok(code) => code,
