@@ -441,13 +441,13 @@ fn lockstep_refuses_cpu_hog_and_delays_beyond_the_held_pool() {
     let msg = error_of(&lockstep("kind = \"cpu-hog\"\nprocess = \"estimator\""));
     assert!(msg.contains("cpu-hog") && msg.contains("realtime"), "{msg}");
     let msg = error_of(&lockstep(
-        "kind = \"delay\"\nstream = \"state\"\ndelay-ms = 6500",
+        "kind = \"delay\"\nstream = \"state\"\ndelay-ms = 12900",
     ));
     assert!(
-        msg.contains("delay-ms") && msg.contains("64 control ticks"),
+        msg.contains("delay-ms") && msg.contains("128 control ticks"),
         "{msg}"
     );
-    let ok = lockstep("kind = \"delay\"\nstream = \"state\"\ndelay-ms = 6400");
+    let ok = lockstep("kind = \"delay\"\nstream = \"state\"\ndelay-ms = 12800");
     Scenario::from_toml_str(&ok, path())
         .unwrap()
         .validate(&FACTS)

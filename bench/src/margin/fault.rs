@@ -93,6 +93,15 @@ impl FaultKind {
         t
     }
 
+    /// True for the fixed delays (their lockstep magnitude is bounded by the receiver's pool
+    /// of held samples, `esail_bus::faults::MAX_HELD_SAMPLES` ticks).
+    pub fn is_delay(self) -> bool {
+        matches!(
+            self,
+            FaultKind::CommandDelay | FaultKind::EstimateDelay | FaultKind::StateDelay
+        )
+    }
+
     /// The largest magnitude searched unless `--max` says otherwise.
     pub fn default_max(self, control_hz: f64) -> f64 {
         match self {

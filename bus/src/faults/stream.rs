@@ -12,7 +12,7 @@ use super::{Decision, FaultWindow, StreamFaults};
 
 /// Most samples held at once on one stream; a hold that finds the pool full loses the sample
 /// (counted as dropped).
-pub const MAX_HELD_SAMPLES: usize = 64;
+pub const MAX_HELD_SAMPLES: usize = 128;
 
 /// A hold ends this much early at most: float simulated times of ticks are within it of
 /// whole ticks.

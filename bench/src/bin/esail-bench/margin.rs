@@ -44,8 +44,9 @@ pub struct MarginArgs {
     /// Grow this numeric scenario key instead (for example actuation-delay-ticks).
     #[arg(long)]
     pub(crate) key: Option<String>,
-    /// Largest magnitude tried (default: 10000 ms for delays, 5000 ms for jitter, 1 for drop,
-    /// one control period for slow-compute; required with --key).
+    /// Largest magnitude tried (default: 10000 ms for delays, in lockstep at most 128 control
+    /// ticks; 5000 ms for jitter, 1 for drop, one control period for slow-compute; required
+    /// with --key).
     #[arg(long)]
     pub(crate) max: Option<f64>,
     /// Step of the search (default: one control tick for lockstep delays and jitter, 0.01 for
@@ -142,6 +143,10 @@ pub fn search(a: &MarginArgs) -> Result<(i32, Value), Failure> {
     };
     let max = match (&target, a.max) {
         (_, Some(m)) => m,
+        // A lockstep delay is held in the receiver's pool of samples: no more ticks than it has.
+        (FaultTarget::Fault(kind), None) if lockstep && kind.is_delay() => kind
+            .default_max(scenario.control_hz)
+            .min(esail_bus::faults::MAX_HELD_SAMPLES as f64 * 1e3 / scenario.control_hz),
         (FaultTarget::Fault(kind), None) => kind.default_max(scenario.control_hz),
         (FaultTarget::Key(key), None) => {
             return Err(config(anyhow::anyhow!(
