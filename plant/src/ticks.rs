@@ -356,6 +356,29 @@ mod tests {
     }
 
     #[test]
+    fn a_realtime_command_hold_ends_in_wall_time_and_is_stamped_then() {
+        use esail_bus::faults::{FaultKind, FaultStream, FaultWindow, encode_stream_fault};
+        let mut l = ledger(1, Some(10));
+        l.set_realtime(true);
+        let window = FaultWindow {
+            from_s: 0.0,
+            until_s: f64::INFINITY,
+            kind: FaultKind::Delay { delay_ms: 5.0 },
+        };
+        assert!(l.take_fault(&encode_stream_fault(FaultStream::Command, &window, 0)));
+        l.receive(&command_for(0), 1_000_000);
+        assert!(!l.answered(0), "held: not received yet");
+        assert_eq!(l.next_held_release_ns(), Some(6_000_000));
+        l.release_held(5_990_000);
+        assert_eq!(l.counters.commands_received, 0);
+        l.release_held(6_000_000);
+        assert!(l.answered(0));
+        assert_eq!(l.counters.commands_received, 1);
+        assert_eq!(l.last_command.plant_received_ns, 6_000_000);
+        assert_eq!(l.fault_counters().delayed, 1);
+    }
+
+    #[test]
     fn wrong_run_id_is_rejected_and_counted() {
         let mut l = ledger(0, None);
         let mut c = command_for(0);
