@@ -342,6 +342,9 @@ pub enum ControlKind {
     /// 3 controller) | distribution << 16, `values` its parameters in µs; header as
     /// [`ControlKind::StreamFault`].
     SlowCompute = 10,
+    /// Main tether `index` severed for good: its element `values[0]` (0 at the hub) removed,
+    /// its voltage switched off (the NPFEM models only).
+    TetherCut = 11,
 }
 
 /// A message from the bench to the processes: start, stop, scenario events, setpoints.
@@ -550,7 +553,8 @@ wire_enum!(ControlKind {
     ThrusterFailed,
     ClearFaults,
     StreamFault,
-    SlowCompute
+    SlowCompute,
+    TetherCut
 });
 wire_enum!(ProcessKind {
     Plant,

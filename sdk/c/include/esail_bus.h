@@ -43,6 +43,7 @@
 #define ESAIL_CONTROL_KIND_CLEAR_FAULTS 8u
 #define ESAIL_CONTROL_KIND_STREAM_FAULT 9u
 #define ESAIL_CONTROL_KIND_SLOW_COMPUTE 10u
+#define ESAIL_CONTROL_KIND_TETHER_CUT 11u
 
 /* ProcessKind: carried as uint32_t in Status.process (reject unknown values). */
 #define ESAIL_PROCESS_KIND_PLANT 1u

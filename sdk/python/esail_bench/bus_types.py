@@ -43,6 +43,7 @@ class ControlKind(enum.IntEnum):
     CLEAR_FAULTS = 8
     STREAM_FAULT = 9
     SLOW_COMPUTE = 10
+    TETHER_CUT = 11
 
 
 class ProcessKind(enum.IntEnum):
