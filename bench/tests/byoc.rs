@@ -309,7 +309,7 @@ fn check_refuses_a_command_that_is_missing_or_not_executable() {
 }
 
 /// The shipped realtime timing scenarios with the Python template as the controller: the
-/// bench's pause/resume and the command-stream inject-delay act on it as on the built-in one,
+/// bench's pause/resume and the command-stream delay act on it as on the built-in one,
 /// and the same assertions hold.
 #[test]
 fn timing_faults_act_on_the_python_controller_as_on_the_built_in_one() {

@@ -4,6 +4,7 @@ mod budget;
 mod calibrate;
 mod child_run;
 mod children;
+mod cpu_hog;
 mod environment;
 mod margin;
 mod point;
@@ -61,6 +62,13 @@ enum Command {
     /// Run a scenario over a grid or Monte Carlo samples of key values, one run per point, and
     /// gather a table of verdicts and metrics (docs/sweeps.md).
     Sweep(sweep::SweepArgs),
+    /// A busy loop pinned to one CPU (the child a `cpu-hog` event starts).
+    #[command(hide = true)]
+    CpuHog {
+        /// The CPU to spin on.
+        #[arg(long)]
+        cpu: usize,
+    },
     /// Find the largest magnitude of a fault (delay, jitter, drop, slow compute) or value of a
     /// key at which every assertion of a scenario holds (docs/timing-budget.md).
     Margin(margin::MarginArgs),
@@ -210,6 +218,7 @@ fn main() -> ExitCode {
         Command::Calibrate(args) => calibrate_command(args),
         Command::Validate(args) => validate::validate(args),
         Command::Sweep(args) => sweep::sweep(args),
+        Command::CpuHog { cpu } => cpu_hog::run_hog(cpu),
         Command::Margin(args) => margin::margin(args),
         Command::Budget(args) => budget::budget(args),
         Command::Traj(args) => traj::traj(args),

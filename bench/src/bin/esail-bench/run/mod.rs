@@ -283,6 +283,7 @@ pub fn drive(
         tick_period_wall_ns: (scenario.mode == TimingMode::Realtime)
             .then(|| (control_period_s / scenario.rtf * 1e9) as u64),
         has_aux: facts.has_aux,
+        faults: fault_messages(scenario),
     };
     let mut metrics = vec![Metrics::new(params.clone(), None)];
     metrics.extend(
@@ -344,7 +345,7 @@ pub fn drive(
         // The setpoint in force after this event (omitted keys resolved).
         let i = setpoints.partition_point(|(from, _)| *from <= ev.at_s);
         let sp = setpoints[i.saturating_sub(1)].1;
-        if let Some(msg) = ev.to_control(run_id, &sp) {
+        if let Some(msg) = ev.to_control(run_id, &sp, scenario.seed) {
             ports.send(msg)?;
         }
     }
@@ -352,6 +353,7 @@ pub fn drive(
     let startup_s = invoked.elapsed().as_secs_f64();
     session.event("start", format!("prefix {prefix}, run id {run_id}"), false);
     let ending = session.drive(&mut ports, &mut children, &mut phases);
+    session.stop_cpu_hogs();
     progress.finish_and_clear();
     let _ = ports.send_kind(ControlKind::Stop);
     children.wait_all(Duration::from_secs(5));
@@ -377,4 +379,16 @@ pub fn drive(
         startup_s,
         calibration_s,
     })
+}
+
+/// The timing-fault windows of the scenario as the processes receive them (for the bench's
+/// replay of their decisions).
+fn fault_messages(scenario: &Scenario) -> Vec<esail_bus::BenchControl> {
+    let sp = scenario.initial_setpoint();
+    scenario
+        .events
+        .iter()
+        .filter(|e| e.action.is_window())
+        .filter_map(|e| e.to_control(0, &sp, scenario.seed))
+        .collect()
 }
