@@ -273,8 +273,19 @@ fn a_crashed_controller_fails_the_run_with_its_exit_status() {
         notes.contains("esail-controller was killed by signal 9"),
         "{notes}"
     );
-    // Detected at once: the run stopped long before its 60 s of wall time.
-    assert!(report["run"]["wall_time_s"].as_f64().unwrap() < 30.0);
+    // Detected at once: the run stopped at the crash, long before its 600 s of simulated time
+    // (simulated time, not wall time: a loaded machine slows both the run and the detection).
+    let crash_t_s: f64 = notes
+        .split("t = ")
+        .find(|n| n.contains("crash"))
+        .and_then(|n| n.split(' ').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no crash time in the notes: {notes}"));
+    let stopped_s = report["run"]["sim_time_s"].as_f64().unwrap();
+    assert!(
+        stopped_s >= crash_t_s && stopped_s < crash_t_s + 60.0 && stopped_s < 590.0,
+        "crash seen at {crash_t_s} s, run stopped at {stopped_s} s"
+    );
 }
 
 #[test]

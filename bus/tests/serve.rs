@@ -57,7 +57,7 @@ impl<S: Stage> Upstream<S> {
             .publisher_count(<S::Out as esail_bus::connect::Payload>::STREAM)
             == 0
         {
-            assert!(start.elapsed() < Duration::from_secs(10), "server not up");
+            assert!(start.elapsed() < Duration::from_secs(60), "server not up");
             std::thread::sleep(Duration::from_millis(1));
         }
     }
@@ -85,7 +85,7 @@ impl<S: Stage> Upstream<S> {
             if let Some(out) = self.outputs.receive().unwrap() {
                 return Box::new(*out);
             }
-            assert!(start.elapsed() < Duration::from_secs(10), "no answer");
+            assert!(start.elapsed() < Duration::from_secs(60), "no answer");
             std::thread::sleep(Duration::from_micros(100));
         }
     }
@@ -99,7 +99,7 @@ impl<S: Stage> Upstream<S> {
         let status = self.bus.subscriber::<Status>().unwrap();
         let start = Instant::now();
         loop {
-            assert!(start.elapsed() < Duration::from_secs(10), "no Ready status");
+            assert!(start.elapsed() < Duration::from_secs(60), "no Ready status");
             match status.receive().unwrap() {
                 Some(s) if s.process == process as u32 && s.phase == Phase::Ready as u32 => {
                     return status;
@@ -121,7 +121,7 @@ impl<S: Stage> Upstream<S> {
         let mut phases = Vec::new();
         let start = Instant::now();
         while phases.last() != Some(&last) {
-            assert!(start.elapsed() < Duration::from_secs(10), "{phases:?}");
+            assert!(start.elapsed() < Duration::from_secs(60), "{phases:?}");
             match status.receive().unwrap() {
                 Some(s) if s.process == process as u32 => {
                     phases.push(Phase::try_from(s.phase).unwrap());
@@ -149,7 +149,7 @@ where
             &prefix,
             S::ROLE,
             Join::Existing {
-                timeout: Duration::from_secs(10),
+                timeout: Duration::from_secs(60),
             },
         )
         .unwrap();

@@ -9,6 +9,8 @@ use esail_tests::procs::workspace_root;
 use std::time::Duration;
 
 const TIMEOUT: Duration = Duration::from_secs(300);
+/// Simulated (and, at rtf 1, wall) duration of the run compared with lockstep, s.
+const DURATION_S: f64 = 10.0;
 
 fn default_sail_path() -> String {
     workspace_root()
@@ -37,10 +39,8 @@ fn realtime_run_at_high_rtf_completes_with_misses_counted() {
     h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
     let mut last: Option<(u64, f64, PlantCounters)> = None;
     let mut received = 0u64;
-    let mut late_flags = 0u64;
     h.collect_until_finished(TIMEOUT, |s| {
         received += 1;
-        late_flags += s.last_command.late as u64;
         if let Some((seq, t, _)) = last {
             assert!(
                 s.header.seq > seq && s.header.sim_time_s > t,
@@ -54,14 +54,19 @@ fn realtime_run_at_high_rtf_completes_with_misses_counted() {
     assert_eq!(seq, 600, "last state is control tick 600");
     assert!((t - 60.0).abs() < 1e-9);
     assert_eq!(c.steps, 6000);
-    assert!(
-        c.commands_received >= 1 && c.commands_received <= 600,
-        "{c:?}"
-    );
+    assert!(c.commands_received >= 1, "{c:?}");
+    assert_eq!(c.commands_rejected, 0);
     // Each late command missed the tick it was due at first.
     assert!(c.late_commands <= c.deadline_misses, "{c:?}");
-    assert!(c.deadline_misses <= 600);
-    assert_eq!(c.commands_rejected, 0);
+    // The bookkeeping adds up whatever the load: with no actuation delay, each of the 600
+    // closed ticks 0..599 either had the command answering its state in time or was a miss
+    // (the last state's counters are written before any answer to it can come).
+    let on_time = c.commands_received - c.late_commands - c.commands_rejected;
+    assert_eq!(
+        on_time + c.deadline_misses,
+        600,
+        "on-time commands and misses must cover the 600 ticks: {c:?}"
+    );
     eprintln!(
         "realtime rtf 20, default sail, 600 control ticks: {} deadline misses, {} late commands, \
          {} overruns, {} commands received; the test read {received} of 601 states",
@@ -134,25 +139,26 @@ fn killed_controller_trips_the_watchdog_and_a_restarted_one_resumes_control() {
     h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
 
     // Control resumes: watchdog off, new commands, the active command answers a recent state.
+    // Until then the safe input stays: the watchdog is never cleared without a new command.
     let mut resumed = None;
     h.collect_while(TIMEOUT, |s| {
         let recent = s.active_command_state_seq != u64::MAX
             && s.header.seq.saturating_sub(s.active_command_state_seq) <= 3;
-        if s.watchdog_active == 0
-            && s.counters.commands_received > at_trip.commands_received
-            && recent
-        {
-            resumed = Some((s.header.sim_time_s, s.counters));
+        let new_commands = s.counters.commands_received > at_trip.commands_received;
+        assert!(
+            s.watchdog_active == 1 || new_commands,
+            "watchdog cleared at t = {} s (tripped at {t_trip} s) with no new command: {:?}",
+            s.header.sim_time_s,
+            s.counters
+        );
+        if s.watchdog_active == 0 && new_commands && recent {
+            resumed = Some(s.counters);
             false
         } else {
             true
         }
     });
-    let (t_resume, after) = resumed.unwrap();
-    assert!(
-        t_resume > t_trip + 3.0,
-        "resumed at {t_resume} s, tripped at {t_trip} s"
-    );
+    let after = resumed.unwrap();
     assert_eq!(after.watchdog_trips, at_trip.watchdog_trips, "{after:?}");
     // Stop mid-run (the run is long so that a slow restart still lands inside it).
     // The killed controller's node was cleaned when the second one started.
@@ -166,12 +172,14 @@ fn realtime_run_without_misses_matches_the_in_process_loop() {
     use esail_tests::in_process::{InProcessLoop, LoopConfig, physics_digest};
     let sail_path = workspace_root().join("configs/sails/small.toml");
     let mut config = LoopConfig::new(esail_plant::SailConfig::from_toml_file(&sail_path).unwrap());
-    config.actuation_delay_ticks = 1;
+    // Two ticks at rtf 1 give each command 200 ms of wall time: no miss even on a loaded
+    // machine, as a rule; a miss only shortens the compared stretch (below).
+    config.actuation_delay_ticks = 2;
     config.estimator.units = [0, 1, 2];
     let mut expected = Vec::new();
     InProcessLoop::new(&config)
         .unwrap()
-        .run(20.0, |s| expected.push(physics_digest(s)))
+        .run(DURATION_S, |s| expected.push(physics_digest(s)))
         .unwrap();
 
     let mut h = Harness::new("rt-equal", Mode::Realtime);
@@ -182,11 +190,11 @@ fn realtime_run_without_misses_matches_the_in_process_loop() {
         "--mode",
         "realtime",
         "--rtf",
-        "4",
-        "--duration-s",
-        "20",
-        "--actuation-delay-ticks",
         "1",
+        "--duration-s",
+        &DURATION_S.to_string(),
+        "--actuation-delay-ticks",
+        "2",
         "--watchdog-s",
         "1000",
     ]);
@@ -194,30 +202,39 @@ fn realtime_run_without_misses_matches_the_in_process_loop() {
     let mut controller = h.controller(0, &["--law", "spin-rate"]);
     h.wait_ready(Duration::from_secs(60));
     h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
+    // Per state: its seq, its digest and the deadline misses before it.
     let mut got = Vec::new();
-    let mut counters = PlantCounters::default();
     h.collect_until_finished(TIMEOUT, |s| {
-        got.push((s.header.seq, physics_digest(s)));
-        counters = s.counters;
+        got.push((s.header.seq, physics_digest(s), s.counters.deadline_misses));
     });
     h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
     for p in [&mut plant, &mut estimator, &mut controller] {
         p.expect_success(Duration::from_secs(20));
     }
-    assert_eq!(got.last().map(|g| g.0), Some(200));
-    if counters.deadline_misses == 0 {
-        for (seq, digest) in &got {
-            assert_eq!(
-                *digest, expected[*seq as usize],
-                "state {seq} differs from lockstep"
-            );
+    let ticks = (DURATION_S * 10.0) as u64;
+    assert_eq!(got.last().map(|g| g.0), Some(ticks));
+    // A miss at tick j holds the previous command through tick j, so the states up to the
+    // first one counting a miss must equal lockstep's; with no miss, all of them.
+    let mut compared = 0;
+    for (seq, digest, misses) in &got {
+        if *misses > 0 {
+            break;
         }
-    } else {
-        eprintln!(
-            "realtime run had {} deadline misses on this machine: equality with lockstep not \
-             expected",
-            counters.deadline_misses
+        assert_eq!(
+            *digest, expected[*seq as usize],
+            "state {seq} differs from lockstep (no deadline missed before it)"
         );
+        compared += 1;
     }
+    let misses = got.last().map_or(0, |g| g.2);
+    eprintln!(
+        "realtime run: {compared} of {} states compared with lockstep, all equal; {misses} \
+         deadline misses",
+        got.len()
+    );
+    assert!(
+        compared >= 2,
+        "a deadline missed at once: nothing to compare"
+    );
     h.assert_cleaned_up();
 }
