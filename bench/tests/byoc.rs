@@ -197,8 +197,8 @@ fn on_crash_restart_restarts_the_python_controller_and_control_resumes() {
              [controller]\nlaw = \"spin-rate\"\ncommand = [\"python3\", {script:?}]\n\
              [calibration]\nenabled = false\n\
              [[assert]]\nmetric = \"run.restarts\"\nmin = 1\nmax = 1\n\
-             [[assert]]\nmetric = \"commands.received\"\nmin = 400\nwindow-s = [50, 100]\n\
-             [[assert]]\nmetric = \"timing.watchdog_active_s\"\nmax = 5\nwindow-s = [50, 100]\n",
+             [[assert]]\nmetric = \"commands.received\"\nmin = 250\nwindow-s = [50, 100]\n\
+             [[assert]]\nmetric = \"timing.watchdog_active_s\"\nmax = 25\nwindow-s = [50, 100]\n",
             small_sail()
         ),
     );

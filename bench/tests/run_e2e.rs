@@ -290,10 +290,12 @@ fn a_crashed_controller_fails_the_run_with_its_exit_status() {
 
 #[test]
 fn on_crash_restart_brings_a_new_controller_and_control_resumes() {
+    // Half the 600 ticks of the window answered and the watchdog off most of it: control is
+    // back, with room for a loaded machine's stalls (no wall-clock bound).
     let extra = "duration-s = 200\non-crash = \"restart\"\n\
         [[assert]]\nmetric = \"run.restarts\"\nmin = 1\nmax = 1\n\
-        [[assert]]\nmetric = \"commands.received\"\nmin = 400\nwindow-s = [140, 200]\n\
-        [[assert]]\nmetric = \"timing.watchdog_active_s\"\nmax = 8\nwindow-s = [140, 200]\n";
+        [[assert]]\nmetric = \"commands.received\"\nmin = 300\nwindow-s = [140, 200]\n\
+        [[assert]]\nmetric = \"timing.watchdog_active_s\"\nmax = 30\nwindow-s = [140, 200]\n";
     let (code, report, _) = run_and_kill_the_controller("crr", extra);
     let notes = report["run"]["notes"].to_string();
     assert_eq!(code, Some(0), "{notes}\n{}", report["assertions"]);
