@@ -1,6 +1,7 @@
 //! An independent reader (the Python `mcap` package) decodes what the recorder writes.
-//! Skipped, with a message saying why, when python3 or its `mcap` package is absent
-//! (`.ci/run` installs it: `python3 -m pip install mcap zstandard lz4`).
+//! Skipped, with a message saying why, when python3 or its `mcap` package is absent; under
+//! `CI=true` that fails instead (`.ci/run` sets it and installs the package:
+//! `python3 -m pip install mcap zstandard lz4`).
 
 use esail_bench::metrics::truth::{Truth, synthetic_state};
 use esail_bench::record::{EventRecord, RecordMessage, Recorder, RecorderOptions, StateRecord};

@@ -1,6 +1,8 @@
 //! End to end: `esail-bench` starts the real processes. The quickstart passes; a failing
 //! assertion exits 1; a malformed scenario exits 2; Ctrl-C leaves a readable MCAP file and
-//! nothing running or in shared memory; the report holds every documented key.
+//! nothing running or in shared memory; the report holds a value for every documented key the
+//! run produces, and agrees with the recording; a crashed controller or plant fails the run, a
+//! killed estimator restarted by the scenario brings control back.
 
 mod support;
 
@@ -31,10 +33,31 @@ fn quickstart_passes_end_to_end_with_every_documented_key_and_a_decodable_record
     );
     assert!(stdout.starts_with("PASS  quickstart"), "{stdout}");
     let report = report(&out);
+    // Every documented key is there, and holds a value unless the quickstart cannot produce
+    // one (the report writes null for a missing value, so presence alone proves nothing).
+    let null_allowed = |key: &str| {
+        // No rigid hub in the default sail.
+        key.starts_with("hub.")
+            // Lockstep has no tick deadlines.
+            || key.starts_with("timing.tick_lateness_us.")
+            || key.starts_with("timing.period_jitter_us.")
+            || key == "timing.ratio.tick_lateness_p99"
+            // The spin-rate law holds no clock angle; the sail angle stays below 0.5°.
+            || key.starts_with("control.clock_angle_error")
+            // The spin rate approaches its new setpoint at the law's rate, slower than 500 s.
+            || key == "control.spin_rate_settling_time_s"
+            // Not readable in a VM without cpufreq.
+            || key == "environment.governor"
+    };
     for key in esail_bench::report::keys::all_keys() {
         let node = key.split('.').try_fold(&report, |n, part| n.get(part));
-        assert!(node.is_some(), "report.json lacks {key}");
+        let node = node.unwrap_or_else(|| panic!("report.json lacks {key}"));
+        assert!(
+            !node.is_null() || null_allowed(&key),
+            "report.json has null for {key}, which the quickstart produces"
+        );
     }
+    mcap_agrees_with_report(&out.join("run.mcap"), &report);
     assert_eq!(report["run"]["verdict"], "pass");
     assert_eq!(report["run"]["control_ticks"], 6001.0);
     assert!(
@@ -76,6 +99,69 @@ fn quickstart_passes_end_to_end_with_every_documented_key_and_a_decodable_record
         assert_eq!(d["counts"]["/metrics"], 1);
     }
     assert_nothing_left(&p);
+}
+
+/// The values the recording holds agree with the report computed from the same run: the last
+/// state and its time, the timing counters, and maxima over the recorded states that cannot
+/// exceed the report's maxima over every state.
+fn mcap_agrees_with_report(path: &std::path::Path, report: &serde_json::Value) {
+    let bytes = std::fs::read(path).unwrap();
+    let mut states = Vec::new();
+    let mut timing = Vec::new();
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        let message = message.unwrap();
+        let value: serde_json::Value = serde_json::from_slice(&message.data).unwrap();
+        match message.channel.topic.as_str() {
+            "/state" => states.push(value),
+            "/timing" => timing.push(value),
+            _ => {}
+        }
+    }
+    let last = states.last().expect("states recorded");
+    let f = |v: &serde_json::Value| v.as_f64().unwrap();
+    assert_eq!(f(&last["t_s"]), f(&report["run"]["sim_time_s"]));
+    assert_eq!(
+        f(&last["spin_rate_rad_s"]),
+        f(&report["stability"]["spin_rate_rad_s"]),
+        "final spin rate"
+    );
+    let latencies = timing
+        .iter()
+        .filter(|t| !t["loop_latency_us"].is_null())
+        .count();
+    assert_eq!(
+        latencies as f64,
+        f(&report["timing"]["loop_latency_us"]["count"])
+    );
+    assert_eq!(timing.len() as f64, f(&report["run"]["control_ticks"]));
+    let last_timing = timing.last().unwrap();
+    for (record, key) in [
+        ("deadline_misses", "deadline_misses"),
+        ("watchdog_trips", "watchdog_trips"),
+    ] {
+        assert_eq!(f(&last_timing[record]), f(&report["timing"][key]), "{key}");
+    }
+    let recorded_max = |field: &str| {
+        states
+            .iter()
+            .map(|s| f(&s[field]))
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let adjacent = recorded_max("adjacent_dev_max_deg");
+    let report_adjacent = f(&report["stability"]["adjacent_dev_max_deg"]);
+    assert!(
+        adjacent > 0.0 && adjacent <= report_adjacent,
+        "recorded adjacent deviation {adjacent}°, report {report_adjacent}°"
+    );
+    let coning = states
+        .iter()
+        .flat_map(|s| s["coning_deg"].as_array().unwrap().iter().map(f))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let report_coning = f(&report["stability"]["coning_max_deg"]);
+    assert!(
+        coning > 0.0 && coning <= report_coning * (1.0 + 1e-12),
+        "recorded coning {coning}°, report {report_coning}°"
+    );
 }
 
 const SHORT: &str = r#"
@@ -215,6 +301,12 @@ fn ctrl_c_finalizes_the_record_and_leaves_nothing_behind() {
 /// Start a realtime run of `extra` scenario keys, SIGKILL its controller from outside once it
 /// runs, and return the bench's exit code, the report and the prefix.
 fn run_and_kill_the_controller(tag: &str, extra: &str) -> (Option<i32>, serde_json::Value, String) {
+    run_and_kill(tag, extra, "esail-controller")
+}
+
+/// Start a realtime run of `extra` scenario keys, SIGKILL its process `binary` from outside
+/// once it runs, and return the bench's exit code, the report and the prefix.
+fn run_and_kill(tag: &str, extra: &str, binary: &str) -> (Option<i32>, serde_json::Value, String) {
     ensure_process_binaries();
     let dir = tempfile::tempdir().unwrap();
     let text = format!(
@@ -238,7 +330,7 @@ fn run_and_kill_the_controller(tag: &str, extra: &str) -> (Option<i32>, serde_js
         .spawn()
         .unwrap();
     let start = Instant::now();
-    let controller = loop {
+    let victim = loop {
         assert!(
             start.elapsed() < Duration::from_secs(60),
             "the run did not start"
@@ -246,7 +338,7 @@ fn run_and_kill_the_controller(tag: &str, extra: &str) -> (Option<i32>, serde_js
         if let Some(status) = bench.try_wait().unwrap() {
             panic!("esail-bench ended early with {status}");
         }
-        let pids = process_of(&p, &["esail-controller"]);
+        let pids = process_of(&p, &[binary]);
         if out.join("run.mcap").exists()
             && pids.len() == 1
             && start.elapsed() > Duration::from_secs(3)
@@ -256,7 +348,7 @@ fn run_and_kill_the_controller(tag: &str, extra: &str) -> (Option<i32>, serde_js
         std::thread::sleep(Duration::from_millis(100));
     };
     // SAFETY: kill(2) of a process of this test's run.
-    unsafe { libc::kill(controller as i32, libc::SIGKILL) };
+    unsafe { libc::kill(victim as i32, libc::SIGKILL) };
     let status = bench.wait().unwrap();
     let report = report(&out);
     assert_nothing_left(&p);
@@ -286,6 +378,61 @@ fn a_crashed_controller_fails_the_run_with_its_exit_status() {
         stopped_s >= crash_t_s && stopped_s < crash_t_s + 60.0 && stopped_s < 590.0,
         "crash seen at {crash_t_s} s, run stopped at {stopped_s} s"
     );
+}
+
+#[test]
+fn a_crashed_plant_fails_the_run_even_under_on_crash_restart() {
+    // The plant is the run: it is never restarted, whatever `on-crash` says.
+    let (code, report, _) = run_and_kill(
+        "cpl",
+        "duration-s = 600\non-crash = \"restart\"",
+        "esail-plant",
+    );
+    let notes = report["run"]["notes"].to_string();
+    assert_eq!(code, Some(1), "{notes}");
+    assert_eq!(report["run"]["verdict"], "fail");
+    assert_eq!(report["run"]["restarts"], 0.0, "{notes}");
+    assert!(
+        notes.contains("esail-plant was killed by signal 9"),
+        "{notes}"
+    );
+    assert!(report["run"]["sim_time_s"].as_f64().unwrap() < 590.0);
+}
+
+/// The estimator killed by the scenario and started again: the controller has no estimates,
+/// so no commands come and the watchdog trips; once the new estimator answers, control is
+/// back. Bounds hold on a loaded machine (watchdog 3 s = 300 ms of wall time at rtf 10).
+#[test]
+fn a_killed_estimator_trips_the_watchdog_and_a_restarted_one_brings_control_back() {
+    ensure_process_binaries();
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "sail = {:?}\nmode = \"realtime\"\nrtf = 10\nactuation-delay-ticks = 1\nduration-s = 200\n\
+         [plant]\nwatchdog-s = 3.0\n[controller]\nlaw = \"spin-rate\"\n[calibration]\nenabled = false\n\
+         [[event]]\nat-s = 50\nkind = \"kill\"\nprocess = \"estimator\"\n\
+         [[event]]\nat-s = 90\nkind = \"restart\"\nprocess = \"estimator\"\n\
+         [[assert]]\nmetric = \"timing.watchdog_trips\"\nmin = 1\nwindow-s = [45, 90]\n\
+         [[assert]]\nmetric = \"timing.watchdog_active_s\"\nmin = 30\nwindow-s = [45, 90]\n\
+         [[assert]]\nmetric = \"commands.received\"\nmax = 0\nwindow-s = [60, 85]\n\
+         [[assert]]\nmetric = \"commands.received\"\nmin = 300\nwindow-s = [140, 200]\n\
+         [[assert]]\nmetric = \"timing.watchdog_active_s\"\nmax = 30\nwindow-s = [140, 200]\n\
+         [[assert]]\nmetric = \"run.restarts\"\nmin = 1\nmax = 1\n",
+        small_sail()
+    );
+    let scenario = write(dir.path(), "estimator.toml", &text);
+    let out = dir.path().join("out");
+    let p = prefix("est");
+    let result = run_scenario(&scenario, &out, &p);
+    let report = report(&out);
+    assert_eq!(
+        result.status.code(),
+        Some(0),
+        "{}\n{}\n{}",
+        report["run"]["notes"],
+        report["assertions"],
+        String::from_utf8_lossy(&result.stderr)
+    );
+    assert_nothing_left(&p);
 }
 
 #[test]

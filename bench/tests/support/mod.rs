@@ -157,22 +157,22 @@ pub fn report(out: &Path) -> serde_json::Value {
 }
 
 /// The decoded summary, or `None` (with the reason printed) when no reader is available.
+/// Under `CI=true` (`.ci/run` sets it) a missing reader fails the test instead: CI must not
+/// pass a check it skipped.
 pub fn decode_with_python(path: &Path) -> Option<serde_json::Value> {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/support/read_mcap.py");
     let out = match Command::new("python3").arg(&script).arg(path).output() {
         Ok(out) => out,
         Err(e) => {
-            eprintln!(
-                "SKIPPED: python3 is not available ({e}); install python3 and `pip install mcap zstandard`"
-            );
-            return None;
+            return skip_reader(&format!(
+                "python3 is not available ({e}); install python3 and `pip install mcap zstandard lz4`"
+            ));
         }
     };
     if out.status.code() == Some(3) {
-        eprintln!(
-            "SKIPPED: the Python `mcap` package is missing; run `python3 -m pip install mcap zstandard lz4`"
+        return skip_reader(
+            "the Python `mcap` package is missing; run `python3 -m pip install mcap zstandard lz4`",
         );
-        return None;
     }
     assert!(
         out.status.success(),
@@ -181,4 +181,19 @@ pub fn decode_with_python(path: &Path) -> Option<serde_json::Value> {
         String::from_utf8_lossy(&out.stderr)
     );
     Some(serde_json::from_slice(&out.stdout).expect("the reader prints JSON"))
+}
+
+/// True when the environment says this is a CI run (`CI=true` or `CI=1`).
+pub fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| v == "true" || v == "1")
+}
+
+/// Says why the independent MCAP reader is skipped; panics under CI.
+fn skip_reader(reason: &str) -> Option<serde_json::Value> {
+    assert!(
+        !in_ci(),
+        "{reason} (CI=true: a skipped check fails the run)"
+    );
+    eprintln!("SKIPPED: {reason}");
+    None
 }
