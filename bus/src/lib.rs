@@ -32,6 +32,7 @@
 
 pub mod connect;
 pub mod events;
+pub mod exit;
 pub mod payload;
 pub mod process;
 pub mod runtime;

@@ -146,8 +146,14 @@ impl Proc {
 
     /// Waits up to `timeout` and asserts a zero exit status, with the log on failure.
     pub fn expect_success(&mut self, timeout: Duration) {
+        self.expect_exit_code(0, timeout);
+    }
+
+    /// Waits up to `timeout` and asserts the exit code `code` (`esail_bus::exit`), with the
+    /// log on failure.
+    pub fn expect_exit_code(&mut self, code: u8, timeout: Duration) {
         match self.wait_timeout(timeout) {
-            Some(status) if status.success() => {}
+            Some(status) if status.code() == Some(i32::from(code)) => {}
             Some(status) => panic!("{} exited with {status}:\n{}", self.name, self.log_text()),
             None => panic!(
                 "{} did not exit within {timeout:?}:\n{}",

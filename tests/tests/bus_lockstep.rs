@@ -212,12 +212,13 @@ fn sigterm_and_sigint_stop_every_process_cleanly_mid_run() {
     h.wait_ready(Duration::from_secs(60));
     h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
     h.collect_while(TIMEOUT, |s: &PlantState| s.header.seq < 50);
+    // Interrupted: exit 130 (esail_bus::exit), after a clean shutdown.
     controller.signal(libc::SIGINT);
-    controller.expect_success(Duration::from_secs(20));
+    controller.expect_exit_code(esail_bus::exit::INTERRUPTED, Duration::from_secs(20));
     plant.signal(libc::SIGTERM);
-    plant.expect_success(Duration::from_secs(20));
+    plant.expect_exit_code(esail_bus::exit::INTERRUPTED, Duration::from_secs(20));
     estimator.signal(libc::SIGTERM);
-    estimator.expect_success(Duration::from_secs(20));
+    estimator.expect_exit_code(esail_bus::exit::INTERRUPTED, Duration::from_secs(20));
     h.assert_cleaned_up();
 }
 

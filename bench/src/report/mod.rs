@@ -36,9 +36,9 @@ impl Verdict {
     /// The process exit code of this verdict.
     pub fn exit_code(self) -> i32 {
         match self {
-            Verdict::Pass => 0,
-            Verdict::Fail => 1,
-            Verdict::Interrupted => 130,
+            Verdict::Pass => i32::from(esail_bus::exit::SUCCESS),
+            Verdict::Fail => i32::from(esail_bus::exit::FAILED),
+            Verdict::Interrupted => i32::from(esail_bus::exit::INTERRUPTED),
         }
     }
 }

@@ -75,7 +75,7 @@ struct CalibrateArgs {
 }
 
 /// Why a command failed: a usage or configuration problem (exit 2) or a failure while running
-/// (exit 1).
+/// (exit 1); the contract of every binary is `esail_bus::exit`.
 #[derive(Debug)]
 pub enum Failure {
     /// Bad scenario, missing binaries, bad arguments.
@@ -190,11 +190,11 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(Failure::Config(e)) => {
             eprintln!("error: {e:#}");
-            2
+            i32::from(esail_bus::exit::BAD_INPUT)
         }
         Err(Failure::Run(e)) => {
             eprintln!("error: {e:#}");
-            1
+            i32::from(esail_bus::exit::FAILED)
         }
     };
     ExitCode::from(code as u8)

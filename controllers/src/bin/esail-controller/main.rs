@@ -7,6 +7,7 @@
 use anyhow::Context;
 use clap::Parser;
 use esail_bus::connect::{Bus, Join, Role};
+use esail_bus::exit::BadInputExt;
 use esail_bus::runtime::install_termination_handler;
 use esail_bus::serve::{ControllerStage, Echo, ServeOptions, serve};
 use esail_controllers::{ControlLaw, LawConfig, LawResponder, Setpoint, law_by_name};
@@ -58,13 +59,7 @@ struct Args {
 fn main() -> std::process::ExitCode {
     install_termination_handler();
     set_log_level_from_env_or(LogLevel::Error);
-    match run(Args::parse()) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("esail-controller: error: {e:#}");
-            std::process::ExitCode::FAILURE
-        }
-    }
+    esail_bus::exit::finish("esail-controller", run(Args::parse()))
 }
 
 fn setpoint_from(args: &Args) -> Setpoint {
@@ -97,7 +92,7 @@ fn law_from(args: &Args) -> anyhow::Result<Option<Box<dyn ControlLaw>>> {
 }
 
 fn run(args: Args) -> anyhow::Result<()> {
-    let law = law_from(&args)?;
+    let law = law_from(&args).bad_input()?;
     let setpoint = setpoint_from(&args);
     for warning in esail_bus::runtime::apply_realtime(args.fifo, args.cpu, false).warnings {
         eprintln!("esail-controller: warning: {warning}");

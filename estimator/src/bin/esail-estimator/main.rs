@@ -5,6 +5,7 @@
 use anyhow::Context;
 use clap::Parser;
 use esail_bus::connect::{Bus, Join, Role};
+use esail_bus::exit::BadInputExt;
 use esail_bus::runtime::install_termination_handler;
 use esail_bus::serve::{Echo, EstimatorStage, ServeOptions, serve};
 use esail_estimator::{Estimator, EstimatorConfig, Method};
@@ -60,16 +61,12 @@ fn parse_method(text: &str) -> Result<Method, String> {
 fn main() -> std::process::ExitCode {
     install_termination_handler();
     set_log_level_from_env_or(LogLevel::Error);
-    match run(Args::parse()) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("esail-estimator: error: {e:#}");
-            std::process::ExitCode::FAILURE
-        }
-    }
+    esail_bus::exit::finish("esail-estimator", run(Args::parse()))
 }
 
-fn run(args: Args) -> anyhow::Result<()> {
+/// The estimator the arguments ask for (`None` with `--echo`); every error here is the
+/// user's input (exit 2).
+fn estimator_from(args: &Args) -> anyhow::Result<Option<Estimator>> {
     anyhow::ensure!(
         args.units.len() == 3,
         "--units takes three remote units, e.g. 1,5,9; got {:?}",
@@ -80,7 +77,7 @@ fn run(args: Args) -> anyhow::Result<()> {
         anyhow::ensure!(unit >= 1, "--units are 1-based, got {unit}");
         *slot = unit - 1;
     }
-    let estimator = if args.echo {
+    Ok(if args.echo {
         None
     } else {
         let config = EstimatorConfig {
@@ -91,7 +88,11 @@ fn run(args: Args) -> anyhow::Result<()> {
             ..EstimatorConfig::default()
         };
         Some(Estimator::new(config).context("estimator settings")?)
-    };
+    })
+}
+
+fn run(args: Args) -> anyhow::Result<()> {
+    let estimator = estimator_from(&args).bad_input()?;
     for warning in esail_bus::runtime::apply_realtime(args.fifo, args.cpu, false).warnings {
         eprintln!("esail-estimator: warning: {warning}");
     }

@@ -1,6 +1,7 @@
 //! esail-plant: the E-sail plant process. `run` puts the model on the bus (lockstep or
 //! realtime); `simulate` is a batch simulation without IPC; `validate` is the long validation
-//! of the model against physics.md 3.3.
+//! of the model against physics.md 3.3. Exit codes: `esail_bus::exit` (0 success, 1 failed,
+//! 2 bad input, 130 interrupted).
 
 mod run;
 mod simulate;
@@ -33,17 +34,10 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Run(args) => run::run(args),
         Command::Simulate(args) => simulate::simulate(args),
-        Command::Validate(args) => match validate::validate(args) {
-            Ok(true) => Ok(()),
-            Ok(false) => return std::process::ExitCode::FAILURE,
-            Err(e) => Err(e),
-        },
+        Command::Validate(args) => validate::validate(args).and_then(|passed| {
+            anyhow::ensure!(passed, "the validation failed (the checks above)");
+            Ok(())
+        }),
     };
-    match result {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("esail-plant: error: {e:#}");
-            std::process::ExitCode::FAILURE
-        }
-    }
+    esail_bus::exit::finish("esail-plant", result)
 }

@@ -9,10 +9,12 @@ mod loops;
 use anyhow::Context;
 use clap::Args;
 use esail_bus::connect::{Bus, Ipc, Join, Mode, Role, Stream};
+use esail_bus::exit::BadInputExt;
 use esail_bus::process::{Heartbeat, StatusReport, loan_in_place};
 use esail_bus::runtime::{apply_realtime, monotonic_ns};
 use esail_bus::schedule::{TickSchedule, Watchdog};
 use esail_bus::{BenchControl, Command, Phase, PlantState, ProcessKind};
+use esail_plant::SailConfig;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
@@ -155,8 +157,9 @@ impl Ports {
     }
 }
 
-/// Runs the plant on the bus until `--duration-s`, Stop or SIGINT/SIGTERM.
-pub fn run(args: RunArgs) -> anyhow::Result<()> {
+/// The checked arguments: the sail, the tick schedule and the plant with its bookkeeping
+/// (every error here is the user's input: exit 2).
+fn inputs(args: &RunArgs) -> anyhow::Result<(Option<SailConfig>, TickSchedule, ledger::Ledger)> {
     anyhow::ensure!(
         args.rtf.is_finite() && args.rtf > 0.0,
         "--rtf must be > 0, got {}",
@@ -169,7 +172,7 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     );
     let config = match &args.sail {
         Some(path) => Some(
-            esail_plant::SailConfig::from_toml_file(path)
+            SailConfig::from_toml_file(path)
                 .with_context(|| format!("sail file {}", path.display()))?,
         ),
         None => None,
@@ -178,8 +181,15 @@ pub fn run(args: RunArgs) -> anyhow::Result<()> {
     let schedule = TickSchedule::new(dt_s, args.control_hz, args.actuation_delay_ticks)?;
     let watchdog = (args.mode == Mode::Realtime)
         .then(|| Watchdog::new((args.watchdog_s * args.control_hz).ceil().max(1.0) as u64));
-    let mut core = ledger::Ledger::new(config.as_ref(), args.echo, schedule, args.run_id, watchdog)
+    let core = ledger::Ledger::new(config.as_ref(), args.echo, schedule, args.run_id, watchdog)
         .context("building the plant")?;
+    Ok((config, schedule, core))
+}
+
+/// Runs the plant on the bus until `--duration-s`, Stop or SIGINT/SIGTERM.
+pub fn run(args: RunArgs) -> anyhow::Result<()> {
+    let (config, schedule, mut core) = inputs(&args).bad_input()?;
+    let dt_s = config.as_ref().map_or(0.01, |c| c.integrator.dt_s);
     if args.mode == Mode::Realtime || args.fifo.is_some() || args.cpu.is_some() || args.mlock {
         for warning in apply_realtime(args.fifo, args.cpu, args.mlock).warnings {
             eprintln!("esail-plant: warning: {warning}");

@@ -4,6 +4,7 @@
 
 use anyhow::Context;
 use clap::Args;
+use esail_bus::exit::BadInputExt;
 use esail_plant::{ActuatorInput, Diagnostics, Plant, SailConfig};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -144,8 +145,9 @@ fn row(d: &Diagnostics) -> String {
     r
 }
 
-/// Run the batch simulation.
-pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
+/// The checked arguments: the sail and its plant, with the plant's setup time, s (every error
+/// here is the user's input: exit 2).
+fn inputs(args: &SimulateArgs) -> anyhow::Result<(SailConfig, Plant, f64)> {
     anyhow::ensure!(
         args.duration_s.is_finite() && args.duration_s > 0.0,
         "--duration-s must be a positive number of seconds, got {}",
@@ -157,18 +159,23 @@ pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
         args.every_s
     );
     let cfg = SailConfig::from_toml_file(&args.config)?;
+    let built = Instant::now();
+    let plant = Plant::new(&cfg).with_context(|| format!("sail {}", args.config.display()))?;
+    for warning in plant.warnings() {
+        eprintln!("esail-plant: warning: {warning}");
+    }
+    Ok((cfg, plant, built.elapsed().as_secs_f64()))
+}
+
+/// Run the batch simulation.
+pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
+    let (cfg, mut plant, setup_s) = inputs(&args).bad_input()?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
     let csv_path = args.out.join("timeseries.csv");
     let csv = std::fs::File::create(&csv_path)
         .with_context(|| format!("cannot create {}", csv_path.display()))?;
     let mut csv = std::io::BufWriter::new(csv);
-    let built = Instant::now();
-    let mut plant = Plant::new(&cfg).with_context(|| format!("sail {}", args.config.display()))?;
-    for warning in plant.warnings() {
-        eprintln!("esail-plant: warning: {warning}");
-    }
-    let setup_s = built.elapsed().as_secs_f64();
     let input = ActuatorInput::safe(&cfg);
     let dt = plant.dt_s();
     let total = ((args.duration_s / dt).round() as u64).max(1);

@@ -3,6 +3,7 @@
 //! Prints every check with its measured value and bound; fails if any check fails.
 
 use clap::Args;
+use esail_bus::exit::BadInputExt;
 use esail_plant::SailConfig;
 use esail_plant::validation::{self, bounds};
 use std::path::PathBuf;
@@ -40,17 +41,22 @@ impl Report {
     }
 }
 
-/// Run every check; Ok(true) when all pass.
-pub fn validate(args: ValidateArgs) -> anyhow::Result<bool> {
+/// The checked arguments: the sail (every error here is the user's input: exit 2).
+fn inputs(args: &ValidateArgs) -> anyhow::Result<SailConfig> {
     anyhow::ensure!(
         args.duration_s.is_finite() && args.duration_s >= 3600.0,
         "--duration-s must be at least 3600 s (two coning periods), got {}",
         args.duration_s
     );
-    let cfg = match &args.config {
+    Ok(match &args.config {
         Some(path) => SailConfig::from_toml_file(path)?,
         None => SailConfig::default(),
-    };
+    })
+}
+
+/// Run every check; Ok(true) when all pass.
+pub fn validate(args: ValidateArgs) -> anyhow::Result<bool> {
+    let cfg = inputs(&args).bad_input()?;
     let mut report = Report { failures: 0 };
     let started = Instant::now();
     println!("force per unit length at 1 au, u = 400 km/s, V = 20 kV, r_w = 3.69e-5 m");
