@@ -32,6 +32,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod files;
 pub mod metrics;
 pub mod plots;
 pub mod record;

@@ -166,11 +166,11 @@ fn calibrate_command(a: CalibrateArgs) -> Result<i32, Failure> {
     if let Some(path) = a.out {
         let json =
             serde_json::json!({"environment": env, "floor": esail_bench::report::nest(&values)});
-        std::fs::write(
+        esail_bench::files::write_atomic(
             &path,
             serde_json::to_string_pretty(&json).unwrap_or_default(),
         )
-        .map_err(|e| Failure::Run(e.into()))?;
+        .map_err(Failure::Run)?;
         println!("written: {}", path.display());
     }
     Ok(0)

@@ -88,7 +88,7 @@ fn materialize(s: &Scenario, out: &Path) -> anyhow::Result<(PathBuf, Option<Path
         SailSource::File(p) => p.clone(),
         SailSource::Inline(table) => {
             let p = out.join("sail.toml");
-            std::fs::write(&p, toml::to_string(table)?)?;
+            esail_bench::files::write_atomic(&p, toml::to_string(table)?)?;
             p
         }
     };
@@ -98,7 +98,7 @@ fn materialize(s: &Scenario, out: &Path) -> anyhow::Result<(PathBuf, Option<Path
         Some(_) => {
             let (text, _) = s.law_config_text()?.context("inline law config")?;
             let p = out.join("law.toml");
-            std::fs::write(&p, text)?;
+            esail_bench::files::write_atomic(&p, text)?;
             Some(p)
         }
     };
@@ -227,7 +227,9 @@ fn drive(
             .map(|w| Metrics::new(params.clone(), Some(w))),
     );
     let recorder = if scenario.record.enabled {
-        let file = std::fs::File::create(out.join("run.mcap"))?;
+        let path = out.join("run.mcap");
+        let file =
+            std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
         let mut options = RecorderOptions::lossless();
         options.lossless = scenario.mode == TimingMode::Lockstep;
         for (k, v) in [

@@ -3,6 +3,7 @@
 
 use super::session::{Ending, Session};
 use crate::calibrate::Floor;
+use esail_bench::files::write_atomic;
 use esail_bench::metrics::MetricValues;
 use esail_bench::plots::render_all;
 use esail_bench::record::RecordMessage;
@@ -104,11 +105,16 @@ pub fn finish(f: Finish<'_>) -> anyhow::Result<i32> {
         r.record(RecordMessage::Metrics(Value::Object(flat)));
     }
     let record_summary = recorder.map(|r| r.finish()).transpose();
-    let messages = match &record_summary {
+    // Every output that could not be written, each naming its file.
+    let mut failures: Vec<anyhow::Error> = Vec::new();
+    let messages = match record_summary {
         Ok(Some(s)) => Some(s.messages as f64),
         Ok(None) => None,
         Err(e) => {
-            notes.push(format!("the MCAP recorder failed: {e}"));
+            let e = anyhow::Error::new(e)
+                .context(format!("writing {}", out.join("run.mcap").display()));
+            notes.push(format!("the MCAP recorder failed: {e:#}"));
+            failures.push(e);
             None
         }
     };
@@ -126,12 +132,19 @@ pub fn finish(f: Finish<'_>) -> anyhow::Result<i32> {
         metrics: values,
         assertions,
     };
-    std::fs::write(
-        out.join("report.json"),
-        serde_json::to_string_pretty(&report.to_json())?,
-    )?;
-    let plots_dir = out.join("plots");
-    std::fs::create_dir_all(&plots_dir)?;
+    // The verdict and the summary reach stdout whatever happens to the files.
+    let summary = report.summary_text();
+    print!("{summary}");
+    println!("  output   {}", out.display());
+    let report_json = serde_json::to_string_pretty(&report.to_json())?;
+    for (name, text) in [
+        ("report.json", report_json.as_str()),
+        ("summary.txt", &summary),
+    ] {
+        if let Err(e) = write_atomic(&out.join(name), text) {
+            failures.push(e);
+        }
+    }
     let floor_timing = floor.as_ref().and_then(|f| f.echo.as_ref());
     let floor_timer = floor.as_ref().map(|f| &f.timer_lateness);
     match render_all(
@@ -141,15 +154,30 @@ pub fn finish(f: Finish<'_>) -> anyhow::Result<i32> {
         floor_timer,
     ) {
         Ok(plots) => {
-            for (name, svg) in plots {
-                std::fs::write(plots_dir.join(name), svg)?;
+            let plots_dir = out.join("plots");
+            match std::fs::create_dir_all(&plots_dir) {
+                Ok(()) => {
+                    for (name, svg) in plots {
+                        if let Err(e) = write_atomic(&plots_dir.join(name), svg) {
+                            failures.push(e);
+                        }
+                    }
+                }
+                Err(e) => failures.push(
+                    anyhow::Error::new(e).context(format!("creating {}", plots_dir.display())),
+                ),
             }
         }
         Err(e) => eprintln!("esail-bench: warning: {e}"),
     }
-    let summary = report.summary_text();
-    std::fs::write(out.join("summary.txt"), &summary)?;
-    print!("{summary}");
-    println!("  output   {}", out.display());
-    Ok(verdict.exit_code())
+    if failures.is_empty() {
+        return Ok(verdict.exit_code());
+    }
+    // A run whose outputs are lost failed, whatever its verdict said.
+    let list: Vec<String> = failures.iter().map(|e| format!("{e:#}")).collect();
+    anyhow::bail!(
+        "{} output(s) not written (the verdict above stands, its files do not):\n  {}",
+        list.len(),
+        list.join("\n  ")
+    )
 }
