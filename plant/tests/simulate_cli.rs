@@ -93,7 +93,8 @@ fn simulate_refuses_a_bad_config_naming_file_and_key() {
         .arg(dir.path().join("out"))
         .output()
         .unwrap();
-    assert!(!out.status.success());
+    // Bad input: exit 2 (the exit-code contract, esail_bus::exit).
+    assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("bad.toml") && err.contains("main-tether.length-m") && err.contains("> 0"),
@@ -116,7 +117,7 @@ fn simulate_refuses_a_bad_duration() {
         .arg(dir.path())
         .output()
         .unwrap();
-    assert!(!out.status.success());
+    assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--duration-s"));
 }
 
