@@ -40,6 +40,10 @@ pub const FLOOR_HIST_GROUPS: &[&str] = &[
     "timing.floor.hop.estimator_to_controller_us",
     "timing.floor.hop.controller_compute_us",
     "timing.floor.hop.controller_to_plant_us",
+    "timing.floor.raw.loop_latency_us",
+    "timing.floor.raw.hop.plant_to_estimator_us",
+    "timing.floor.raw.hop.estimator_to_controller_us",
+    "timing.floor.raw.hop.controller_to_plant_us",
 ];
 
 /// Every metric that is not a histogram statistic.
@@ -50,10 +54,15 @@ pub const SCALARS: &[&str] = &[
     "run.rtf_achieved",
     "run.control_ticks",
     "run.restarts",
+    "run.startup_s",
+    "run.calibration_s",
     // timing ratios to the floor
     "timing.ratio.tick_lateness_p99",
     "timing.ratio.loop_latency_p50",
     "timing.ratio.loop_latency_p99",
+    "timing.ratio.loop_latency_raw_p50",
+    "timing.ratio.loop_latency_raw_p99",
+    "timing.ratio.echo_raw_p50",
     // timing counters
     "timing.command_age_ticks.mean",
     "timing.command_age_ticks.max",
@@ -99,6 +108,7 @@ pub const SCALARS: &[&str] = &[
     "control.clock_angle_error_deg",
     "control.clock_angle_error_max_deg",
     "control.spin_rate_error_rad_s",
+    "control.spin_rate_error_max_rad_s",
     "control.settling_time_s",
     "control.spin_rate_settling_time_s",
     "control.overshoot_deg",
