@@ -202,10 +202,16 @@ fn realtime_run_without_misses_matches_the_in_process_loop() {
     let mut controller = h.controller(0, &["--law", "spin-rate"]);
     h.wait_ready(Duration::from_secs(60));
     h.send(ControlKind::Start, 0.0, 0, [0.0; 4]);
-    // Per state: its seq, its digest and the deadline misses before it.
+    // Per state: its seq, its digest, the deadline misses before it and the command in force
+    // for its tick's steps (`source.state_seq`).
     let mut got = Vec::new();
     h.collect_until_finished(TIMEOUT, |s| {
-        got.push((s.header.seq, physics_digest(s), s.counters.deadline_misses));
+        got.push((
+            s.header.seq,
+            physics_digest(s),
+            s.counters.deadline_misses,
+            s.active_command_state_seq,
+        ));
     });
     h.send(ControlKind::Stop, 0.0, 0, [0.0; 4]);
     for p in [&mut plant, &mut estimator, &mut controller] {
@@ -213,18 +219,23 @@ fn realtime_run_without_misses_matches_the_in_process_loop() {
     }
     let ticks = (DURATION_S * 10.0) as u64;
     assert_eq!(got.last().map(|g| g.0), Some(ticks));
-    // A miss at tick j holds the previous command through tick j, so the states up to the
-    // first one counting a miss must equal lockstep's; with no miss, all of them.
+    // A miss at tick j holds the previous command through tick j, and so does a lost answer
+    // (a newer one arriving in time hides it from the miss count): the states up to the
+    // first tick that counted a miss or ran a command other than the answer to its state
+    // minus two ticks must equal lockstep's; with neither, all of them.
     let mut compared = 0;
-    for (seq, digest, misses) in &got {
+    for (seq, digest, misses, active) in &got {
         if *misses > 0 {
             break;
         }
         assert_eq!(
             *digest, expected[*seq as usize],
-            "state {seq} differs from lockstep (no deadline missed before it)"
+            "state {seq} differs from lockstep (every command before it applied on time)"
         );
         compared += 1;
+        if *seq >= 2 && *active != seq - 2 {
+            break;
+        }
     }
     let misses = got.last().map_or(0, |g| g.2);
     eprintln!(
