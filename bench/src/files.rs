@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 /// Writes `contents` to `path` through a temporary file in the same folder
 /// (`.<name>.tmp-<pid>`), flushed to disk, then renamed. On any error the temporary file is
-/// removed, `path` is left as it was, and the error reads "writing <path>: <cause>".
+/// removed, `path` is left as it was, and the error reads `writing <path>: <cause>`.
 pub fn write_atomic(path: &Path, contents: impl AsRef<[u8]>) -> anyhow::Result<()> {
     let tmp = temporary_name(path);
     let written = (|| {

@@ -25,7 +25,7 @@ pub const BAD_INPUT: u8 = 2;
 pub const INTERRUPTED: u8 = 130;
 
 /// Marks an error as caused by the user's input: [`finish`] exits [`BAD_INPUT`] for it.
-/// Attached as an `anyhow` context, it reads "invalid input: <the error>".
+/// Attached as an `anyhow` context, it reads `invalid input: ` before the error.
 #[derive(Debug, Clone, Copy)]
 pub struct BadInput;
 
