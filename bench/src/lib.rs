@@ -33,6 +33,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod files;
 pub mod margin;
 pub mod metrics;
 pub mod plots;

@@ -107,7 +107,7 @@ struct CalibrateArgs {
 }
 
 /// Why a command failed: a usage or configuration problem (exit 2) or a failure while running
-/// (exit 1).
+/// (exit 1); the contract of every binary is `esail_bus::exit`.
 #[derive(Debug)]
 pub enum Failure {
     /// Bad scenario, missing binaries, bad arguments.
@@ -198,11 +198,11 @@ fn calibrate_command(a: CalibrateArgs) -> Result<i32, Failure> {
     if let Some(path) = a.out {
         let json =
             serde_json::json!({"environment": env, "floor": esail_bench::report::nest(&values)});
-        std::fs::write(
+        esail_bench::files::write_atomic(
             &path,
             serde_json::to_string_pretty(&json).unwrap_or_default(),
         )
-        .map_err(|e| Failure::Run(e.into()))?;
+        .map_err(Failure::Run)?;
         println!("written: {}", path.display());
     }
     Ok(0)
@@ -228,11 +228,11 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(Failure::Config(e)) => {
             eprintln!("error: {e:#}");
-            2
+            i32::from(esail_bus::exit::BAD_INPUT)
         }
         Err(Failure::Run(e)) => {
             eprintln!("error: {e:#}");
-            1
+            i32::from(esail_bus::exit::FAILED)
         }
     };
     ExitCode::from(code as u8)
