@@ -1,5 +1,5 @@
 //! `esail-bench margin` against an answer known without the bench: the delay margin of the
-//! spin-rate loop on the reduced-order disc (configs/sails/reduced-spin-margin.toml), whose
+//! spin-rate loop (as `actuation-delay-ticks` and as a `delay` timing fault on each stream) on the reduced-order disc (configs/sails/reduced-spin-margin.toml), whose
 //! error obeys e[k+1] = e[k] − g e[k−D] with g = h N L k_t / I_z, asymptotically stable exactly
 //! when 0 < g < 2 cos(Dπ/(2D+1)) (Levin & May 1976); and its refusals of bad input.
 
