@@ -263,6 +263,36 @@ impl<In, Out, R: Responder<In, Out>> Responder<In, Out> for AnswerOnly<R> {
     }
 }
 
+impl AnswerOnly<()> {
+    /// The inputs to answer from an `--answer-only FILE` flag (`None`: no flag, answer all);
+    /// the error names the file.
+    pub fn read_list(
+        path: Option<&std::path::Path>,
+    ) -> Result<Option<std::collections::BTreeSet<u64>>, String> {
+        let Some(path) = path else { return Ok(None) };
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("reading --answer-only {}: {e}", path.display()))?;
+        AnswerOnly::<()>::parse_list(&text)
+            .map(Some)
+            .map_err(|e| format!("--answer-only {}: {e}", path.display()))
+    }
+}
+
+/// [`serve`] with default options, answering only `only` when given ([`AnswerOnly`]): the
+/// estimator's and the controller's process loop.
+pub fn serve_answering<S: Stage, R: Responder<S::In, S::Out>>(
+    bus: &Bus,
+    stage: S,
+    mut responder: R,
+    only: Option<std::collections::BTreeSet<u64>>,
+) -> Result<ServeOutcome, ServeError> {
+    let options = ServeOptions::default();
+    match only {
+        Some(seqs) => serve(bus, stage, &mut AnswerOnly::new(responder, seqs), options),
+        None => serve(bus, stage, &mut responder, options),
+    }
+}
+
 /// The no-work relay (`--echo`): answers each input at once with an empty output.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Echo;

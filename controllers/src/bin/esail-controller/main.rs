@@ -9,14 +9,9 @@ use clap::Parser;
 use esail_bus::connect::{Bus, Join, Role};
 use esail_bus::exit::BadInputExt;
 use esail_bus::runtime::install_termination_handler;
-use esail_bus::serve::{
-    AnswerOnly, ControllerStage, Echo, Responder, ServeError, ServeOptions, ServeOutcome, serve,
-};
-use esail_bus::{Command, Estimate};
+use esail_bus::serve::{AnswerOnly, ControllerStage, Echo, serve_answering};
 use esail_controllers::{ControlLaw, LawConfig, LawResponder, Setpoint, law_by_name};
 use iceoryx2::prelude::{LogLevel, set_log_level_from_env_or};
-use std::collections::BTreeSet;
-use std::path::Path;
 use std::path::PathBuf;
 
 /// The controller process of esail-bench.
@@ -101,44 +96,22 @@ fn law_from(args: &Args) -> anyhow::Result<Option<Box<dyn ControlLaw>>> {
     Ok(Some(law_by_name(&args.law, &config)?))
 }
 
-/// The estimates to answer (`--answer-only`), `None` for all.
-fn answer_list(path: Option<&Path>) -> anyhow::Result<Option<BTreeSet<u64>>> {
-    let Some(path) = path else { return Ok(None) };
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("reading --answer-only {}", path.display()))?;
-    let seqs = AnswerOnly::<Echo>::parse_list(&text)
-        .map_err(|e| anyhow::anyhow!("--answer-only {}: {e}", path.display()))?;
-    Ok(Some(seqs))
-}
-
-fn serve_answering<R: Responder<Estimate, Command>>(
-    bus: &Bus,
-    mut responder: R,
-    only: Option<BTreeSet<u64>>,
-) -> Result<ServeOutcome, ServeError> {
-    let options = ServeOptions::default();
-    match only {
-        Some(seqs) => serve(
-            bus,
-            ControllerStage,
-            &mut AnswerOnly::new(responder, seqs),
-            options,
-        ),
-        None => serve(bus, ControllerStage, &mut responder, options),
-    }
-}
-
 fn run(args: Args) -> anyhow::Result<()> {
     let law = law_from(&args).bad_input()?;
     let setpoint = setpoint_from(&args);
     for warning in esail_bus::runtime::apply_realtime(args.fifo, args.cpu, false).warnings {
         eprintln!("esail-controller: warning: {warning}");
     }
-    let only = answer_list(args.answer_only.as_deref())?;
+    let only = AnswerOnly::read_list(args.answer_only.as_deref()).map_err(anyhow::Error::msg)?;
     let bus = Bus::open(&args.prefix, Role::Controller, Join::existing())?;
     let outcome = match law {
-        Some(law) => serve_answering(&bus, LawResponder::new(law, setpoint), only),
-        None => serve_answering(&bus, Echo, only),
+        Some(law) => serve_answering(
+            &bus,
+            ControllerStage,
+            LawResponder::new(law, setpoint),
+            only,
+        ),
+        None => serve_answering(&bus, ControllerStage, Echo, only),
     }?;
     eprintln!(
         "esail-controller: {} commands, {} estimates lost",

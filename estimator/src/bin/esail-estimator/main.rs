@@ -7,14 +7,10 @@ use clap::Parser;
 use esail_bus::connect::{Bus, Join, Role};
 use esail_bus::exit::BadInputExt;
 use esail_bus::runtime::install_termination_handler;
-use esail_bus::serve::{
-    AnswerOnly, Echo, EstimatorStage, Responder, ServeError, ServeOptions, ServeOutcome, serve,
-};
-use esail_bus::{Estimate, PlantState};
+use esail_bus::serve::{AnswerOnly, Echo, EstimatorStage, serve_answering};
 use esail_estimator::{Estimator, EstimatorConfig, Method};
 use iceoryx2::prelude::{LogLevel, set_log_level_from_env_or};
-use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The geometric spin-vector estimator process of esail-bench.
 #[derive(Debug, Parser)]
@@ -74,33 +70,6 @@ fn main() -> std::process::ExitCode {
     esail_bus::exit::finish("esail-estimator", run(Args::parse()))
 }
 
-/// The states to answer (`--answer-only`), `None` for all.
-fn answer_list(path: Option<&Path>) -> anyhow::Result<Option<BTreeSet<u64>>> {
-    let Some(path) = path else { return Ok(None) };
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("reading --answer-only {}", path.display()))?;
-    let seqs = AnswerOnly::<Echo>::parse_list(&text)
-        .map_err(|e| anyhow::anyhow!("--answer-only {}: {e}", path.display()))?;
-    Ok(Some(seqs))
-}
-
-fn serve_answering<R: Responder<PlantState, Estimate>>(
-    bus: &Bus,
-    mut responder: R,
-    only: Option<BTreeSet<u64>>,
-) -> Result<ServeOutcome, ServeError> {
-    let options = ServeOptions::default();
-    match only {
-        Some(seqs) => serve(
-            bus,
-            EstimatorStage,
-            &mut AnswerOnly::new(responder, seqs),
-            options,
-        ),
-        None => serve(bus, EstimatorStage, &mut responder, options),
-    }
-}
-
 /// The estimator the arguments ask for (`None` with `--echo`); every error here is the
 /// user's input (exit 2).
 fn estimator_from(args: &Args) -> anyhow::Result<Option<Estimator>> {
@@ -133,11 +102,11 @@ fn run(args: Args) -> anyhow::Result<()> {
     for warning in esail_bus::runtime::apply_realtime(args.fifo, args.cpu, false).warnings {
         eprintln!("esail-estimator: warning: {warning}");
     }
-    let only = answer_list(args.answer_only.as_deref())?;
+    let only = AnswerOnly::read_list(args.answer_only.as_deref()).map_err(anyhow::Error::msg)?;
     let bus = Bus::open(&args.prefix, Role::Estimator, Join::existing())?;
     let outcome = match estimator {
-        Some(estimator) => serve_answering(&bus, estimator, only),
-        None => serve_answering(&bus, Echo, only),
+        Some(estimator) => serve_answering(&bus, EstimatorStage, estimator, only),
+        None => serve_answering(&bus, EstimatorStage, Echo, only),
     }?;
     eprintln!(
         "esail-estimator: {} estimates, {} states lost",
