@@ -174,24 +174,7 @@ fn on_crash_restart_restarts_the_python_controller_and_control_resumes() {
             small_sail()
         ),
     );
-    let out = dir.path().join("out");
-    let p = prefix("pyr");
-    let run = run_scenario(&scenario, &out, &p);
-    let report = report(&out);
-    let notes = report["run"]["notes"].to_string();
-    assert_eq!(
-        run.status.code(),
-        Some(0),
-        "{notes}\n{}\n{}",
-        report["assertions"],
-        text(&run)
-    );
-    assert!(
-        notes.contains("crash") && notes.contains("restart"),
-        "{notes}"
-    );
-    assert!(dir.path().join("crashed-once").exists());
-    assert_nothing_left(&p);
+    assert_restarted_after_one_crash(&scenario, dir.path(), "pyr");
 }
 
 #[test]

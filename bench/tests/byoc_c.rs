@@ -115,24 +115,7 @@ fn on_crash_restart_restarts_the_c_controller_and_control_resumes() {
          [[assert]]\nmetric = \"commands.received\"\nmin = 400\nwindow-s = [50, 100]\n\
          [[assert]]\nmetric = \"timing.watchdog_active_s\"\nmax = 5\nwindow-s = [50, 100]\n",
     );
-    let out = dir.path().join("out");
-    let p = prefix("cxr");
-    let run = run_scenario(&scenario, &out, &p);
-    let report = report(&out);
-    let notes = report["run"]["notes"].to_string();
-    assert_eq!(
-        run.status.code(),
-        Some(0),
-        "{notes}\n{}\n{}",
-        report["assertions"],
-        text(&run)
-    );
-    assert!(
-        notes.contains("crash") && notes.contains("restart"),
-        "{notes}"
-    );
-    assert!(dir.path().join("crashed-once").exists());
-    assert_nothing_left(&p);
+    assert_restarted_after_one_crash(&scenario, dir.path(), "cxr");
 }
 
 #[test]

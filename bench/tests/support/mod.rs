@@ -38,6 +38,30 @@ pub fn text(out: &Output) -> String {
     )
 }
 
+/// Runs `scenario` (an `on-crash = "restart"` run of a controller that crashes once, leaving
+/// `crashed-once` in `dir`) under prefix `tag` and asserts that it passed, that its notes tell
+/// of the crash and the restart, and that nothing of the run is left.
+pub fn assert_restarted_after_one_crash(scenario: &Path, dir: &Path, tag: &str) {
+    let out = dir.join("out");
+    let p = prefix(tag);
+    let run = run_scenario(scenario, &out, &p);
+    let report = report(&out);
+    let notes = report["run"]["notes"].to_string();
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{notes}\n{}\n{}",
+        report["assertions"],
+        text(&run)
+    );
+    assert!(
+        notes.contains("crash") && notes.contains("restart"),
+        "{notes}"
+    );
+    assert!(dir.join("crashed-once").exists());
+    assert_nothing_left(&p);
+}
+
 /// The JSON messages of `topic` (e.g. `/state`) in the MCAP file, in order.
 pub fn topic_records(mcap_file: &Path, topic: &str) -> Vec<serde_json::Value> {
     let bytes = std::fs::read(mcap_file).unwrap();
