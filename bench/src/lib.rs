@@ -12,9 +12,11 @@
 //! | [`plots`] | SVG plots (plotters; no system fonts needed) |
 //! | [`sweep`] | parameter sweeps: keys set by dotted path, the plan, the table of results |
 //! | [`margin`] | the margin search: bracketing and bisection of one fault's magnitude |
+//! | [`replay`] | reading a record back, what a replay needs, the bit-for-bit comparison |
+//! | [`diff`] | the comparison of two runs (`esail-bench diff`, `diff.json`) |
 //!
 //! The `esail-bench` binary wires it to the processes: `check`, `run`, `calibrate`, `validate`,
-//! `sweep`, `margin`, `budget`, `traj design` (trajectory plots: [`plots::trajectory`]).
+//! `sweep`, `margin`, `budget`, `replay`, `diff`, `traj design` (trajectory plots: [`plots::trajectory`]).
 //!
 //! ```
 //! use esail_bench::metrics::{Metrics, MetricsParams, truth::synthetic_state};
@@ -33,6 +35,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod diff;
 pub mod files;
 pub mod margin;
 pub mod metrics;

@@ -216,7 +216,7 @@ impl ReplayPlan {
 }
 
 /// The first place two records differ.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Divergence {
     /// Control tick (the state sequence number the message belongs to).
     pub tick: u64,

@@ -8,6 +8,7 @@
 //! assert!(plots.iter().all(|(_, svg)| svg.starts_with("<svg")));
 //! ```
 
+pub mod diff;
 mod history;
 pub mod sweep;
 pub mod trajectory;

@@ -5,6 +5,7 @@ mod calibrate;
 mod child_run;
 mod children;
 mod cpu_hog;
+mod diff;
 mod environment;
 mod margin;
 mod point;
@@ -28,6 +29,8 @@ use std::process::ExitCode;
     after_help = "Examples:\n  \
     esail-bench run configs/scenarios/quickstart.toml\n  \
     esail-bench replay out/quickstart-1766000000/run.mcap\n  \
+    esail-bench replay out/night/run.mcap --law-config my-gains.toml --out out/night-gains\n  \
+    esail-bench diff out/night out/night-gains\n  \
     esail-bench check configs/scenarios/*.toml\n  \
     esail-bench calibrate --duration-s 10\n  \
     esail-bench validate                 # every fast scenario, a table of verdicts\n  \
@@ -48,6 +51,9 @@ enum Command {
     /// Run a recorded run again in lockstep with its recorded timing forced and check that
     /// every state, estimate and command is bit-identical (docs/replay.md).
     Replay(replay::ReplayArgs),
+    /// Compare two runs: metrics side by side, changed assertions, the first divergent tick
+    /// per topic, schedules, key signals, overlay plots (docs/replay.md).
+    Diff(diff::DiffArgs),
     /// Validate scenario files without running them (exit 0 valid, 2 not).
     #[command(after_help = "Example:\n  esail-bench check configs/scenarios/quickstart.toml")]
     Check {
@@ -214,6 +220,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run::run(args),
         Command::Replay(args) => replay::replay(args),
+        Command::Diff(args) => diff::diff(args),
         Command::Check { scenarios } => Ok(check(&scenarios)),
         Command::Calibrate(args) => calibrate_command(args),
         Command::Validate(args) => validate::validate(args),
