@@ -46,7 +46,7 @@ use crate::{ActuationLimits, ActuatorInput, SailConfig, validate_command};
 use esail_bus::faults::{FaultCounters, FaultStream, FaultedStream, Handed, StreamFaults};
 use esail_bus::schedule::{DelayLine, TickSchedule, Watchdog, WatchdogTransition};
 use esail_bus::{BenchControl, Command, CommandTiming, PlantCounters, PlantState};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// The actuator inputs of a model: limits, the safe input, the one in force, and scratch
 /// for validating on receipt.
@@ -89,6 +89,10 @@ struct Forced {
     schedule: AppliedSchedule,
     /// Valid commands received and not yet superseded, by `source.state_seq`.
     received: BTreeMap<u64, Command>,
+    /// `source.state_seq` of rejected commands not yet superseded: a replay against a changed
+    /// controller whose answer the plant refuses holds the command in force there, as a run
+    /// does, instead of waiting for a valid one that never comes.
+    rejected: BTreeSet<u64>,
     /// The tick of the last `activate_due`.
     tick: u64,
 }
@@ -148,6 +152,7 @@ impl CommandLedger {
         self.forced = Some(Forced {
             schedule,
             received: BTreeMap::new(),
+            rejected: BTreeSet::new(),
             tick: 0,
         });
     }
@@ -165,7 +170,9 @@ impl CommandLedger {
             None => self.answered(tick),
             Some(f) => match f.applied(tick) {
                 Applied::Command(seq) => {
-                    self.active_state_seq == seq || f.received.contains_key(&seq)
+                    self.active_state_seq == seq
+                        || f.received.contains_key(&seq)
+                        || f.rejected.contains(&seq)
                 }
                 Applied::Safe | Applied::End => true,
             },
@@ -284,17 +291,20 @@ impl CommandLedger {
         let late = due < self.next_open_tick;
         self.last_command = CommandTiming::from_command(command, received_ns, late);
         self.note_answered(seq);
-        if command.header.run_id != self.run_id {
-            self.counters.commands_rejected += 1;
-            return;
-        }
-        if let Some(a) = self.actuation.as_mut() {
+        let mut rejected = command.header.run_id != self.run_id;
+        if !rejected && let Some(a) = self.actuation.as_mut() {
             let verdict = validate_command(command, &a.limits, &mut a.scratch);
-            if verdict.rejected.is_some() {
-                self.counters.commands_rejected += 1;
-                return;
+            rejected = verdict.rejected.is_some();
+            if !rejected {
+                self.counters.values_clamped += verdict.clamped_values as u64;
             }
-            self.counters.values_clamped += verdict.clamped_values as u64;
+        }
+        if rejected {
+            self.counters.commands_rejected += 1;
+            if let Some(f) = self.forced.as_mut() {
+                f.rejected.insert(seq);
+            }
+            return;
         }
         if late {
             self.counters.late_commands += 1;
@@ -314,6 +324,10 @@ impl CommandLedger {
     pub fn activate_due(&mut self, tick: u64) {
         if let Some(f) = self.forced.as_mut() {
             f.tick = tick;
+            if let Applied::Command(seq) = f.applied(tick) {
+                // A refused answer holds the command in force until a newer one applies.
+                f.rejected.retain(|&s| s >= seq);
+            }
             if let Applied::Command(seq) = f.applied(tick)
                 && let Some(command) = f.received.remove(&seq)
             {
@@ -484,6 +498,29 @@ mod tests {
         assert!(l.ready_to_step(0));
         l.activate_due(0);
         assert_eq!(l.active_command_state_seq(), 0);
+    }
+
+    #[test]
+    fn forced_schedule_holds_the_command_in_force_where_the_one_it_names_is_rejected() {
+        // A replay against a changed controller: its answer to state 1 is refused.
+        let schedule = AppliedSchedule::parse("0 0 0\n1 0 1\n2 0 2\n3 0 end\n", "t").unwrap();
+        let mut l = ledger(0, None);
+        l.force(schedule);
+        let mut applied = Vec::new();
+        for tick in 0..3 {
+            l.activate_due(tick);
+            let mut c = command_for(tick);
+            if tick == 1 {
+                c.header.run_id = 99;
+            }
+            l.receive(&c, tick);
+            assert!(l.ready_to_step(tick), "tick {tick} waits for nothing");
+            l.activate_due(tick);
+            l.close_tick(tick);
+            applied.push(l.active_command_state_seq());
+        }
+        assert_eq!(applied, [0, 0, 2]);
+        assert_eq!(l.counters.commands_rejected, 1);
     }
 
     #[test]
