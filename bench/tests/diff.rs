@@ -153,7 +153,9 @@ fn a_realtime_run_replayed_with_changed_gains_keeps_its_timing() {
     gains(d);
     // Jitter on the command stream (misses and late commands) and a paused controller (a
     // watchdog trip, the safe input, a stale backlog answered after the resume).
-    let body = "duration-s = 40\nmode = \"realtime\"\nrtf = 10\nactuation-delay-ticks = 1\n\
+    // rtf 4: a realtime run at rtf 10 on a loaded 2-core machine loses states at the bench,
+    // and such a record is (rightly) refused for replay.
+    let body = "duration-s = 40\nmode = \"realtime\"\nrtf = 4\nactuation-delay-ticks = 1\n\
         seed = 5\n[plant]\nwatchdog-s = 1.0\n\
         [[event]]\nat-s = 2\nuntil-s = 30\nkind = \"jitter\"\nstream = \"command\"\n\
         distribution = \"uniform\"\nmin-ms = 0\nmax-ms = 15\n\

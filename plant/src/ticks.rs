@@ -146,8 +146,8 @@ impl CommandLedger {
     /// Forced-schedule mode (a replay): from now on the command applied at each control
     /// tick is the one `schedule` names, whenever it arrived, and the safe input where it
     /// says `safe`; the watchdog flag of each state is the recorded one. Commands are still
-    /// received, validated and counted; the actuation delay and the watchdog no longer decide
-    /// anything. The caller waits for [`ready_to_step`](Self::ready_to_step) before stepping.
+    /// received, validated and counted; the actuation delay, the watchdog and the
+    /// command-stream faults no longer decide anything. The caller waits for [`ready_to_step`](Self::ready_to_step) before stepping.
     pub fn force(&mut self, schedule: AppliedSchedule) {
         self.forced = Some(Forced {
             schedule,
@@ -234,7 +234,9 @@ impl CommandLedger {
     /// validated (rejected ones are dropped, the command in force is held), queued to its
     /// activation tick.
     pub fn receive(&mut self, command: &Command, received_ns: u64) {
-        if self.faults.is_empty() {
+        // Forced: what the faults did is in the schedule already (which command applied
+        // when); holding a command here again would stall the replay waiting for it.
+        if self.faults.is_empty() || self.forced.is_some() {
             self.take(command, received_ns, None);
             return;
         }
@@ -521,6 +523,29 @@ mod tests {
         }
         assert_eq!(applied, [0, 0, 2]);
         assert_eq!(l.counters.commands_rejected, 1);
+    }
+
+    #[test]
+    fn forced_schedule_is_not_held_again_by_the_command_faults_it_recorded() {
+        use esail_bus::faults::{FaultKind, FaultStream, FaultWindow, encode_stream_fault};
+        let schedule = AppliedSchedule::parse("0 0 safe\n1 0 0\n2 0 end\n", "t").unwrap();
+        let mut l = ledger(1, None);
+        let window = FaultWindow {
+            from_s: 0.0,
+            until_s: f64::INFINITY,
+            kind: FaultKind::Delay { delay_ms: 500.0 },
+        };
+        assert!(l.take_fault(&encode_stream_fault(FaultStream::Command, &window, 0)));
+        l.force(schedule);
+        l.activate_due(0);
+        l.receive(&command_for(0), 1);
+        l.close_tick(0);
+        l.activate_due(1);
+        assert!(
+            l.ready_to_step(1),
+            "the command the schedule applies is not held"
+        );
+        assert_eq!(l.active_command_state_seq(), 0);
     }
 
     #[test]

@@ -108,7 +108,7 @@ impl RunDiff {
         );
         let _ = writeln!(
             s,
-            "  {:<26} {:>8} {:>14} {:>9} {:>10} {:>14} {:>14}",
+            "  {:<36} {:>6} {:>14} {:>7} {:>10} {:>14} {:>14}",
             "signal", "unit", "max |B-A|", "tick", "t, s", "A", "B"
         );
         for g in &self.signals {
@@ -118,7 +118,7 @@ impl RunDiff {
             };
             let _ = writeln!(
                 s,
-                "  {:<26} {:>8} {:>14} {:>9} {:>10} {:>14} {:>14}",
+                "  {:<36} {:>6} {:>14} {:>7} {:>10} {:>14} {:>14}",
                 name,
                 g.unit,
                 num(g.max_abs_difference),
@@ -149,24 +149,27 @@ impl RunDiff {
                 num(a.b_value)
             );
         }
-        let rows: Vec<&MetricDiff> = self
-            .metrics
-            .iter()
-            .filter(|m| all_metrics || m.changed)
-            .collect();
+        // The physics and control metrics first; the timing and bookkeeping ones (which any
+        // two realtime runs, or a run and its replay, differ in) only with `all_metrics`.
         let physics_changed = self.changed_metrics().filter(|m| m.physics).count();
+        let other_changed = self.changed_metrics().count() - physics_changed;
         let _ = writeln!(
             s,
-            "\nmetrics: {} changed of {} ({} of them physics and control){}",
+            "\nmetrics: {} changed of {}: {physics_changed} of physics and control, \
+             {other_changed} of timing and bookkeeping{}",
             self.changed_metrics().count(),
             self.metrics.len(),
-            physics_changed,
             if all_metrics {
                 ""
             } else {
-                "; the changed ones:"
+                " (those listed with --all, all in diff.json)"
             }
         );
+        let rows: Vec<&MetricDiff> = self
+            .metrics
+            .iter()
+            .filter(|m| all_metrics || (m.changed && m.physics))
+            .collect();
         if !rows.is_empty() {
             let _ = writeln!(
                 s,
