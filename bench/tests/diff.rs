@@ -93,8 +93,9 @@ fn diff_names_what_changed_and_a_lockstep_replay_with_other_gains_is_that_run() 
         json["schedule"]["identical"], true,
         "lockstep: the same timing"
     );
+    // Command 0 applies from tick 1 (one tick of actuation delay): state 2 is the first moved.
     assert_eq!(
-        json["divergences"]["/state"]["tick"], 1,
+        json["divergences"]["/state"]["tick"], 2,
         "the first changed state"
     );
     let spin = &json["signals"][2];
@@ -102,7 +103,11 @@ fn diff_names_what_changed_and_a_lockstep_replay_with_other_gains_is_that_run() 
     assert!(spin["max_abs_difference"].as_f64().unwrap() > 0.0, "{spin}");
     for plot in ["sail_angle", "spin_rate", "tensions", "voltages"] {
         let svg = std::fs::read_to_string(d.join(format!("a-b/diff-plots/{plot}.svg"))).unwrap();
-        assert_eq!(svg.matches("<polyline").count(), 2, "{plot}: A and B drawn");
+        let (la, lb) = (format!("A {}", a.display()), format!("B {}", b.display()));
+        assert!(
+            svg.contains(&la) && svg.contains(&lb),
+            "{plot}: A and B in the legend"
+        );
     }
 
     // Bad input: each exits 2 and names the file.

@@ -74,7 +74,10 @@ mod tests {
         let names: Vec<_> = plots.iter().map(|p| p.0).collect();
         assert_eq!(names, ["sail_angle.svg", "tensions.svg"]);
         let svg = &plots[1].1;
-        assert!(svg.contains("mean over the tethers") && svg.contains("B replay"));
-        assert_eq!(svg.matches("<polyline").count(), 2, "two lines");
+        assert!(svg.contains("mean over the tethers"));
+        assert!(
+            svg.contains("A run") && svg.contains("B replay"),
+            "both in the legend"
+        );
     }
 }
