@@ -193,6 +193,16 @@ fn a_realtime_run_replayed_with_changed_gains_keeps_its_timing() {
     );
     let json = diff_json(&d.join("same"));
     assert_eq!(json["physics_identical"], true);
+    let asserted = json["assertions"].as_array().unwrap();
+    assert_eq!(
+        asserted.len(),
+        1,
+        "the scenario's assertion, from both reports"
+    );
+    assert_eq!(
+        (&asserted[0]["a_passed"], &asserted[0]["changed"]),
+        (&Value::Bool(true), &Value::Bool(false))
+    );
     let safe = json["schedule"]["a_safe_ticks"].as_u64().unwrap();
     assert!(safe > 20, "the pause ran the safe input: {safe} ticks");
 

@@ -377,15 +377,12 @@ fn assertions_of(
         return list
             .iter()
             .filter_map(|v| {
-                let assertion = Assertion {
-                    metric: v.get("metric")?.as_str()?.to_string(),
-                    min: v.get("min").and_then(Value::as_f64),
-                    max: v.get("max").and_then(Value::as_f64),
-                    window_s: serde_json::from_value(v.get("window_s")?.clone()).ok()?,
-                    why: String::new(),
-                };
-                let value = v.get("value").and_then(Value::as_f64);
-                Some((assertion, value, v.get("passed").and_then(Value::as_bool)))
+                // The report's entry is the assertion flattened with its value and verdict.
+                let mut fields = v.as_object()?.clone();
+                let value = fields.remove("value").and_then(|x| x.as_f64());
+                let passed = fields.remove("passed").and_then(|x| x.as_bool());
+                let assertion: Assertion = serde_json::from_value(Value::Object(fields)).ok()?;
+                Some((assertion, value, passed))
             })
             .collect();
     }
