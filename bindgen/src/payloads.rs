@@ -7,8 +7,8 @@ use crate::reflect::{Described, Layout};
 use esail_bus::connect::{Mode, Payload, StreamSettings, stream_settings};
 use esail_bus::services::ServiceNames;
 use esail_bus::{
-    BenchControl, Command, CommandTiming, ControlKind, Estimate, Header, Phase, PlantCounters,
-    PlantState, ProcessKind, SourceRef, Status,
+    BenchControl, Command, CommandTiming, ControlKind, Estimate, EstimateMethod, Header, Phase,
+    PlantCounters, PlantState, ProcessKind, SourceRef, Status,
 };
 use iceoryx2::prelude::ZeroCopySend;
 
@@ -113,7 +113,10 @@ describe!(Estimate {
     reserved_hub,
     hub_axis,
     hub_angular_velocity_hub_rad_s,
-    nutation_rad
+    nutation_rad,
+    flagged_units,
+    method,
+    reserved_method
 });
 describe!(Command {
     header,
@@ -291,6 +294,7 @@ pub fn model() -> Model {
             wire_enum::<ControlKind>("ControlKind", "BenchControl.kind"),
             wire_enum::<ProcessKind>("ProcessKind", "Status.process"),
             wire_enum::<Phase>("Phase", "Status.phase"),
+            wire_enum::<EstimateMethod>("EstimateMethod", "Estimate.method"),
         ],
         hop_names: esail_bus::HOP_NAMES.to_vec(),
         structs: vec![

@@ -66,7 +66,7 @@ impl SourceRef {
 /// `#[repr(C)]` with fixed arrays: ~100 KiB written in place in shared memory; only the first
 /// `n_main` / `n_nodes` entries are meaningful.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.PlantState.v3")]
+#[type_name("esail.PlantState.v4")]
 #[repr(C)]
 pub struct PlantState {
     /// Header; `seq` counts published states.
@@ -212,7 +212,7 @@ pub struct PlantCounters {
 
 /// The geometric spin-vector estimate computed from one plant state.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.Estimate.v3")]
+#[type_name("esail.Estimate.v4")]
 #[repr(C)]
 pub struct Estimate {
     /// Header; `sim_time_s` and `step` are those of the source state.
@@ -262,6 +262,48 @@ pub struct Estimate {
     /// Nutation: angle between the hub axis and the estimated spin axis `spin_axis`, rad
     /// (0 when `valid` or `hub_rate_valid` is 0).
     pub nutation_rad: f64,
+    /// Remote units the estimator flagged in this estimate and left out of it: bit i for unit
+    /// i + 1 (no reading, or a reading inconsistent with the others' geometry).
+    pub flagged_units: u64,
+    /// How the spin axis of this estimate was found: an [`EstimateMethod`] as u32.
+    pub method: u32,
+    /// Padding, always 0.
+    pub reserved_method: u32,
+}
+
+/// How an [`Estimate`] was found (its `method`): the configured method, or the fallback the
+/// estimator took because of flagged remote units.
+///
+/// Carried on the wire as a `u32`; convert with `TryFrom<u32>`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum EstimateMethod {
+    /// No estimate computed (an echo answer, or before the first).
+    NotEstimated = 0,
+    /// Three-point on the configured units.
+    ThreePoint = 1,
+    /// Plane fit through every unit.
+    PlaneFit = 2,
+    /// Fallback: three-point on another triple of units, none of them flagged.
+    OtherTriple = 3,
+    /// Fallback: plane fit through the units not flagged.
+    PlaneFitWithoutFlagged = 4,
+    /// Fallback: the last valid estimate held (`valid` = 0): too few usable units.
+    Held = 5,
+}
+
+impl EstimateMethod {
+    /// The name in reports and records.
+    pub fn name(self) -> &'static str {
+        match self {
+            EstimateMethod::NotEstimated => "not-estimated",
+            EstimateMethod::ThreePoint => "three-point",
+            EstimateMethod::PlaneFit => "plane-fit",
+            EstimateMethod::OtherTriple => "other-triple",
+            EstimateMethod::PlaneFitWithoutFlagged => "plane-fit-without-flagged",
+            EstimateMethod::Held => "held",
+        }
+    }
 }
 
 /// Bits of [`Command::actuators`]: which actuators the command drives. An actuator whose bit
@@ -277,7 +319,7 @@ pub mod actuators {
 
 /// The controller's command, computed from one estimate.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.Command.v3")]
+#[type_name("esail.Command.v4")]
 #[repr(C)]
 pub struct Command {
     /// Header; `sim_time_s` and `step` are those of the source state.
@@ -345,11 +387,15 @@ pub enum ControlKind {
     /// Main tether `index` severed for good: its element `values[0]` (0 at the hub) removed,
     /// its voltage switched off (the NPFEM models only).
     TetherCut = 11,
+    /// A sensor fault on one remote unit's position as the estimator reads it, for a window
+    /// ([`crate::faults::PositionFault`]): header as [`ControlKind::StreamFault`]; `index` =
+    /// unit (0-based) | fault << 8 (1 bias, 2 dropout); `values[0..3]` the bias, m, S axes.
+    PositionFault = 12,
 }
 
 /// A message from the bench to the processes: start, stop, scenario events, setpoints.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.BenchControl.v3")]
+#[type_name("esail.BenchControl.v4")]
 #[repr(C)]
 pub struct BenchControl {
     /// Header; `sim_time_s` is when the event takes effect.
@@ -398,7 +444,7 @@ pub enum Phase {
 
 /// Heartbeat and status of one process.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.Status.v3")]
+#[type_name("esail.Status.v4")]
 #[repr(C)]
 pub struct Status {
     /// Header; `sim_time_s` is the last simulated time the process handled.
@@ -554,7 +600,16 @@ wire_enum!(ControlKind {
     ClearFaults,
     StreamFault,
     SlowCompute,
-    TetherCut
+    TetherCut,
+    PositionFault
+});
+wire_enum!(EstimateMethod {
+    NotEstimated,
+    ThreePoint,
+    PlaneFit,
+    OtherTriple,
+    PlaneFitWithoutFlagged,
+    Held
 });
 wire_enum!(ProcessKind {
     Plant,

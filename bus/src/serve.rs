@@ -118,6 +118,8 @@ impl Stage for EstimatorStage {
     fn echo(input: &PlantState, out: &mut Estimate) {
         out.n_main = input.n_main;
         out.valid = 0;
+        out.flagged_units = 0;
+        out.method = crate::EstimateMethod::NotEstimated as u32;
     }
 
     fn link(input: &PlantState, out: &mut Estimate, received_ns: u64, compute_ns: u64) {

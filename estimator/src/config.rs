@@ -32,6 +32,11 @@ pub struct EstimatorConfig {
     /// Nominal spin rate Ω₀ used to define ψ = phase of remote unit 1 − Ω₀·t, rad/s.
     /// Default 0.004 (the study's initial spin rate).
     pub nominal_spin_rate_rad_s: f64,
+    /// Threshold of the test that flags a remote unit whose reading is inconsistent with the
+    /// others' geometry, m, before the noise allowance ([`crate::flags`]). Default none: 3e-3
+    /// of the median remote-unit radius (30 m on the 10 km default sail).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flag_threshold_m: Option<f64>,
 }
 
 impl Default for EstimatorConfig {
@@ -42,6 +47,7 @@ impl Default for EstimatorConfig {
             noise_std_m: 0.0,
             seed: 0,
             nominal_spin_rate_rad_s: 0.004,
+            flag_threshold_m: None,
         }
     }
 }
@@ -66,6 +72,12 @@ pub enum ConfigError {
     /// Noise standard deviation negative or not finite.
     #[error("noise-std-m must be a finite value >= 0 m, got {value}")]
     BadNoise {
+        /// The value given.
+        value: f64,
+    },
+    /// Flag threshold not a finite value > 0.
+    #[error("flag-threshold-m must be a finite distance > 0 m, got {value}")]
+    BadFlagThreshold {
         /// The value given.
         value: f64,
     },
@@ -99,6 +111,11 @@ impl EstimatorConfig {
             return Err(ConfigError::BadNoise {
                 value: self.noise_std_m,
             });
+        }
+        if let Some(value) = self.flag_threshold_m
+            && !(value.is_finite() && value > 0.0)
+        {
+            return Err(ConfigError::BadFlagThreshold { value });
         }
         if !self.nominal_spin_rate_rad_s.is_finite() {
             return Err(ConfigError::BadSpinRate {

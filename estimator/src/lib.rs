@@ -28,7 +28,8 @@
 
 mod config;
 mod estimator;
+pub mod flags;
 mod serve;
 
 pub use config::{ConfigError, EstimatorConfig, Method};
-pub use estimator::Estimator;
+pub use estimator::{Estimator, MAX_POSITION_FAULTS};

@@ -1,53 +1,13 @@
 //! The estimator on synthetic rigid spinning sails at known attitudes.
 
-use esail_bus::{Estimate, PlantState};
+mod support;
+
+use esail_bus::EstimateMethod;
 use esail_estimator::{ConfigError, Estimator, EstimatorConfig, Method};
-use esail_geometry::frames::{self, dcm_from_euler, orbital_frame, wrap_angle};
+use esail_geometry::frames::{self, orbital_frame, wrap_angle};
 use glam::DVec3;
 use std::f64::consts::PI;
-
-const AU_M: f64 = 1.495978707e11;
-const L_M: f64 = 1e4;
-const OMEGA0: f64 = 0.004;
-
-/// A rigid sail: hub at orbital longitude `lon`, attitude (φ, θ, ψ) in O, spinning at
-/// `omega` rad/s, remote unit 1 at phase ψ + Ω·t in the ψ = 0 spin-plane axes.
-struct Sail {
-    lon: f64,
-    euler: DVec3,
-    omega: f64,
-    n_units: usize,
-}
-
-impl Sail {
-    fn state(&self, t: f64) -> Box<PlantState> {
-        let mut s = Box::new(PlantState::zeroed());
-        s.header.sim_time_s = t;
-        s.n_main = self.n_units as u32;
-        let hub = DVec3::new(self.lon.cos(), self.lon.sin(), 0.0) * AU_M;
-        s.hub_pos_helio_m = hub.to_array();
-        let c_s_o = orbital_frame(hub).unwrap();
-        let c_s_sp = c_s_o * dcm_from_euler(self.euler);
-        let n = c_s_sp.col(2);
-        for i in 0..self.n_units {
-            let a = self.omega * t + 2.0 * PI * i as f64 / self.n_units as f64;
-            let b = c_s_sp * DVec3::new(a.cos(), a.sin(), 0.0) * L_M;
-            s.ru_pos_rel_hub_m[i] = b.to_array();
-            s.ru_vel_rel_hub_m_s[i] = (n * self.omega).cross(b).to_array();
-        }
-        s
-    }
-}
-
-fn estimate(est: &mut Estimator, state: &PlantState) -> Box<Estimate> {
-    let mut out = Box::new(Estimate::zeroed());
-    est.update(state, &mut out);
-    out
-}
-
-fn close(a: f64, b: f64, tol: f64) -> bool {
-    (a - b).abs() <= tol
-}
+use support::*;
 
 #[test]
 fn study_initial_attitude_is_recovered() {
@@ -274,7 +234,13 @@ fn degenerate_inputs_are_flagged_and_hold_the_last_estimate() {
         omega: OMEGA0,
         n_units: 12,
     };
-    let mut est = Estimator::new(EstimatorConfig::default()).unwrap();
+    // No consistency flags (a unit moved onto the chord 1-9 is inconsistent, and would be
+    // flagged and replaced: tests/position_faults.rs): the degenerate triple itself is tested.
+    let no_flags = EstimatorConfig {
+        flag_threshold_m: Some(1e12),
+        ..Default::default()
+    };
+    let mut est = Estimator::new(no_flags).unwrap();
     let good = estimate(&mut est, &sail.state(0.0));
     assert_eq!(good.valid, 1);
 
@@ -285,12 +251,20 @@ fn degenerate_inputs_are_flagged_and_hold_the_last_estimate() {
         .to_array(); // ... but unit 5 midway between 1 and 9 is
     let bad = estimate(&mut est, &collinear);
     assert_eq!(bad.valid, 0);
+    assert_eq!(bad.method, EstimateMethod::Held as u32);
     assert_eq!(bad.sail_angle_rad, good.sail_angle_rad);
     assert_eq!(bad.euler_rate_rad_s, [0.0; 3]);
 
+    // A non-finite reading is no reading: the unit is flagged and left out.
     let mut nan = sail.state(0.2);
     nan.ru_pos_rel_hub_m[2][1] = f64::NAN;
-    assert_eq!(estimate(&mut est, &nan).valid, 0);
+    let e = estimate(&mut est, &nan);
+    assert_eq!((e.valid, e.flagged_units), (1, 1 << 2));
+    assert_eq!(e.method, EstimateMethod::ThreePoint as u32);
+    nan.ru_pos_rel_hub_m[4][1] = f64::NAN;
+    let e = estimate(&mut est, &nan);
+    assert_eq!((e.valid, e.flagged_units), (1, 1 << 2 | 1 << 4));
+    assert_eq!(e.method, EstimateMethod::OtherTriple as u32);
 
     let mut two = sail.state(0.3);
     two.n_main = 2;

@@ -25,7 +25,7 @@ pub mod truth;
 
 use crate::scenario::SetpointDeg;
 use control::{ControlMetrics, ControlParams};
-use esail_bus::{Command, Estimate, PlantCounters, PlantState};
+use esail_bus::{Command, Estimate, EstimateMethod, PlantCounters, PlantState};
 use glam::DVec3;
 use hub::HubMetrics;
 use stability::StabilityMetrics;
@@ -118,6 +118,11 @@ pub struct Metrics {
     pending: Vec<EstimateFacts>,
     estimates: u64,
     estimates_valid: u64,
+    /// Estimates that flagged a remote unit.
+    flagged: u64,
+    /// Estimates by fallback method: another triple, the plane fit without the flagged
+    /// units, the last estimate held.
+    fallback: [u64; 3],
     axis_error_max_deg: f64,
     est_sail_error_max_deg: f64,
     est_spin_error_max: f64,
@@ -143,6 +148,8 @@ impl Metrics {
             pending: Vec::with_capacity(TRUTH_RING),
             estimates: 0,
             estimates_valid: 0,
+            flagged: 0,
+            fallback: [0; 3],
             axis_error_max_deg: 0.0,
             est_sail_error_max_deg: 0.0,
             est_spin_error_max: 0.0,
@@ -224,6 +231,13 @@ impl Metrics {
         self.timing.on_estimate(e);
         self.faults.on_estimate(e);
         self.estimates += 1;
+        self.flagged += u64::from(e.flagged_units != 0);
+        match EstimateMethod::try_from(e.method) {
+            Ok(EstimateMethod::OtherTriple) => self.fallback[0] += 1,
+            Ok(EstimateMethod::PlaneFitWithoutFlagged) => self.fallback[1] += 1,
+            Ok(EstimateMethod::Held) => self.fallback[2] += 1,
+            _ => {}
+        }
         if e.valid == 0 {
             return;
         }
@@ -349,6 +363,13 @@ impl Metrics {
             "estimator.valid_fraction",
             (self.estimates > 0).then(|| self.estimates_valid as f64 / self.estimates as f64),
         );
+        put("estimator.flagged_ticks", Some(self.flagged as f64));
+        for (name, n) in ["other_triple", "plane_fit", "hold"]
+            .iter()
+            .zip(self.fallback)
+        {
+            put(&format!("estimator.fallback.{name}"), Some(n as f64));
+        }
         for (k, x) in self.stability.values() {
             put(k, x);
         }

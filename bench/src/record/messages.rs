@@ -3,7 +3,7 @@
 //! `mcap` library decode).
 
 use crate::metrics::truth::Truth;
-use esail_bus::{Command, Estimate, MAX_MAIN_TETHERS, PlantState, Vec3};
+use esail_bus::{Command, Estimate, EstimateMethod, MAX_MAIN_TETHERS, PlantState, Vec3};
 use schemars::JsonSchema;
 use serde::Serialize;
 use serde_json::{Value, json};
@@ -162,6 +162,11 @@ pub struct EstimateRecord {
     pub hub_spin_rate_rad_s: Option<f64>,
     /// Nutation against the estimated axis, degrees.
     pub nutation_deg: f64,
+    /// Remote units the estimator flagged and left out, 1-based.
+    pub flagged_units: Vec<u32>,
+    /// How the axis was found (`three-point`, `plane-fit`, `other-triple`,
+    /// `plane-fit-without-flagged`, `held`, `not-estimated`).
+    pub method: String,
 }
 
 impl EstimateRecord {
@@ -184,6 +189,12 @@ impl EstimateRecord {
             hub_spin_rate_rad_s: (e.hub_rate_valid == 1)
                 .then_some(e.hub_angular_velocity_hub_rad_s[2]),
             nutation_deg: e.nutation_rad.to_degrees(),
+            flagged_units: (0..n as u32)
+                .filter(|i| e.flagged_units & (1u64 << i) != 0)
+                .map(|i| i + 1)
+                .collect(),
+            method: EstimateMethod::try_from(e.method)
+                .map_or_else(|bad| bad.to_string(), |m| m.name().to_string()),
         }
     }
 }

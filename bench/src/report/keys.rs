@@ -146,6 +146,10 @@ pub const SCALARS: &[&str] = &[
     "estimator.sail_angle_error_max_deg",
     "estimator.spin_rate_error_max_rad_s",
     "estimator.valid_fraction",
+    "estimator.flagged_ticks",
+    "estimator.fallback.other_triple",
+    "estimator.fallback.plane_fit",
+    "estimator.fallback.hold",
 ];
 
 /// Every documented key, histogram statistics expanded.

@@ -4,13 +4,14 @@
 //! `t >= at-s` (sent as timed [`BenchControl`] messages before `Start`, so lockstep runs stay
 //! deterministic), and those the bench performs on a process (kill, pause, resume, restart,
 //! cpu-hog) at the wall time the simulated time is reached. Timing faults (`delay`, `jitter`,
-//! `drop`, `stale`, `slow-compute`, `cpu-hog`) last from `at-s` to `until-s` (or for
-//! `duration-s`, or to the end of the run).
+//! `drop`, `stale`, `slow-compute`, `cpu-hog`) and the sensor faults (`position-bias`,
+//! `position-dropout`) last from `at-s` to `until-s` (or for `duration-s`, or to the end of the
+//! run).
 
 use super::faults::{DistributionKeys, DistributionName, KeyProblem, TimingStream};
 use esail_bus::faults::{
-    Distribution, FaultKind, FaultStream, FaultWindow, MAX_SLOW_COMPUTE_US, encode_slow_compute,
-    encode_stream_fault,
+    Distribution, FaultKind, FaultStream, FaultWindow, MAX_SLOW_COMPUTE_US, PositionFault,
+    PositionFaultKind, encode_slow_compute, encode_stream_fault,
 };
 use esail_bus::{BenchControl, ControlKind, Header, ProcessKind};
 use serde::{Deserialize, Serialize};
@@ -71,6 +72,18 @@ pub enum EventAction {
         tether: u32,
         /// Element number from the hub, 1..=elements-per-main-tether.
         element: u32,
+    },
+    /// A constant offset on remote unit `unit`'s (1-based) position as the estimator reads it.
+    PositionBias {
+        /// Remote unit number, 1..=N.
+        unit: u32,
+        /// The offset, m, S axes.
+        bias_m: [f64; 3],
+    },
+    /// No reading of remote unit `unit` (1-based) at the estimator.
+    PositionDropout {
+        /// Remote unit number, 1..=N.
+        unit: u32,
     },
     /// A fixed delay on each sample of `stream`.
     Delay {
@@ -233,6 +246,8 @@ impl EventAction {
                 | EventAction::Stale { .. }
                 | EventAction::SlowCompute { .. }
                 | EventAction::CpuHog { .. }
+                | EventAction::PositionBias { .. }
+                | EventAction::PositionDropout { .. }
         )
     }
 
@@ -337,6 +352,8 @@ impl EventAction {
             EventAction::ThrusterFailed { .. } => "thruster-failed",
             EventAction::ClearFaults => "clear-faults",
             EventAction::TetherCut { .. } => "tether-cut",
+            EventAction::PositionBias { .. } => "position-bias",
+            EventAction::PositionDropout { .. } => "position-dropout",
             EventAction::Delay { .. } => "delay",
             EventAction::Jitter { .. } => "jitter",
             EventAction::Drop { .. } => "drop",
@@ -444,6 +461,23 @@ impl TimedEvent {
         ))
     }
 
+    /// The window of a `position-bias` or `position-dropout` event (`None` for other kinds).
+    pub fn position_fault(&self) -> Option<PositionFault> {
+        let (unit, kind) = match self.action {
+            EventAction::PositionBias { unit, bias_m } => {
+                (unit, PositionFaultKind::Bias { bias_m })
+            }
+            EventAction::PositionDropout { unit } => (unit, PositionFaultKind::Dropout),
+            _ => return None,
+        };
+        Some(PositionFault {
+            unit: unit.saturating_sub(1),
+            from_s: self.at_s,
+            until_s: self.end_s(),
+            kind,
+        })
+    }
+
     /// The timed control message the processes apply, for the events they handle; `None` for
     /// the events the bench performs itself. `setpoint` is the full setpoint in force after this
     /// event (the bench resolves omitted keys, so a process always receives every value);
@@ -467,6 +501,11 @@ impl TimedEvent {
                 distribution_us,
                 seed,
             );
+            msg.header.run_id = run_id;
+            return Some(msg);
+        }
+        if let Some(fault) = self.position_fault() {
+            let mut msg = fault.encode();
             msg.header.run_id = run_id;
             return Some(msg);
         }
@@ -507,6 +546,8 @@ impl TimedEvent {
             | EventAction::Stale { .. }
             | EventAction::SlowCompute { .. }
             | EventAction::CpuHog { .. }
+            | EventAction::PositionBias { .. }
+            | EventAction::PositionDropout { .. }
             | EventAction::Kill { .. }
             | EventAction::Pause { .. }
             | EventAction::Resume { .. }

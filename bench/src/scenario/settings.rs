@@ -110,6 +110,10 @@ pub struct EstimatorSettings {
     pub noise_std_m: f64,
     /// Seed of that noise (default 1).
     pub seed: u64,
+    /// Threshold of the test that flags a remote unit whose position is inconsistent with the
+    /// others' geometry, m, before the allowance of 6 noise standard deviations (default
+    /// none: 3e-3 of the median remote-unit radius; `esail_estimator::flags`).
+    pub flag_threshold_m: Option<f64>,
     /// SCHED_FIFO priority 1..=99 of the estimator (default none).
     pub fifo_priority: Option<u8>,
     /// CPU to pin the estimator to (default none).
@@ -136,6 +140,7 @@ impl Default for EstimatorSettings {
             method: EstimatorMethod::ThreePoint,
             noise_std_m: 0.0,
             seed: 1,
+            flag_threshold_m: None,
             fifo_priority: None,
             cpu: None,
             command: None,

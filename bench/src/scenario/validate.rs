@@ -157,6 +157,16 @@ impl Scenario {
                 est.noise_std_m,
             ));
         }
+        if let Some(t) = est.flag_threshold_m
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(ScenarioError::invalid(
+                f,
+                "estimator.flag-threshold-m",
+                "a distance > 0, m",
+                t,
+            ));
+        }
         Ok(())
     }
 
@@ -180,7 +190,8 @@ impl Scenario {
                         f,
                         key("until-s"),
                         "no until-s or duration-s: only delay, jitter, drop, stale, \
-                         slow-compute and cpu-hog last a window",
+                         slow-compute, cpu-hog, position-bias and position-dropout last a \
+                         window",
                         until,
                     ));
                 }
@@ -268,6 +279,20 @@ impl Scenario {
                             format!("tether-cut on model = {:?}", sail.model),
                         ));
                     }
+                }
+                EventAction::PositionBias { unit, bias_m } => {
+                    self.validate_position_unit(ev, unit, n, &key)?;
+                    if !(bias_m.iter().all(|b| b.is_finite())) {
+                        return Err(ScenarioError::invalid(
+                            f,
+                            key("bias-m"),
+                            "three finite offsets, m (S axes)",
+                            format!("{bias_m:?}"),
+                        ));
+                    }
+                }
+                EventAction::PositionDropout { unit } => {
+                    self.validate_position_unit(ev, unit, n, &key)?;
                 }
                 EventAction::ThrusterFailed { unit } => {
                     if unit == 0 || unit > n {
@@ -376,6 +401,26 @@ impl Scenario {
         self.refuse_own_process(ev, key)
     }
 
+    /// The unit of a position fault, and that the estimator is ours (a position fault is
+    /// applied where esail-estimator reads the positions).
+    fn validate_position_unit(
+        &self,
+        ev: &TimedEvent,
+        unit: u32,
+        n: u32,
+        key: &dyn Fn(&str) -> String,
+    ) -> Result<(), ScenarioError> {
+        if unit == 0 || unit > n {
+            return Err(ScenarioError::invalid(
+                self.file.as_path(),
+                key("unit"),
+                format!("a remote unit number in 1..={n}"),
+                unit,
+            ));
+        }
+        self.refuse_own_process(ev, key)
+    }
+
     /// Faults realised by esail-estimator or esail-controller cannot act on a process of the
     /// user's own, which knows nothing of them.
     fn refuse_own_process(
@@ -402,7 +447,11 @@ impl Scenario {
             }
             | EventAction::Stale {
                 stream: TimingStream::State,
-            } => self.estimator.command.is_some().then_some("estimator"),
+            }
+            | EventAction::PositionBias { .. }
+            | EventAction::PositionDropout { .. } => {
+                self.estimator.command.is_some().then_some("estimator")
+            }
             EventAction::SlowCompute {
                 process: TargetProcess::Controller,
                 ..

@@ -1,7 +1,8 @@
 //! Timing faults of a scenario, with no IO: which fault windows a stream has, the decision
 //! for each sample (deliver now, hold it, drop it, hand the previous one again), how a
 //! receiver realises those decisions ([`FaultedStream`]), and the extra compute time of a
-//! slow-compute window ([`SlowCompute`]).
+//! slow-compute window ([`SlowCompute`]). Beside them, the sensor faults on a remote unit's
+//! position as the estimator reads it ([`PositionFault`]), which travel the same way.
 //!
 //! Faults act where a stream is received: the estimator's serve loop for `state`, the
 //! controller's for `estimate`, the plant's command bookkeeping for `command` (and the
@@ -19,9 +20,11 @@
 //! ```
 
 mod draw;
+mod position;
 mod stream;
 
 pub use draw::{Distribution, DrawKey, EMPIRICAL_PROBABILITIES};
+pub use position::{PositionFault, PositionFaultKind};
 pub use stream::{FaultCounters, FaultedStream, Handed, MAX_HELD_SAMPLES};
 
 use crate::{BenchControl, ControlKind, Header, ProcessKind};

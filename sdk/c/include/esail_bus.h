@@ -1,4 +1,4 @@
-/* esail_bus.h: the esail-bench bus payloads, layout v3.
+/* esail_bus.h: the esail-bench bus payloads, layout v4.
  *
  * GENERATED from the Rust definitions in esail-bus (bus/src) by
  *     cargo run -p esail-bindgen -- --write
@@ -22,7 +22,7 @@
 #endif
 
 /* Constants. */
-#define ESAIL_LAYOUT_VERSION 3u /* payload layout version; the suffix .vN of every type name */
+#define ESAIL_LAYOUT_VERSION 4u /* payload layout version; the suffix .vN of every type name */
 #define ESAIL_MAX_MAIN_TETHERS 48u /* capacity of every per-tether array (only the first n_main entries are meaningful) */
 #define ESAIL_MAX_NODES 2048u /* capacity of the node arrays of PlantState (only the first n_nodes are meaningful) */
 #define ESAIL_HEARTBEAT_PERIOD_NS 100000000ull /* every process publishes a Status at least this often (wall time), ns */
@@ -44,6 +44,7 @@
 #define ESAIL_CONTROL_KIND_STREAM_FAULT 9u
 #define ESAIL_CONTROL_KIND_SLOW_COMPUTE 10u
 #define ESAIL_CONTROL_KIND_TETHER_CUT 11u
+#define ESAIL_CONTROL_KIND_POSITION_FAULT 12u
 
 /* ProcessKind: carried as uint32_t in Status.process (reject unknown values). */
 #define ESAIL_PROCESS_KIND_PLANT 1u
@@ -57,6 +58,14 @@
 #define ESAIL_PHASE_FINISHED 3u
 #define ESAIL_PHASE_FAILED 4u
 
+/* EstimateMethod: carried as uint32_t in Estimate.method (reject unknown values). */
+#define ESAIL_ESTIMATE_METHOD_NOT_ESTIMATED 0u
+#define ESAIL_ESTIMATE_METHOD_THREE_POINT 1u
+#define ESAIL_ESTIMATE_METHOD_PLANE_FIT 2u
+#define ESAIL_ESTIMATE_METHOD_OTHER_TRIPLE 3u
+#define ESAIL_ESTIMATE_METHOD_PLANE_FIT_WITHOUT_FLAGGED 4u
+#define ESAIL_ESTIMATE_METHOD_HELD 5u
+
 /* Names of the five hops of esail_CommandTiming, in loop order:
    static const char *const hops[ESAIL_HOP_COUNT] = ESAIL_HOP_NAMES_INIT; */
 #define ESAIL_HOP_COUNT 5
@@ -66,7 +75,7 @@
    publish-subscribe service and an event service of the same name. */
 #define ESAIL_PLANT_STATE_STREAM "state"
 #define ESAIL_PLANT_STATE_SERVICE_FORMAT "esail/%s/state" /* printf with the prefix */
-#define ESAIL_PLANT_STATE_TYPE_NAME "esail.PlantState.v3"
+#define ESAIL_PLANT_STATE_TYPE_NAME "esail.PlantState.v4"
 #define ESAIL_PLANT_STATE_SUBSCRIBER_BUFFER 8u
 #define ESAIL_PLANT_STATE_MAX_PUBLISHERS 1u
 #define ESAIL_PLANT_STATE_MAX_SUBSCRIBERS 8u
@@ -74,7 +83,7 @@
 #define ESAIL_PLANT_STATE_OVERWRITE_REALTIME 1u
 #define ESAIL_ESTIMATE_STREAM "estimate"
 #define ESAIL_ESTIMATE_SERVICE_FORMAT "esail/%s/estimate" /* printf with the prefix */
-#define ESAIL_ESTIMATE_TYPE_NAME "esail.Estimate.v3"
+#define ESAIL_ESTIMATE_TYPE_NAME "esail.Estimate.v4"
 #define ESAIL_ESTIMATE_SUBSCRIBER_BUFFER 16u
 #define ESAIL_ESTIMATE_MAX_PUBLISHERS 1u
 #define ESAIL_ESTIMATE_MAX_SUBSCRIBERS 8u
@@ -82,7 +91,7 @@
 #define ESAIL_ESTIMATE_OVERWRITE_REALTIME 1u
 #define ESAIL_COMMAND_STREAM "command"
 #define ESAIL_COMMAND_SERVICE_FORMAT "esail/%s/command" /* printf with the prefix */
-#define ESAIL_COMMAND_TYPE_NAME "esail.Command.v3"
+#define ESAIL_COMMAND_TYPE_NAME "esail.Command.v4"
 #define ESAIL_COMMAND_SUBSCRIBER_BUFFER 16u
 #define ESAIL_COMMAND_MAX_PUBLISHERS 1u
 #define ESAIL_COMMAND_MAX_SUBSCRIBERS 8u
@@ -90,7 +99,7 @@
 #define ESAIL_COMMAND_OVERWRITE_REALTIME 1u
 #define ESAIL_BENCH_CONTROL_STREAM "control"
 #define ESAIL_BENCH_CONTROL_SERVICE_FORMAT "esail/%s/control" /* printf with the prefix */
-#define ESAIL_BENCH_CONTROL_TYPE_NAME "esail.BenchControl.v3"
+#define ESAIL_BENCH_CONTROL_TYPE_NAME "esail.BenchControl.v4"
 #define ESAIL_BENCH_CONTROL_SUBSCRIBER_BUFFER 256u
 #define ESAIL_BENCH_CONTROL_MAX_PUBLISHERS 2u
 #define ESAIL_BENCH_CONTROL_MAX_SUBSCRIBERS 8u
@@ -98,7 +107,7 @@
 #define ESAIL_BENCH_CONTROL_OVERWRITE_REALTIME 0u
 #define ESAIL_STATUS_STREAM "status"
 #define ESAIL_STATUS_SERVICE_FORMAT "esail/%s/status" /* printf with the prefix */
-#define ESAIL_STATUS_TYPE_NAME "esail.Status.v3"
+#define ESAIL_STATUS_TYPE_NAME "esail.Status.v4"
 #define ESAIL_STATUS_SUBSCRIBER_BUFFER 64u
 #define ESAIL_STATUS_MAX_PUBLISHERS 8u
 #define ESAIL_STATUS_MAX_SUBSCRIBERS 8u
@@ -202,7 +211,7 @@ ESAIL_STATIC_ASSERT(ESAIL_ALIGNOF(esail_PlantCounters) == 8, "esail_PlantCounter
    recorder keeps (all nodes) and the plant's own diagnostics and counters. `#[repr(C)]` with
    fixed arrays: ~100 KiB written in place in shared memory; only the first `n_main` / `n_nodes`
    entries are meaningful. */
-/* PlantState: iceoryx2 type name "esail.PlantState.v3", service "esail/{prefix}/state".
+/* PlantState: iceoryx2 type name "esail.PlantState.v4", service "esail/{prefix}/state".
    103880 bytes, alignment 8. */
 typedef struct esail_PlantState {
     /* Header; `seq` counts published states. */
@@ -296,8 +305,8 @@ ESAIL_STATIC_ASSERT(sizeof(esail_PlantState) == 103880, "esail_PlantState: size 
 ESAIL_STATIC_ASSERT(ESAIL_ALIGNOF(esail_PlantState) == 8, "esail_PlantState: alignment differs from the Rust type");
 
 /* The geometric spin-vector estimate computed from one plant state. */
-/* Estimate: iceoryx2 type name "esail.Estimate.v3", service "esail/{prefix}/estimate".
-   2616 bytes, alignment 8. */
+/* Estimate: iceoryx2 type name "esail.Estimate.v4", service "esail/{prefix}/estimate".
+   2632 bytes, alignment 8. */
 typedef struct esail_Estimate {
     /* Header; `sim_time_s` and `step` are those of the source state. */
     esail_Header header; /* offset 0 */
@@ -346,12 +355,19 @@ typedef struct esail_Estimate {
     /* Nutation: angle between the hub axis and the estimated spin axis `spin_axis`, rad (0 when
        `valid` or `hub_rate_valid` is 0). */
     double nutation_rad; /* offset 2608 */
+    /* Remote units the estimator flagged in this estimate and left out of it: bit i for unit i +
+       1 (no reading, or a reading inconsistent with the others' geometry). */
+    uint64_t flagged_units; /* offset 2616 */
+    /* How the spin axis of this estimate was found: an `EstimateMethod` as u32. */
+    uint32_t method; /* offset 2624 */
+    /* Padding, always 0. */
+    uint32_t reserved_method; /* offset 2628 */
 } esail_Estimate;
-ESAIL_STATIC_ASSERT(sizeof(esail_Estimate) == 2616, "esail_Estimate: size differs from the Rust type");
+ESAIL_STATIC_ASSERT(sizeof(esail_Estimate) == 2632, "esail_Estimate: size differs from the Rust type");
 ESAIL_STATIC_ASSERT(ESAIL_ALIGNOF(esail_Estimate) == 8, "esail_Estimate: alignment differs from the Rust type");
 
 /* The controller's command, computed from one estimate. */
-/* Command: iceoryx2 type name "esail.Command.v3", service "esail/{prefix}/command".
+/* Command: iceoryx2 type name "esail.Command.v4", service "esail/{prefix}/command".
    1696 bytes, alignment 8. */
 typedef struct esail_Command {
     /* Header; `sim_time_s` and `step` are those of the source state. */
@@ -384,7 +400,7 @@ ESAIL_STATIC_ASSERT(sizeof(esail_Command) == 1696, "esail_Command: size differs 
 ESAIL_STATIC_ASSERT(ESAIL_ALIGNOF(esail_Command) == 8, "esail_Command: alignment differs from the Rust type");
 
 /* A message from the bench to the processes: start, stop, scenario events, setpoints. */
-/* BenchControl: iceoryx2 type name "esail.BenchControl.v3", service "esail/{prefix}/control".
+/* BenchControl: iceoryx2 type name "esail.BenchControl.v4", service "esail/{prefix}/control".
    80 bytes, alignment 8. */
 typedef struct esail_BenchControl {
     /* Header; `sim_time_s` is when the event takes effect. */
@@ -400,7 +416,7 @@ ESAIL_STATIC_ASSERT(sizeof(esail_BenchControl) == 80, "esail_BenchControl: size 
 ESAIL_STATIC_ASSERT(ESAIL_ALIGNOF(esail_BenchControl) == 8, "esail_BenchControl: alignment differs from the Rust type");
 
 /* Heartbeat and status of one process. */
-/* Status: iceoryx2 type name "esail.Status.v3", service "esail/{prefix}/status".
+/* Status: iceoryx2 type name "esail.Status.v4", service "esail/{prefix}/status".
    136 bytes, alignment 8. */
 typedef struct esail_Status {
     /* Header; `sim_time_s` is the last simulated time the process handled. */

@@ -1,4 +1,4 @@
-"""The esail-bench bus payloads, layout v3, as ctypes structures.
+"""The esail-bench bus payloads, layout v4, as ctypes structures.
 
 GENERATED from the Rust definitions in esail-bus (bus/src) by
     cargo run -p esail-bindgen -- --write
@@ -12,7 +12,7 @@ What each field means, and the protocol: docs/contract.md.
 import ctypes
 import enum
 
-LAYOUT_VERSION = 3
+LAYOUT_VERSION = 4
 """payload layout version; the suffix .vN of every type name"""
 MAX_MAIN_TETHERS = 48
 """capacity of every per-tether array (only the first n_main entries are meaningful)"""
@@ -44,6 +44,7 @@ class ControlKind(enum.IntEnum):
     STREAM_FAULT = 9
     SLOW_COMPUTE = 10
     TETHER_CUT = 11
+    POSITION_FAULT = 12
 
 
 class ProcessKind(enum.IntEnum):
@@ -62,6 +63,17 @@ class Phase(enum.IntEnum):
     RUNNING = 2
     FINISHED = 3
     FAILED = 4
+
+
+class EstimateMethod(enum.IntEnum):
+    """Carried as uint32 in Estimate.method (reject unknown values)."""
+
+    NOT_ESTIMATED = 0
+    THREE_POINT = 1
+    PLANE_FIT = 2
+    OTHER_TRIPLE = 3
+    PLANE_FIT_WITHOUT_FLAGGED = 4
+    HELD = 5
 
 
 HOP_NAMES = ("plant->estimator", "estimator", "estimator->controller", "controller", "controller->plant",)
@@ -219,7 +231,7 @@ class PlantState(ctypes.Structure):
     with fixed arrays: ~100 KiB written in place in shared memory; only the first `n_main` /
     `n_nodes` entries are meaningful.
 
-    iceoryx2 type name "esail.PlantState.v3", service "esail/{prefix}/state"; 103880 bytes, alignment 8.
+    iceoryx2 type name "esail.PlantState.v4", service "esail/{prefix}/state"; 103880 bytes, alignment 8.
     """
 
     _fields_ = [
@@ -314,20 +326,20 @@ class PlantState(ctypes.Structure):
     ]
     SIZE = 103880
     ALIGNMENT = 8
-    TYPE_NAME = "esail.PlantState.v3"
+    TYPE_NAME = "esail.PlantState.v4"
     STREAM = "state"
 
     @staticmethod
     def type_name() -> str:
         """The iceoryx2 type name (what the iceoryx2 Python binding matches)."""
-        return "esail.PlantState.v3"
+        return "esail.PlantState.v4"
 
 
 class Estimate(ctypes.Structure):
     """
     The geometric spin-vector estimate computed from one plant state.
 
-    iceoryx2 type name "esail.Estimate.v3", service "esail/{prefix}/estimate"; 2616 bytes, alignment 8.
+    iceoryx2 type name "esail.Estimate.v4", service "esail/{prefix}/estimate"; 2632 bytes, alignment 8.
     """
 
     _fields_ = [
@@ -380,23 +392,30 @@ class Estimate(ctypes.Structure):
         # Nutation: angle between the hub axis and the estimated spin axis `spin_axis`, rad
         # (0 when `valid` or `hub_rate_valid` is 0).
         ("nutation_rad", ctypes.c_double),
+        # Remote units the estimator flagged in this estimate and left out of it: bit i for
+        # unit i + 1 (no reading, or a reading inconsistent with the others' geometry).
+        ("flagged_units", ctypes.c_uint64),
+        # How the spin axis of this estimate was found: an `EstimateMethod` as u32.
+        ("method", ctypes.c_uint32),
+        # Padding, always 0.
+        ("reserved_method", ctypes.c_uint32),
     ]
-    SIZE = 2616
+    SIZE = 2632
     ALIGNMENT = 8
-    TYPE_NAME = "esail.Estimate.v3"
+    TYPE_NAME = "esail.Estimate.v4"
     STREAM = "estimate"
 
     @staticmethod
     def type_name() -> str:
         """The iceoryx2 type name (what the iceoryx2 Python binding matches)."""
-        return "esail.Estimate.v3"
+        return "esail.Estimate.v4"
 
 
 class Command(ctypes.Structure):
     """
     The controller's command, computed from one estimate.
 
-    iceoryx2 type name "esail.Command.v3", service "esail/{prefix}/command"; 1696 bytes, alignment 8.
+    iceoryx2 type name "esail.Command.v4", service "esail/{prefix}/command"; 1696 bytes, alignment 8.
     """
 
     _fields_ = [
@@ -429,20 +448,20 @@ class Command(ctypes.Structure):
     ]
     SIZE = 1696
     ALIGNMENT = 8
-    TYPE_NAME = "esail.Command.v3"
+    TYPE_NAME = "esail.Command.v4"
     STREAM = "command"
 
     @staticmethod
     def type_name() -> str:
         """The iceoryx2 type name (what the iceoryx2 Python binding matches)."""
-        return "esail.Command.v3"
+        return "esail.Command.v4"
 
 
 class BenchControl(ctypes.Structure):
     """
     A message from the bench to the processes: start, stop, scenario events, setpoints.
 
-    iceoryx2 type name "esail.BenchControl.v3", service "esail/{prefix}/control"; 80 bytes, alignment 8.
+    iceoryx2 type name "esail.BenchControl.v4", service "esail/{prefix}/control"; 80 bytes, alignment 8.
     """
 
     _fields_ = [
@@ -457,20 +476,20 @@ class BenchControl(ctypes.Structure):
     ]
     SIZE = 80
     ALIGNMENT = 8
-    TYPE_NAME = "esail.BenchControl.v3"
+    TYPE_NAME = "esail.BenchControl.v4"
     STREAM = "control"
 
     @staticmethod
     def type_name() -> str:
         """The iceoryx2 type name (what the iceoryx2 Python binding matches)."""
-        return "esail.BenchControl.v3"
+        return "esail.BenchControl.v4"
 
 
 class Status(ctypes.Structure):
     """
     Heartbeat and status of one process.
 
-    iceoryx2 type name "esail.Status.v3", service "esail/{prefix}/status"; 136 bytes, alignment 8.
+    iceoryx2 type name "esail.Status.v4", service "esail/{prefix}/status"; 136 bytes, alignment 8.
     """
 
     _fields_ = [
@@ -493,13 +512,13 @@ class Status(ctypes.Structure):
     ]
     SIZE = 136
     ALIGNMENT = 8
-    TYPE_NAME = "esail.Status.v3"
+    TYPE_NAME = "esail.Status.v4"
     STREAM = "status"
 
     @staticmethod
     def type_name() -> str:
         """The iceoryx2 type name (what the iceoryx2 Python binding matches)."""
-        return "esail.Status.v3"
+        return "esail.Status.v4"
 
 
 PAYLOADS = (PlantState, Estimate, Command, BenchControl, Status,)

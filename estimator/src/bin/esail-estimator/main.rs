@@ -40,6 +40,11 @@ struct Args {
     /// Seed of the noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Threshold of the test that flags a remote unit inconsistent with the others' geometry,
+    /// m, before the allowance of 6 noise standard deviations (default: 3e-3 of the median
+    /// remote-unit radius).
+    #[arg(long)]
+    flag_threshold_m: Option<f64>,
     /// SCHED_FIFO priority (a warning and SCHED_OTHER if refused).
     #[arg(long)]
     fifo: Option<i32>,
@@ -91,6 +96,7 @@ fn estimator_from(args: &Args) -> anyhow::Result<Option<Estimator>> {
             method: args.method,
             noise_std_m: args.noise_std_m,
             seed: args.seed,
+            flag_threshold_m: args.flag_threshold_m,
             ..EstimatorConfig::default()
         };
         Some(Estimator::new(config).context("estimator settings")?)

@@ -57,6 +57,9 @@ pub fn estimator(s: &Scenario, prefix: &str, n_main: u32) -> Vec<String> {
         "--seed".into(),
         s.estimator.seed.to_string(),
     ];
+    if let Some(threshold) = s.estimator.flag_threshold_m {
+        a.extend(["--flag-threshold-m".into(), threshold.to_string()]);
+    }
     if units.len() == 3 {
         // The documented form (docs/architecture.md): --units 1,5,9.
         a.extend(["--units".into(), units.join(",")]);
