@@ -523,3 +523,62 @@ fn an_empirical_jitter_replays_the_percentiles_of_an_earlier_report() {
         .to_string();
     assert!(err.contains("event[1].hop") && err.contains("p50"), "{err}");
 }
+
+#[test]
+fn position_faults_give_their_window_and_their_keys_are_checked() {
+    let bias = with_fault("until-s = 40\nkind = \"position-bias\"\nunit = 5\nbias-m = [1, -2, 30]");
+    let s = Scenario::from_toml_str(&bias, path()).unwrap();
+    s.validate(&FACTS).unwrap();
+    let fault = s.events[0].position_fault().unwrap();
+    assert_eq!((fault.unit, fault.from_s, fault.until_s), (4, 30.0, 40.0));
+    assert_eq!(
+        fault.kind,
+        esail_bus::faults::PositionFaultKind::Bias {
+            bias_m: [1.0, -2.0, 30.0]
+        }
+    );
+    let dropout = with_fault("kind = \"position-dropout\"\nunit = 12");
+    let s = Scenario::from_toml_str(&dropout, path()).unwrap();
+    s.validate(&FACTS).unwrap();
+    assert_eq!(s.events[0].position_fault().unwrap().until_s, f64::INFINITY);
+    for (event, key, expected) in [
+        (
+            "kind = \"position-dropout\"\nunit = 13",
+            "event[0] (position-dropout).unit",
+            "1..=12",
+        ),
+        (
+            "kind = \"position-dropout\"\nunit = 0",
+            "event[0] (position-dropout).unit",
+            "1..=12",
+        ),
+        (
+            "kind = \"position-bias\"\nunit = 2\nbias-m = [1, 2]",
+            "event[1]",
+            "3",
+        ),
+        (
+            "kind = \"position-bias\"\nunit = 2\nbias-m = [nan, 0, 0]",
+            "bias-m",
+            "finite",
+        ),
+        (
+            "kind = \"position-bias\"\nbias-m = [1, 2, 3]",
+            "event[1]",
+            "unit",
+        ),
+    ] {
+        let msg = error_of(&with_fault(event));
+        assert!(
+            msg.contains(key) && msg.contains(expected),
+            "{event}: {msg}"
+        );
+    }
+    let own = format!("{dropout}\n[estimator]\ncommand = [\"my-estimator\"]\n");
+    assert!(error_of(&own).contains("esail-estimator"));
+    let threshold = error_of(&format!("{GOOD}\n[estimator]\nflag-threshold-m = -1\n"));
+    assert!(
+        threshold.contains("estimator.flag-threshold-m"),
+        "{threshold}"
+    );
+}
