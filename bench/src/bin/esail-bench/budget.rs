@@ -145,7 +145,10 @@ fn latency_run(
     rtf: f64,
     dir: &std::path::Path,
 ) -> anyhow::Result<Option<f64>> {
-    let base = read_base(file)?;
+    // Only its timing is read: without the assertions, whose windows may end after the
+    // shortened run.
+    let mut base = read_base(file)?;
+    base.remove("assert");
     let mode = toml::Value::String("realtime".into());
     let rtf = toml::Value::Float(rtf);
     let duration = toml::Value::Float(duration_s.min(scenario.duration_s));
@@ -157,7 +160,6 @@ fn latency_run(
     let exe = std::env::current_exe()?;
     let prefix = format!("bg{:x}", std::process::id());
     crate::point::run(&exe, &files, dir, &prefix, 0)?;
-    // The assertions of a shortened run may fail; only its timing is read.
     Ok(finished_report(dir).and_then(|r| lookup(&r, "timing.loop_latency_us.p999")))
 }
 
