@@ -58,7 +58,7 @@ fn main() {
         }
     });
     time("nodal tidal (tidal_into)", &mut || {
-        frame.tidal_into(&pos, &mut work);
+        frame.tidal_into(model.simd_path(), &pos, &mut work);
     });
     time("accelerations (pic)", &mut || {
         model.accelerations(&frame, &pos, &vel, 400e3, &input, &mut force, &mut buffers);

@@ -35,7 +35,7 @@ impl Model {
             // The nodal tidal field is added as each node's solution is stored.
             let n = self.mass_factor.order();
             let tidal = &mut buffers.tidal_m_s2[..n];
-            frame.tidal_into(&pos[..n], tidal);
+            frame.tidal_into(self.simd_path(), &pos[..n], tidal);
             self.mass_factor.solve_in_place_then(acc, work, |i, a| {
                 // SAFETY: `solve_in_place_then` passes only node indices below the matrix
                 // order, the length of `tidal`.

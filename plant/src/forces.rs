@@ -2,7 +2,7 @@
 //! quadrature (optional) and the remote-unit inputs.
 //!
 //! With the `pic` law under the 2-point rule (the default), the main tether elements run in
-//! two-wide SIMD lanes (`lanes`): elastic force, midpoint geometry, exponentials and force
+//! SIMD lanes (`lanes`, of the model's [`crate::simd::SimdPath`]): elastic force, midpoint geometry, exponentials and force
 //! law in separate passes over all elements, so that the independent work of many elements
 //! overlaps in the processor instead of forming one long dependency chain per element, then
 //! one addition of each element's nodal forces. The rest (auxiliary elements, other laws
@@ -144,6 +144,7 @@ impl Model {
             z: &mut buffers.unit.z[..n_el],
             length_m: &mut buffers.length_m[..n_el],
         };
+        let path = self.simd_path();
         let pic_two_point =
             self.force_model.kind == ForceModelKind::Pic && self.quadrature.len() == 2;
         if lanes && charged && pic_two_point {
@@ -151,9 +152,9 @@ impl Model {
             // together; the auxiliary ones in elastic lanes.
             let aux_tension = &mut tension[n_main_el..];
             if self.damped {
-                (buffers.aux_elastic).add::<true>(pos, vel, aux_tension, force);
+                (buffers.aux_elastic).add::<true>(path, pos, vel, aux_tension, force);
             } else {
-                (buffers.aux_elastic).add::<false>(pos, vel, aux_tension, force);
+                (buffers.aux_elastic).add::<false>(path, pos, vel, aux_tension, force);
             }
             let out = ElementOut {
                 tension_n: &mut tension[..n_main_el],
@@ -163,10 +164,11 @@ impl Model {
             let constants = law.constants();
             let main = &mut buffers.main;
             let iv = &law.inv_voltage;
+            let (c, n) = (&constants, n_main_el);
             let usual = if self.damped {
-                lanes::main_elements::<true>(frame, &constants, iv, pos, vel, main, out, n_main_el)
+                lanes::main_elements::<true>(path, frame, c, iv, pos, vel, main, out, n)
             } else {
-                lanes::main_elements::<false>(frame, &constants, iv, pos, vel, main, out, n_main_el)
+                lanes::main_elements::<false>(path, frame, c, iv, pos, vel, main, out, n)
             };
             if !usual {
                 self.main_elements_one_by_one(frame, &law, pos, input, buffers);
@@ -175,9 +177,9 @@ impl Model {
         } else if lanes && !charged {
             // Elastic forces only.
             if self.damped {
-                (buffers.all_elastic).add::<true>(pos, vel, tension, force);
+                (buffers.all_elastic).add::<true>(path, pos, vel, tension, force);
             } else {
-                (buffers.all_elastic).add::<false>(pos, vel, tension, force);
+                (buffers.all_elastic).add::<false>(path, pos, vel, tension, force);
             }
         } else {
             // Pass 1: elastic forces of every element; on the main tethers (elements

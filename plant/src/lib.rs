@@ -63,6 +63,7 @@ pub mod plant;
 pub mod propulsion;
 pub mod reduced;
 pub mod rigid_hub;
+pub mod simd;
 pub mod sparse;
 mod state_out;
 pub mod ticks;
@@ -74,3 +75,4 @@ pub use actuation::{ActuationLimits, ActuatorInput, CommandVerdict, Faults, vali
 pub use config::{ConfigError, SailConfig};
 pub use diagnostics::Diagnostics;
 pub use plant::{Plant, PlantError};
+pub use simd::{SimdError, SimdPath};

@@ -6,7 +6,11 @@
 
 pub use glam::{DMat3, DVec3};
 
+pub(crate) mod lanes;
+#[cfg(target_arch = "x86_64")]
 pub(crate) mod pair;
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod quad;
 
 pub use esail_geometry::constants::{
     AU_M, ELEMENTARY_CHARGE_C, MU_SUN_M3_S2, PROTON_MASS_KG, VACUUM_PERMITTIVITY_F_M,

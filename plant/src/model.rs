@@ -7,6 +7,7 @@ use crate::config::{GravityModel, MassMatrixKind, SailConfig};
 use crate::math::DVec3;
 use crate::mesh::Mesh;
 use crate::propulsion::ForceModel;
+use crate::simd::{SimdError, SimdPath};
 use crate::sparse::{Ldlt, NotPositiveDefinite, SymmetricCsr};
 
 /// Everything constant during a run: mesh, mass matrix and its factor, quadrature, force
@@ -37,6 +38,8 @@ pub struct Model {
     pub damped: bool,
     /// How gravity is distributed.
     pub gravity: GravityModel,
+    /// The lanes of the hot kernels (only a path this CPU supports: [`Model::set_simd_path`]).
+    simd: SimdPath,
 }
 
 /// What the hot loop needs of one element, in one record.
@@ -162,11 +165,24 @@ impl Model {
             quadrature,
             force_model,
             point_masses,
+            simd: SimdPath::default_for_this_cpu(),
         })
     }
 }
 
 impl Model {
+    /// The lanes of the hot kernels ([`SimdPath::default_for_this_cpu`] unless set).
+    pub fn simd_path(&self) -> SimdPath {
+        self.simd
+    }
+
+    /// Run the hot kernels in the lanes of `path` from now on; an error if this CPU lacks
+    /// its instructions.
+    pub fn set_simd_path(&mut self, path: SimdPath) -> Result<(), SimdError> {
+        self.simd = path.checked()?;
+        Ok(())
+    }
+
     /// Unit vector a → b, current length (m) and tension (N, ≥ 0) of element k.
     #[inline(always)]
     pub fn element_tension(&self, k: usize, pos: &[DVec3], vel: &[DVec3]) -> (DVec3, f64, f64) {

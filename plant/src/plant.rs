@@ -33,6 +33,10 @@ pub enum PlantError {
     /// The reduced model refused its settings (`model = "reduced"`).
     #[error("model = \"reduced\": {0}")]
     Reduced(#[from] ReducedPlantError),
+    /// The SIMD path asked for (`ESAIL_PLANT_SIMD` or [`Plant::set_simd_path`]) cannot be
+    /// used.
+    #[error(transparent)]
+    Simd(#[from] crate::simd::SimdError),
     /// The input does not fit the sail.
     #[error("input drives {got} tethers, the sail has {expected}")]
     InputSize {
@@ -169,6 +173,24 @@ impl Plant {
         };
         let faults = Faults::none(cfg.mesh.main_tethers);
         Ok(Plant { body, faults })
+    }
+
+    /// The SIMD lanes of the NPFEM models' hot kernels ([`crate::simd`]; `None` for the
+    /// reduced model): `ESAIL_PLANT_SIMD` when the plant was built, else the CPU's default.
+    pub fn simd_path(&self) -> Option<crate::simd::SimdPath> {
+        self.npfem().map(|p| p.model.simd_path())
+    }
+
+    /// Run the NPFEM models' hot kernels in the lanes of `path` from the next evaluation on
+    /// (the reduced model has none: a no-op); an error if this CPU lacks its instructions.
+    pub fn set_simd_path(&mut self, path: crate::simd::SimdPath) -> Result<(), PlantError> {
+        if let Body::Npfem(p) = &mut self.body {
+            p.model.set_simd_path(path)?;
+            if let Some(hub) = p.rigid_hub.as_deref_mut() {
+                hub.forces.model.set_simd_path(path)?;
+            }
+        }
+        Ok(())
     }
 
     /// The NPFEM models' state (`None` for the reduced model).
@@ -543,7 +565,8 @@ pub(crate) struct Npfem {
 impl Npfem {
     /// Build the mesh, factor the mass matrix and place the sail in its initial state.
     pub fn new(cfg: &SailConfig) -> Result<Npfem, PlantError> {
-        let model = Model::new(cfg)?;
+        let mut model = Model::new(cfg)?;
+        model.set_simd_path(crate::simd::SimdPath::from_env()?)?;
         let n_nodes = model.mesh.n_nodes;
         let spin = cfg.initial.spin_rate_rad_s;
         let main_len = cfg.main_tether.length_m;

@@ -6,7 +6,9 @@
 //! reference's own acceleration g(R) from every mass leaves only the tidal field
 //! g(R + x) − g(R), which is computed in closed form without cancellation.
 
+use crate::math::lanes::{LaneKernel, LaneMask, Lanes, dispatch};
 use crate::math::{DVec3, MU_SUN_M3_S2};
+use crate::simd::SimdPath;
 
 /// The reference point's heliocentric position and what every force evaluation derives from
 /// it once.
@@ -55,36 +57,19 @@ impl TidalFrame {
         (acc, q)
     }
 
-    /// [`TidalFrame::tidal`] of every position into `out` (as long), m/s²: two at a time
-    /// in SIMD lanes with the near series, each by [`TidalFrame::tidal`] if some is not near.
-    pub fn tidal_into(&self, pos: &[DVec3], out: &mut [DVec3]) {
-        use crate::math::pair::Pair;
+    /// [`TidalFrame::tidal`] of every position into `out` (as long), m/s²: in the SIMD lanes
+    /// of `path` (which the CPU supports) with the near series, each by
+    /// [`TidalFrame::tidal`] if some is not near. Equal to [`TidalFrame::tidal`] bit for bit
+    /// on the paths without FMA.
+    pub fn tidal_into(&self, path: SimdPath, pos: &[DVec3], out: &mut [DVec3]) {
         assert_eq!(pos.len(), out.len());
-        let (pairs, rest) = pos.as_chunks::<2>();
-        let (out_pairs, out_rest) = out.as_chunks_mut::<2>();
-        let inv = self.inv_distance;
-        let (u, neg_mu_over_r3) = (self.unit, -self.mu_over_r3);
-        let mut near = true;
-        for ([a, b], [oa, ob]) in pairs.iter().zip(out_pairs) {
-            let (x, y, z) = (
-                Pair::from_lanes(a.x, b.x),
-                Pair::from_lanes(a.y, b.y),
-                Pair::from_lanes(a.z, b.z),
-            );
-            // TidalFrame::q and TidalFrame::tidal, series branch.
-            let q = (2.0 * (u.x * x + u.y * y + u.z * z) + (x * x + y * y + z * z) * inv) * inv;
-            near &= q.abs().lt(Pair::splat(1e-5)).all();
-            let c = q * (-1.5 + q * (1.875 - q * 2.1875));
-            let (one_c, r_c) = (1.0 + c, self.distance_m * c);
-            let ax = neg_mu_over_r3 * (x * one_c + u.x * r_c);
-            let ay = neg_mu_over_r3 * (y * one_c + u.y * r_c);
-            let az = neg_mu_over_r3 * (z * one_c + u.z * r_c);
-            *oa = DVec3::new(ax.first(), ay.first(), az.first());
-            *ob = DVec3::new(ax.second(), ay.second(), az.second());
-        }
-        for (x, o) in rest.iter().zip(out_rest) {
-            *o = self.tidal(*x).0;
-        }
+        let kernel = TidalKernel {
+            frame: self,
+            pos,
+            out,
+        };
+        // SAFETY: the models hold only paths the CPU supports (`SimdPath::checked`).
+        let near = unsafe { dispatch(path, kernel) };
         if !near {
             for (x, o) in pos.iter().zip(out) {
                 *o = self.tidal(*x).0;
@@ -161,6 +146,58 @@ pub(crate) fn far_power(q: f64, p: f64) -> f64 {
     (1.0 + q).powf(p)
 }
 
+/// The lanes' pass of [`TidalFrame::tidal_into`]; returns whether every node is near.
+struct TidalKernel<'a> {
+    frame: &'a TidalFrame,
+    pos: &'a [DVec3],
+    out: &'a mut [DVec3],
+}
+
+impl LaneKernel for TidalKernel<'_> {
+    type Output = bool;
+
+    #[inline(always)]
+    fn run<L: Lanes>(self) -> bool {
+        let TidalKernel { frame, pos, out } = self;
+        let inv = L::splat(frame.inv_distance);
+        let [ux, uy, uz] = frame.unit.to_array().map(L::splat);
+        let neg_mu_over_r3 = -frame.mu_over_r3;
+        let (one, width) = (L::splat(1.0), L::WIDTH);
+        let mut near = true;
+        let mut k = 0;
+        while k + width <= pos.len() {
+            let run = &pos[k..k + width];
+            let (x, y, z) = (
+                L::from_fn(|i| run[i].x),
+                L::from_fn(|i| run[i].y),
+                L::from_fn(|i| run[i].z),
+            );
+            // TidalFrame::q and TidalFrame::tidal, series branch.
+            let u_dot_x = uz.mul_add(z, ux.mul_add(x, uy * y));
+            let x_dot_x = z.mul_add(z, x.mul_add(x, y * y));
+            let q = x_dot_x.mul_add(inv, u_dot_x * 2.0) * inv;
+            near &= q.abs().lt(L::splat(1e-5)).all();
+            let series = q.nmul_add(L::splat(2.1875), L::splat(1.875));
+            let c = q * q.mul_add(series, L::splat(-1.5));
+            let (one_c, r_c) = (one + c, c * frame.distance_m);
+            let [ax, ay, az] = [
+                x.mul_add(one_c, ux * r_c) * neg_mu_over_r3,
+                y.mul_add(one_c, uy * r_c) * neg_mu_over_r3,
+                z.mul_add(one_c, uz * r_c) * neg_mu_over_r3,
+            ]
+            .map(L::to_array);
+            for (i, o) in out[k..k + width].iter_mut().enumerate() {
+                *o = DVec3::new(ax[i], ay[i], az[i]);
+            }
+            k += width;
+        }
+        for (x, o) in pos[k..].iter().zip(&mut out[k..]) {
+            *o = frame.tidal(*x).0;
+        }
+        near
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -175,9 +212,14 @@ mod tests {
         far[4] = DVec3::new(2e7, 1e6, 0.0);
         for pos in [&near[..], &near[..6], &far[..]] {
             let mut out = vec![DVec3::ZERO; pos.len()];
-            frame.tidal_into(pos, &mut out);
-            for (x, g) in pos.iter().zip(&out) {
-                assert_eq!(*g, frame.tidal(*x).0, "at {x} m");
+            for path in SimdPath::supported()
+                .into_iter()
+                .filter(|p| p.is_bit_identical())
+            {
+                frame.tidal_into(path, pos, &mut out);
+                for (x, g) in pos.iter().zip(&out) {
+                    assert_eq!(*g, frame.tidal(*x).0, "{path} at {x} m");
+                }
             }
         }
     }

@@ -1,51 +1,90 @@
-//! Lane indices of the SIMD passes: pairs of lanes, and the odd last lane alone.
+//! Lane indices of the SIMD passes: runs of `L::WIDTH` lanes, then the last, shorter run
+//! with its missing lanes filled by copies of its last lane (so that a test of "every lane"
+//! is a test of the real ones, and the copies compute harmless values that are not stored).
 
 use super::lanes::Lanes3;
 use crate::math::DVec3;
-use crate::math::pair::{Mask, Pair};
+use crate::math::lanes::{LaneMask, Lanes};
+use std::marker::PhantomData;
 
-/// Lanes k and k + 1 of equally long slices, or lane k alone (`ONE`, the last of an odd
-/// count, computed twice in a pair).
+/// Lanes `k..k + L::WIDTH` of equally long slices (`FULL`), or the `valid` lanes from k of
+/// the last run.
 #[derive(Clone, Copy)]
-pub(super) struct At<const ONE: bool> {
+pub(super) struct At<L, const FULL: bool> {
     pub k: usize,
+    valid: usize,
+    lanes: PhantomData<L>,
 }
 
-/// Run `$body` with `$at` standing for each pair of `$n` lanes in order (an `At<false>`),
-/// then for the last lane of an odd count (an `At<true>`).
-macro_rules! for_pairs {
-    ($n:expr, $at:ident => $body:block) => {{
+/// Run `$body` with `$at` standing for each full run of `$L`'s width in `$n` lanes in order
+/// (an `At<$L, true>`), then for the shorter last run (an `At<$L, false>`).
+macro_rules! for_lanes {
+    ($L:ty, $n:expr, $at:ident => $body:block) => {{
         let n = $n;
+        let width = <$L as crate::math::lanes::Lanes>::WIDTH;
         let mut k = 0;
-        while k + 1 < n {
-            let $at = At::<false> { k };
+        while k + width <= n {
+            let $at = At::<$L, true>::full(k);
             $body
-            k += 2;
+            k += width;
         }
         if k < n {
-            let $at = At::<true> { k };
+            let $at = At::<$L, false>::last(k, n - k);
             $body
         }
     }};
 }
 
-impl<const ONE: bool> At<ONE> {
-    /// The second lane's index.
+impl<L: Lanes> At<L, true> {
     #[inline(always)]
-    pub(super) fn k2(self) -> usize {
-        if ONE { self.k } else { self.k + 1 }
+    pub(super) fn full(k: usize) -> Self {
+        At {
+            k,
+            valid: L::WIDTH,
+            lanes: PhantomData,
+        }
+    }
+}
+
+impl<L: Lanes> At<L, false> {
+    /// The last run: lanes k..k + valid, 0 < valid < L::WIDTH.
+    #[inline(always)]
+    pub(super) fn last(k: usize, valid: usize) -> Self {
+        At {
+            k,
+            valid,
+            lanes: PhantomData,
+        }
+    }
+}
+
+impl<L: Lanes, const FULL: bool> At<L, FULL> {
+    /// Index of lane i (the last valid lane for the filled ones).
+    #[inline(always)]
+    fn index(self, i: usize) -> usize {
+        if FULL {
+            self.k + i
+        } else {
+            self.k + i.min(self.valid - 1)
+        }
+    }
+
+    /// Lane i is `f(index of lane i)`.
+    #[inline(always)]
+    pub(super) fn map(self, mut f: impl FnMut(usize) -> f64) -> L {
+        L::from_fn(|i| f(self.index(i)))
     }
 
     /// # Safety
-    /// k + 1 < v.len(), or k < v.len() when `ONE`.
+    /// k + L::WIDTH ≤ v.len(), or k + valid ≤ v.len() for the last run.
     #[inline(always)]
-    pub(super) unsafe fn ld(self, v: &[f64]) -> Pair {
+    pub(super) unsafe fn ld(self, v: &[f64]) -> L {
         // SAFETY: as the caller guarantees.
         unsafe {
-            if ONE {
-                Pair::splat(*v.get_unchecked(self.k))
+            if FULL {
+                L::load(v, self.k)
             } else {
-                Pair::load(v, self.k)
+                self.map(|j| *v.get_unchecked(j))
             }
         }
     }
@@ -53,7 +92,7 @@ impl<const ONE: bool> At<ONE> {
     /// # Safety
     /// As [`At::ld`].
     #[inline(always)]
-    pub(super) unsafe fn ld3(self, v: &Lanes3) -> [Pair; 3] {
+    pub(super) unsafe fn ld3(self, v: &Lanes3) -> [L; 3] {
         // SAFETY: as the caller guarantees.
         unsafe { [self.ld(&v.x), self.ld(&v.y), self.ld(&v.z)] }
     }
@@ -61,13 +100,19 @@ impl<const ONE: bool> At<ONE> {
     /// # Safety
     /// As [`At::ld`].
     #[inline(always)]
-    pub(super) unsafe fn st(self, p: Pair, v: &mut [f64]) {
+    pub(super) unsafe fn st(self, p: L, v: &mut [f64]) {
         // SAFETY: as the caller guarantees.
         unsafe {
-            if ONE {
-                *v.get_unchecked_mut(self.k) = p.first();
-            } else {
+            if FULL {
                 p.store(v, self.k);
+            } else {
+                // Lane by lane (at most three), not a call to memcpy.
+                let lanes = p.to_array();
+                for (i, &x) in lanes.iter().enumerate().take(3) {
+                    if i < self.valid {
+                        *v.get_unchecked_mut(self.k + i) = x;
+                    }
+                }
             }
         }
     }
@@ -75,7 +120,7 @@ impl<const ONE: bool> At<ONE> {
     /// # Safety
     /// As [`At::ld`].
     #[inline(always)]
-    pub(super) unsafe fn st3(self, p: [Pair; 3], v: &mut Lanes3) {
+    pub(super) unsafe fn st3(self, p: [L; 3], v: &mut Lanes3) {
         // SAFETY: as the caller guarantees.
         unsafe {
             self.st(p[0], &mut v.x);
@@ -84,30 +129,30 @@ impl<const ONE: bool> At<ONE> {
         }
     }
 
-    /// Entries `idx[k]` (and `idx[k + 1]`) of `v`, by coordinate.
+    /// Entries `idx[k + i]` of `v`, by coordinate.
     ///
     /// # Safety
     /// As [`At::ld`] for `idx`, and every entry of `idx` below `v.len()`.
     #[inline(always)]
-    pub(super) unsafe fn gather(self, idx: &[u32], v: &[DVec3]) -> [Pair; 3] {
+    pub(super) unsafe fn gather(self, idx: &[u32], v: &[DVec3]) -> [L; 3] {
         // SAFETY: as the caller guarantees.
-        unsafe {
-            let i0 = *idx.get_unchecked(self.k) as usize;
-            let i1 = *idx.get_unchecked(if ONE { self.k } else { self.k + 1 }) as usize;
-            let (p, q) = (*v.get_unchecked(i0), *v.get_unchecked(i1));
-            [
-                Pair::from_lanes(p.x, q.x),
-                Pair::from_lanes(p.y, q.y),
-                Pair::from_lanes(p.z, q.z),
-            ]
+        let point = |j: usize| unsafe { *v.get_unchecked(*idx.get_unchecked(j) as usize) };
+        let mut points = [DVec3::ZERO; 4];
+        for (i, p) in points.iter_mut().enumerate().take(L::WIDTH) {
+            *p = point(self.index(i));
         }
+        [
+            L::from_fn(|i| points[i].x),
+            L::from_fn(|i| points[i].y),
+            L::from_fn(|i| points[i].z),
+        ]
     }
 
-    /// Whether the mask is set in the lanes this stands for.
+    /// Whether the mask is set in every lane (the filled ones copy a real one).
     #[inline(always)]
-    pub(super) fn all(self, mask: Mask) -> bool {
-        if ONE { mask.first() } else { mask.all() }
+    pub(super) fn all(self, mask: L::Mask) -> bool {
+        mask.all()
     }
 }
 
-pub(super) use for_pairs;
+pub(super) use for_lanes;

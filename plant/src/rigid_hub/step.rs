@@ -160,10 +160,10 @@ impl Dynamics for RigidHubDynamics<'_> {
         );
         let work = &mut forces.buffers.solve_work;
         if model.gravity == crate::config::GravityModel::Nodal {
-            // The nodal tidal field (two nodes at a time) is added as each node's solution is
+            // The nodal tidal field (in SIMD lanes) is added as each node's solution is
             // stored, as the NPFEM model does.
             let tidal = &mut forces.buffers.tidal_m_s2[..n];
-            frame.tidal_into(&pos[..n], tidal);
+            frame.tidal_into(model.simd_path(), &pos[..n], tidal);
             model
                 .mass_factor
                 .solve_in_place_then(acc, work, |i, a| a + tidal[i]);
