@@ -346,12 +346,21 @@ mod tests {
     use super::*;
     use crate::{Plant, SailConfig};
 
-    /// Forces of a plant's current state in lanes and element by element, with the node
-    /// positions shifted by `shift_m`; asserts that they agree to round-off, the
-    /// propulsive part (the forces less those without wind) on its own scale.
+    /// Largest relative difference of the `avx2-fma` path's nodal forces from the portable
+    /// path's, on the scale of the largest force (the elastic and the propulsive part each).
+    /// Its fused multiply-adds round once where the others round twice: an ulp of an
+    /// element's length becomes a larger part of its strain (L − L₀)/L₀, and the nodal
+    /// force is a small difference of the tensions: 1.1e-13 measured on the default and the
+    /// 21-element sail (the bound leaves a factor 9).
+    const FMA_FORCE_BOUND: f64 = 1e-12;
+
+    /// Forces of a plant's current state in lanes (on every SIMD path this CPU supports) and
+    /// element by element, with the node positions shifted by `shift_m`; asserts that they
+    /// agree to round-off, the propulsive part (the forces less those without wind) on its
+    /// own scale, and that each path's lanes give the portable path's forces, tensions and
+    /// thrust bit for bit (`avx2-fma`: within [`FMA_FORCE_BOUND`]).
     fn lanes_agree(cfg: &SailConfig, input: &ActuatorInput, shift_m: DVec3) {
         let plant = Plant::new(cfg).unwrap();
-        let model = plant.model().expect("an NPFEM model");
         let n = plant.n_nodes();
         let (mut pos, mut vel) = (vec![DVec3::ZERO; n], vec![DVec3::ZERO; n]);
         plant.positions_rel_hub_m(&mut pos);
@@ -361,40 +370,92 @@ mod tests {
             *x += shift_m;
         }
         let frame = TidalFrame::new(plant.hub_position_helio_m());
-        let mut buffers = ForceBuffers::new(model);
-        let mut evaluate = |wind_m_s: f64, lanes: bool| {
-            let mut force = vec![DVec3::ZERO; n];
-            let totals = model.forces_by(
-                &frame,
-                &pos,
-                &vel,
-                wind_m_s,
-                input,
-                &mut force,
-                &mut buffers,
-                lanes,
-            );
-            (force, totals, buffers.tension_n.clone())
-        };
+        let mut portable = None;
+        for path in crate::SimdPath::supported() {
+            let mut model = plant.model().expect("an NPFEM model").clone();
+            model.set_simd_path(path).unwrap();
+            let mut buffers = ForceBuffers::new(&model);
+            let mut evaluate = |wind_m_s: f64, lanes: bool| {
+                let mut force = vec![DVec3::ZERO; n];
+                let totals = model.forces_by(
+                    &frame,
+                    &pos,
+                    &vel,
+                    wind_m_s,
+                    input,
+                    &mut force,
+                    &mut buffers,
+                    lanes,
+                );
+                (force, totals, buffers.tension_n.clone())
+            };
+            let quiet = evaluate(0.0, true);
+            let charged = evaluate(4e5, true);
+            let fma = !path.is_bit_identical();
+            agrees_with_the_per_element_path(&mut evaluate, &quiet, &charged, fma);
+            let Some((quiet_0, charged_0)) = &portable else {
+                assert_eq!(path, crate::SimdPath::Portable, "the portable path comes first");
+                portable = Some((quiet, charged));
+                continue;
+            };
+            for ((f, totals, tension), (f_0, totals_0, tension_0)) in
+                [(&quiet, quiet_0), (&charged, charged_0)]
+            {
+                if path.is_bit_identical() {
+                    assert_eq!(f, f_0, "{path}: nodal forces");
+                    assert_eq!(tension, tension_0, "{path}: tensions");
+                    assert_eq!(totals, totals_0, "{path}: thrust and slack count");
+                    continue;
+                }
+                let scale = f_0.iter().map(|f| f.length()).fold(0.0, f64::max);
+                let worst = (f.iter().zip(f_0.iter()))
+                    .map(|(a, b)| (*a - *b).length() / scale)
+                    .fold(0.0, f64::max);
+                println!("{path}: nodal forces within {worst:.1e} of the portable path's");
+                assert!(worst <= FMA_FORCE_BOUND, "{path}: nodal forces {worst:e} apart");
+                let thrust = totals_0.thrust_n.length();
+                let apart = (totals.thrust_n - totals_0.thrust_n).length();
+                assert!(apart <= FMA_FORCE_BOUND * thrust.max(1e-300), "{path}: thrust");
+                assert_eq!(totals.slack_elements, totals_0.slack_elements, "{path}: slack");
+            }
+        }
+    }
+
+    type Evaluation = (Vec<DVec3>, ForceTotals, Vec<f64>);
+
+    /// The lanes' evaluations without wind (`quiet`) and charged at 400 km/s, against the
+    /// per-element path's (from `evaluate(wind, lanes)`); `fma`: the lanes fused multiply-adds
+    /// (round-off apart from the per-element path, not bit-identical).
+    fn agrees_with_the_per_element_path(
+        evaluate: &mut dyn FnMut(f64, bool) -> Evaluation,
+        quiet: &Evaluation,
+        charged: &Evaluation,
+        fma: bool,
+    ) {
+        let n = quiet.0.len();
         let (elastic, _, elastic_tension) = evaluate(0.0, false);
         // Without wind the lanes compute the same expressions in the same order.
-        let (elastic_lanes, elastic_totals, elastic_lanes_tension) = evaluate(0.0, true);
-        assert_eq!(elastic_lanes, elastic);
-        assert_eq!(elastic_lanes_tension, elastic_tension);
+        let (elastic_lanes, elastic_totals, elastic_lanes_tension) = quiet;
+        if !fma {
+            assert_eq!(elastic_lanes, &elastic);
+            assert_eq!(elastic_lanes_tension, &elastic_tension);
+        }
         assert_eq!(elastic_totals.thrust_n, DVec3::ZERO);
-        let (lanes, lanes_totals, lanes_tension) = evaluate(4e5, true);
+        let (lanes, lanes_totals, lanes_tension) = charged;
         let (each, each_totals, each_tension) = evaluate(4e5, false);
+
         let propulsive =
             |f: &[DVec3]| -> Vec<DVec3> { f.iter().zip(&elastic).map(|(a, b)| *a - *b).collect() };
-        let (p_lanes, p_each) = (propulsive(&lanes), propulsive(&each));
+        let (p_lanes, p_each) = (propulsive(lanes), propulsive(&each));
         let scale = |f: &[DVec3]| f.iter().map(|f| f.length()).fold(0.0, f64::max);
         let (total_scale, propulsive_scale) = (scale(&each), scale(&p_each));
+        let elastic_bound = if fma { FMA_FORCE_BOUND } else { 1e-14 };
         assert!(propulsive_scale > 0.0);
         for i in 0..n {
             let (a, b) = (lanes[i], each[i]);
             assert!(a.is_finite() && b.is_finite(), "node {i}: {a} and {b} N");
             assert!(
-                (a - b).length() <= 1e-14 * total_scale,
+                (a - b).length() <= elastic_bound * total_scale,
                 "node {i}: {a} vs {b} N"
             );
             let (a, b) = (p_lanes[i], p_each[i]);
@@ -404,9 +465,11 @@ mod tests {
             );
         }
         let thrust = each_totals.thrust_n.length();
-        assert!((lanes_totals.thrust_n - each_totals.thrust_n).length() <= 1e-14 * thrust);
+        assert!((lanes_totals.thrust_n - each_totals.thrust_n).length() <= elastic_bound * thrust);
         assert_eq!(lanes_totals.slack_elements, each_totals.slack_elements);
-        assert_eq!(lanes_tension, each_tension);
+        if !fma {
+            assert_eq!(lanes_tension, &each_tension);
+        }
     }
 
     #[test]
@@ -415,7 +478,7 @@ mod tests {
         default.initial.sail_angle_deg = 30.0;
         let safe = ActuatorInput::safe(&default);
         lanes_agree(&default, &safe, DVec3::ZERO);
-        // Odd element count (a single last lane) with damping.
+        // 21 main elements (a shorter last run in every lane width) with damping.
         let mut odd = default.clone();
         (odd.mesh.main_tethers, odd.mesh.elements_per_main_tether) = (7, 3);
         odd.main_tether.kelvin_voigt_s = 0.05;

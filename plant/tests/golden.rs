@@ -3,6 +3,9 @@
 //! of the [`PlantState`] it writes is compared with the one stored in `tests/golden/digests.txt`.
 //! A change in the physics, the stepper or the evaluation order cannot pass unnoticed.
 //!
+//! Every SIMD path without fused multiply-adds (`esail_plant::simd`) must write the same
+//! digests; the opt-in `avx2-fma` path must stay within a documented round-off of that state.
+//!
 //! When a change of the state is intended, write the new digests and commit them with it:
 //!
 //! ```sh
@@ -10,7 +13,7 @@
 //! ```
 
 use esail_bus::PlantState;
-use esail_plant::{ActuatorInput, Plant, SailConfig};
+use esail_plant::{ActuatorInput, Plant, SailConfig, SimdPath};
 use glam::DVec3;
 
 const DIGESTS_FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/digests.txt");
@@ -95,11 +98,25 @@ fn exercising_input(cfg: &SailConfig) -> ActuatorInput {
     input
 }
 
-/// `model step digest` lines of one model.
-fn digests_of(model: &str, sail_file: &str, at_steps: &[u64]) -> Vec<String> {
+/// The plant of a sail file of `configs/sails`, on `simd` (or the default path).
+fn plant_of(sail_file: &str, simd: Option<SimdPath>) -> (Plant, SailConfig) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/sails/");
     let cfg = SailConfig::from_toml_file(format!("{path}{sail_file}")).unwrap();
     let mut plant = Plant::new(&cfg).unwrap();
+    if let Some(simd) = simd {
+        plant.set_simd_path(simd).unwrap();
+    }
+    (plant, cfg)
+}
+
+/// `model step digest` lines of one model on `simd` (or the default path).
+fn digests_of(
+    model: &str,
+    sail_file: &str,
+    at_steps: &[u64],
+    simd: Option<SimdPath>,
+) -> Vec<String> {
+    let (mut plant, cfg) = plant_of(sail_file, simd);
     let input = exercising_input(&cfg);
     let mut state = Box::new(PlantState::zeroed());
     let mut lines = Vec::new();
@@ -119,7 +136,7 @@ fn digests_of(model: &str, sail_file: &str, at_steps: &[u64]) -> Vec<String> {
 fn every_model_writes_the_golden_state() {
     let computed: Vec<String> = CASES
         .iter()
-        .flat_map(|(model, file, at)| digests_of(model, file, at))
+        .flat_map(|(model, file, at)| digests_of(model, file, at, None))
         .collect();
     if std::env::var_os("ESAIL_BLESS_GOLDEN").is_some() {
         let text = format!(
@@ -150,4 +167,79 @@ fn the_digest_sees_a_one_bit_change() {
     let before = digest(&state);
     state.node_vel_rel_hub_m_s[2][1] = f64::from_bits(1);
     assert_ne!(before, digest(&state));
+}
+
+#[test]
+fn every_bit_identical_simd_path_writes_the_same_state() {
+    // The default path wrote the stored digests (above); the other paths must agree with it.
+    let default: Vec<String> = CASES
+        .iter()
+        .flat_map(|(model, file, at)| digests_of(model, file, at, None))
+        .collect();
+    let paths: Vec<SimdPath> = SimdPath::supported()
+        .into_iter()
+        .filter(|p| p.is_bit_identical())
+        .collect();
+    assert!(paths.contains(&SimdPath::Portable), "{paths:?}");
+    for path in paths {
+        let computed: Vec<String> = CASES
+            .iter()
+            .flat_map(|(model, file, at)| digests_of(model, file, at, Some(path)))
+            .collect();
+        assert_eq!(computed, default, "SIMD path {path}");
+    }
+}
+
+/// Largest difference of the `avx2-fma` state after 2000 steps (20 s) from the portable
+/// path's, relative to the largest value of each field (positions, velocities, tensions).
+/// Fused multiply-adds round once where the other paths round twice; the drift measured
+/// (default sail and rigid hub, this file's input, Intel Xeon 2026-12-18): positions 1.9e-15,
+/// velocities 3.0e-12, root tensions 3.9e-12 (the bound leaves a factor 25).
+const FMA_STATE_BOUND: f64 = 1e-10;
+
+#[test]
+fn the_fma_path_stays_within_round_off_of_the_portable_state() {
+    if !SimdPath::Avx2Fma.is_supported() {
+        eprintln!("this CPU has no AVX2 and FMA: nothing to compare");
+        return;
+    }
+    for (_, file, _) in &CASES[..2] {
+        let mut states = [SimdPath::Portable, SimdPath::Avx2Fma].map(|path| {
+            let (mut plant, cfg) = plant_of(file, Some(path));
+            let input = exercising_input(&cfg);
+            for _ in 0..2000 {
+                plant.step(&input).unwrap();
+            }
+            let mut state = Box::new(PlantState::zeroed());
+            plant.write_state(&mut state);
+            state
+        });
+        let [portable, fma] = &mut states;
+        let n = portable.n_nodes as usize;
+        let fields: [(&str, Vec<f64>, Vec<f64>); 3] = [
+            (
+                "positions",
+                portable.node_pos_rel_hub_m[..n].concat(),
+                fma.node_pos_rel_hub_m[..n].concat(),
+            ),
+            (
+                "velocities",
+                portable.node_vel_rel_hub_m_s[..n].concat(),
+                fma.node_vel_rel_hub_m_s[..n].concat(),
+            ),
+            (
+                "root tensions",
+                portable.tension_main_root_n.to_vec(),
+                fma.tension_main_root_n.to_vec(),
+            ),
+        ];
+        for (what, want, got) in fields {
+            let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let worst = (want.iter().zip(&got))
+                .map(|(a, b)| (a - b).abs() / scale)
+                .fold(0.0, f64::max);
+            println!("{file}: avx2-fma {what} within {worst:.1e} of the portable path's");
+            assert!(worst <= FMA_STATE_BOUND, "{file}: {what} {worst:e} apart");
+        }
+    }
 }
