@@ -394,7 +394,11 @@ mod tests {
             let fma = !path.is_bit_identical();
             agrees_with_the_per_element_path(&mut evaluate, &quiet, &charged, fma);
             let Some((quiet_0, charged_0)) = &portable else {
-                assert_eq!(path, crate::SimdPath::Portable, "the portable path comes first");
+                assert_eq!(
+                    path,
+                    crate::SimdPath::Portable,
+                    "the portable path comes first"
+                );
                 portable = Some((quiet, charged));
                 continue;
             };
@@ -412,11 +416,20 @@ mod tests {
                     .map(|(a, b)| (*a - *b).length() / scale)
                     .fold(0.0, f64::max);
                 println!("{path}: nodal forces within {worst:.1e} of the portable path's");
-                assert!(worst <= FMA_FORCE_BOUND, "{path}: nodal forces {worst:e} apart");
+                assert!(
+                    worst <= FMA_FORCE_BOUND,
+                    "{path}: nodal forces {worst:e} apart"
+                );
                 let thrust = totals_0.thrust_n.length();
                 let apart = (totals.thrust_n - totals_0.thrust_n).length();
-                assert!(apart <= FMA_FORCE_BOUND * thrust.max(1e-300), "{path}: thrust");
-                assert_eq!(totals.slack_elements, totals_0.slack_elements, "{path}: slack");
+                assert!(
+                    apart <= FMA_FORCE_BOUND * thrust.max(1e-300),
+                    "{path}: thrust"
+                );
+                assert_eq!(
+                    totals.slack_elements, totals_0.slack_elements,
+                    "{path}: slack"
+                );
             }
         }
     }

@@ -99,6 +99,56 @@ pub struct NonFiniteNode {
     pub node: usize,
 }
 
+/// One stage's sweep over the coordinates of the nodes (as f64 slices, so that the compiler
+/// fills whole SIMD registers; the operations per coordinate are those on the vectors):
+/// the slopes `vel`, `acc` are added to the weighted sums, and the next stage's state formed,
+/// `pos = pos0 + f·vel`, `vel = vel0 + f·acc`.
+struct Sweep<'a> {
+    pos: &'a mut [f64],
+    vel: &'a mut [f64],
+    sum_vel: &'a mut [f64],
+    sum_acc: &'a mut [f64],
+    acc: &'a [f64],
+    pos0: &'a [f64],
+    vel0: &'a [f64],
+}
+
+impl Sweep<'_> {
+    /// `FIRST`: the sums start at this stage's slopes (weight 1); `NEXT`: form the next
+    /// stage's state (not after the last stage).
+    #[inline(always)]
+    fn run<const FIRST: bool, const NEXT: bool>(self, w: f64, f: f64) {
+        let state = self.pos.iter_mut().zip(self.vel.iter_mut());
+        let sums = self.sum_vel.iter_mut().zip(self.sum_acc.iter_mut());
+        let start = self.pos0.iter().zip(self.vel0);
+        for (((pos, vel), (sum_vel, sum_acc)), (acc, (pos0, vel0))) in
+            state.zip(sums).zip(self.acc.iter().zip(start))
+        {
+            let (v, a) = (*vel, *acc);
+            if FIRST {
+                (*sum_vel, *sum_acc) = (v, a);
+            } else {
+                *sum_vel += w * v;
+                *sum_acc += w * a;
+            }
+            if NEXT {
+                *pos = *pos0 + f * v;
+                *vel = *vel0 + f * a;
+            }
+        }
+    }
+}
+
+/// The coordinates of vectors as one f64 slice (x₀, y₀, z₀, x₁, ...).
+fn flat(v: &[DVec3]) -> &[f64] {
+    bytemuck::cast_slice(v)
+}
+
+/// [`flat`], mutable.
+fn flat_mut(v: &mut [DVec3]) -> &mut [f64] {
+    bytemuck::cast_slice_mut(v)
+}
+
 /// The RK4 integrator with its work space, allocated once.
 #[derive(Debug, Clone)]
 pub struct Rk4 {
@@ -168,39 +218,40 @@ impl Rk4 {
             let (w, f) = (weight[stage], stage_factor[stage]);
             sum_e = sum_e.add_scaled(w, slope);
             e = extra.add_scaled(f, slope);
-            // Accumulate this stage's slopes and form the next stage's state in one sweep:
-            // the next stage's position is pos + f·(this stage's velocity), its velocity
-            // vel + f·(this stage's acceleration).
-            let state = self.stage_pos[..n].iter_mut().zip(&mut self.stage_vel[..n]);
-            let sums = self.sum_vel.iter_mut().zip(self.sum_acc.iter_mut());
-            let start = pos.iter().zip(vel.iter());
-            for (((sp, sv), (sum_v, sum_a)), (a, (p0, v0))) in
-                state.zip(sums).zip(self.acc[..n].iter().zip(start))
-            {
-                if stage == 0 {
-                    (*sum_v, *sum_a) = (*sv, *a);
-                } else {
-                    *sum_v += w * *sv;
-                    *sum_a += w * *a;
-                }
-                if stage < 3 {
-                    *sp = *p0 + f * *sv;
-                    *sv = *v0 + f * *a;
-                }
+            // Accumulate this stage's slopes and form the next stage's state in one sweep.
+            let sweep = Sweep {
+                pos: flat_mut(&mut self.stage_pos[..n]),
+                vel: flat_mut(&mut self.stage_vel[..n]),
+                sum_vel: flat_mut(&mut self.sum_vel),
+                sum_acc: flat_mut(&mut self.sum_acc),
+                acc: flat(&self.acc[..n]),
+                pos0: flat(pos),
+                vel0: flat(vel),
+            };
+            match stage {
+                0 => sweep.run::<true, true>(w, f),
+                3 => sweep.run::<false, false>(w, f),
+                _ => sweep.run::<false, true>(w, f),
             }
         }
-        let mut check = 0.0;
         let sixth = h / 6.0;
-        let state = self.stage_pos[..n].iter_mut().zip(&mut self.stage_vel[..n]);
-        let sums = self.sum_vel.iter().zip(&self.sum_acc);
-        for (((sp, sv), (sum_v, sum_a)), (p0, v0)) in state.zip(sums).zip(pos.iter().zip(&*vel)) {
+        let (sp, sv) = (
+            flat_mut(&mut self.stage_pos[..n]),
+            flat_mut(&mut self.stage_vel[..n]),
+        );
+        let (sum_v, sum_a) = (flat(&self.sum_vel), flat(&self.sum_acc));
+        let (p0, v0) = (flat(pos), flat(vel));
+        let mut finite = true;
+        let state = sp.iter_mut().zip(sv.iter_mut());
+        for ((sp, sv), ((sum_v, sum_a), (p0, v0))) in
+            state.zip(sum_v.iter().zip(sum_a).zip(p0.iter().zip(v0)))
+        {
             *sp = *p0 + sixth * *sum_v;
             *sv = *v0 + sixth * *sum_a;
-            check += sp.element_sum() + sv.element_sum();
+            finite &= sp.is_finite() & sv.is_finite();
         }
         let extra_next = extra.add_scaled(sixth, sum_e);
-        check += extra_next.element_sum();
-        if !check.is_finite() {
+        if !(finite && extra_next.element_sum().is_finite()) {
             let node = (0..n)
                 .find(|&i| !(self.stage_pos[i].is_finite() && self.stage_vel[i].is_finite()))
                 .unwrap_or(0);
