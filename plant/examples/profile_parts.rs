@@ -25,6 +25,7 @@ fn main() {
     let mut buffers = ForceBuffers::new(model);
     let mut force = vec![DVec3::ZERO; n];
     let mut work = vec![DVec3::ZERO; n];
+    let mut solve_work = model.mass_factor.work();
     // The fastest of many short batches: the best estimate of an idle core when other
     // work shares the machine.
     let (batches, reps) = (100, 2_000);
@@ -50,7 +51,9 @@ fn main() {
         model.elastic_forces(&pos, &vel, &mut force)
     });
     time("mass solve", &mut || {
-        model.mass_factor.solve_in_place(&mut force, &mut work)
+        model
+            .mass_factor
+            .solve_in_place(&mut force, &mut solve_work)
     });
     time("nodal tidal (one by one)", &mut || {
         for (a, &x) in force.iter_mut().zip(&pos) {

@@ -51,7 +51,7 @@ pub struct ForceBuffers {
     /// Elastic lanes of every element.
     all_elastic: ElasticLanes,
     /// Work space of the mass solve.
-    pub(crate) solve_work: Vec<DVec3>,
+    pub(crate) solve_work: Vec<crate::sparse::WorkNode>,
     /// Nodal tidal acceleration, m/s².
     pub(crate) tidal_m_s2: Vec<DVec3>,
 }
@@ -71,7 +71,7 @@ impl ForceBuffers {
             ),
             aux_elastic: ElasticLanes::new(&model.elements[n_main_el..], model.mesh.n_nodes),
             all_elastic: ElasticLanes::new(&model.elements, model.mesh.n_nodes),
-            solve_work: vec![DVec3::ZERO; model.mesh.n_nodes],
+            solve_work: vec![crate::sparse::WorkNode::default(); model.mesh.n_nodes],
             tidal_m_s2: vec![DVec3::ZERO; model.mesh.n_nodes],
         }
     }

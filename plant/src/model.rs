@@ -171,7 +171,8 @@ impl Model {
 }
 
 impl Model {
-    /// The lanes of the hot kernels ([`SimdPath::default_for_this_cpu`] unless set).
+    /// The lanes of the hot kernels, the mass solve's included
+    /// ([`SimdPath::default_for_this_cpu`] unless set).
     pub fn simd_path(&self) -> SimdPath {
         self.simd
     }
@@ -180,7 +181,7 @@ impl Model {
     /// its instructions.
     pub fn set_simd_path(&mut self, path: SimdPath) -> Result<(), SimdError> {
         self.simd = path.checked()?;
-        Ok(())
+        self.mass_factor.set_simd_path(path)
     }
 
     /// Unit vector a → b, current length (m) and tension (N, ≥ 0) of element k.

@@ -3,9 +3,12 @@
 //! The sail's mass matrix couples each node only with its element neighbours: a tree (hub and
 //! main tethers) closed by a ring (auxiliary tethers). Eliminating in minimum-degree order
 //! removes chain nodes first, so the factor keeps O(n) non-zeros and one solve is O(n).
-//! The factorisation runs once; [`Ldlt::solve_in_place`] is allocation-free.
+//! The factorisation runs once; [`Ldlt::solve_in_place`] is allocation-free, and runs with
+//! the three axes of a node in one AVX register on the `avx2` paths
+//! ([`crate::simd::SimdPath`]; the same operations per axis, so the same bits).
 
 use crate::math::DVec3;
+use crate::simd::{SimdError, SimdPath};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// A symmetric sparse matrix in compressed rows (both triangles stored).
@@ -122,6 +125,26 @@ pub struct Ldlt {
     by_col: Vec<FactorEntry>,
     /// 1 / D_kk.
     inv_diag: Vec<f64>,
+    /// The lanes of the substitutions (only a path the CPU supports: [`Ldlt::set_simd_path`]).
+    simd: SimdPath,
+}
+
+/// One unknown's three axes padded to four f64 (32-byte aligned): an entry of the solve's
+/// work space, which an AVX register loads whole.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[repr(C, align(32))]
+pub struct WorkNode([f64; 4]);
+
+impl WorkNode {
+    #[inline(always)]
+    fn get(self) -> DVec3 {
+        DVec3::new(self.0[0], self.0[1], self.0[2])
+    }
+
+    #[inline(always)]
+    fn set(v: DVec3) -> WorkNode {
+        WorkNode([v.x, v.y, v.z, 0.0])
+    }
 }
 
 impl Ldlt {
@@ -199,7 +222,25 @@ impl Ldlt {
             col_start,
             by_col,
             inv_diag,
+            simd: SimdPath::default_for_this_cpu(),
         })
+    }
+
+    /// The lanes of the substitutions ([`SimdPath::default_for_this_cpu`] unless set).
+    pub fn simd_path(&self) -> SimdPath {
+        self.simd
+    }
+
+    /// Run the substitutions in the lanes of `path` (the `avx2` paths: one AVX register per
+    /// unknown; the others: scalar axes); an error if this CPU lacks its instructions.
+    pub fn set_simd_path(&mut self, path: SimdPath) -> Result<(), SimdError> {
+        self.simd = path.checked()?;
+        Ok(())
+    }
+
+    /// A work space for the solves.
+    pub fn work(&self) -> Vec<WorkNode> {
+        vec![WorkNode::default(); self.order()]
     }
 
     /// Matrix order.
@@ -213,8 +254,8 @@ impl Ldlt {
     }
 
     /// Solve A x = b for the three axes at once: `b` is overwritten by x. `work` must have
-    /// the matrix order; no allocation.
-    pub fn solve_in_place(&self, b: &mut [DVec3], work: &mut [DVec3]) {
+    /// the matrix order ([`Ldlt::work`]); no allocation.
+    pub fn solve_in_place(&self, b: &mut [DVec3], work: &mut [WorkNode]) {
         self.solve_in_place_then(b, work, |_, x| x);
     }
 
@@ -225,7 +266,7 @@ impl Ldlt {
     pub fn solve_in_place_then(
         &self,
         b: &mut [DVec3],
-        work: &mut [DVec3],
+        work: &mut [WorkNode],
         mut finish: impl FnMut(usize, DVec3) -> DVec3,
     ) {
         let n = self.order();
@@ -234,10 +275,29 @@ impl Ldlt {
             "vectors shorter than the matrix order"
         );
         let (b, work) = (&mut b[..n], &mut work[..n]);
+        match self.simd {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `set_simd_path` admits these only on a CPU with AVX2.
+            SimdPath::Avx2 | SimdPath::Avx2Fma => unsafe { self.substitute_avx2(b, work, finish) },
+            _ => self.substitute(b, work, &mut finish),
+        }
+    }
+
+    /// The substitutions on scalar axes; `b` and `work` have the matrix order.
+    #[inline(always)]
+    fn substitute(
+        &self,
+        b: &mut [DVec3],
+        work: &mut [WorkNode],
+        finish: &mut impl FnMut(usize, DVec3) -> DVec3,
+    ) {
+        let n = self.order();
+        assert!(b.len() == n && work.len() == n);
         // SAFETY (all unchecked accesses below): `factor` builds `perm` as a permutation of
         // 0..n, `row_start`/`col_start` of length n + 1, non-decreasing, ending at the
         // lengths of `by_row`/`by_col`, and stores only entry indices < n; `inv_diag` has
-        // length n; `b` and `work` were cut to length n above.
+        // length n; `b` and `work` have length n (asserted above).
+        let w = |work: &[WorkNode], i: u32| unsafe { work.get_unchecked(i as usize).get() };
         // Forward substitution y = L⁻¹ P b by rows: row k uses y_j of columns j < k only.
         for k in 0..n {
             unsafe {
@@ -249,21 +309,21 @@ impl Ldlt {
                 match self.by_row.get_unchecked(s..e) {
                     // Most rows (chain nodes): none or one entry.
                     [] => {}
-                    [only] => y -= only.val * *work.get_unchecked(only.index as usize),
+                    [only] => y -= only.val * w(work, only.index),
                     row => {
                         for entry in row {
-                            y -= entry.val * *work.get_unchecked(entry.index as usize);
+                            y -= entry.val * w(work, entry.index);
                         }
                     }
                 }
-                *work.get_unchecked_mut(k) = y;
+                *work.get_unchecked_mut(k) = WorkNode::set(y);
             }
         }
         // Back substitution x = L⁻ᵀ D⁻¹ y by columns, last first: column k uses x_i of rows
         // i > k only, all final. Then x_k goes to its original place.
         for k in (0..n).rev() {
             unsafe {
-                let mut x = *work.get_unchecked(k) * *self.inv_diag.get_unchecked(k);
+                let mut x = work.get_unchecked(k).get() * *self.inv_diag.get_unchecked(k);
                 let (s, e) = (
                     *self.col_start.get_unchecked(k) as usize,
                     *self.col_start.get_unchecked(k + 1) as usize,
@@ -271,16 +331,83 @@ impl Ldlt {
                 let column = self.by_col.get_unchecked(s..e);
                 if let [first, second] = column {
                     // Most columns (a chain node's two neighbours): no loop.
-                    x -= first.val * *work.get_unchecked(first.index as usize)
-                        + second.val * *work.get_unchecked(second.index as usize);
+                    x -= first.val * w(work, first.index) + second.val * w(work, second.index);
                 } else {
                     for entry in column {
-                        x -= entry.val * *work.get_unchecked(entry.index as usize);
+                        x -= entry.val * w(work, entry.index);
                     }
                 }
-                *work.get_unchecked_mut(k) = x;
+                *work.get_unchecked_mut(k) = WorkNode::set(x);
                 let p = *self.perm.get_unchecked(k) as usize;
                 *b.get_unchecked_mut(p) = finish(p, x);
+            }
+        }
+    }
+
+    /// [`Ldlt::substitute`] with each unknown's axes in one AVX register: the same
+    /// operations per axis in the same order, so the same bits.
+    ///
+    /// # Safety
+    /// The CPU has AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn substitute_avx2(
+        &self,
+        b: &mut [DVec3],
+        work: &mut [WorkNode],
+        mut finish: impl FnMut(usize, DVec3) -> DVec3,
+    ) {
+        use std::arch::x86_64::*;
+        let n = self.order();
+        assert!(b.len() == n && work.len() == n);
+        // SAFETY (all unchecked accesses below): as in `substitute`; the loads and stores
+        // are of whole `WorkNode`s (four f64, 32-byte aligned).
+        let w = |work: &[WorkNode], i: u32| unsafe {
+            _mm256_load_pd(work.get_unchecked(i as usize).0.as_ptr())
+        };
+        let put = |work: &mut [WorkNode], k: usize, v: __m256d| unsafe {
+            _mm256_store_pd(work.get_unchecked_mut(k).0.as_mut_ptr(), v)
+        };
+        let times = |val: f64, v: __m256d| _mm256_mul_pd(_mm256_set1_pd(val), v);
+        for k in 0..n {
+            unsafe {
+                let bk = *b.get_unchecked(*self.perm.get_unchecked(k) as usize);
+                let mut y = _mm256_set_pd(0.0, bk.z, bk.y, bk.x);
+                let (s, e) = (
+                    *self.row_start.get_unchecked(k) as usize,
+                    *self.row_start.get_unchecked(k + 1) as usize,
+                );
+                for entry in self.by_row.get_unchecked(s..e) {
+                    y = _mm256_sub_pd(y, times(entry.val, w(work, entry.index)));
+                }
+                put(work, k, y);
+            }
+        }
+        for k in (0..n).rev() {
+            unsafe {
+                let inv_diag = *self.inv_diag.get_unchecked(k);
+                let mut x = _mm256_mul_pd(w(work, k as u32), _mm256_set1_pd(inv_diag));
+                let (s, e) = (
+                    *self.col_start.get_unchecked(k) as usize,
+                    *self.col_start.get_unchecked(k + 1) as usize,
+                );
+                let column = self.by_col.get_unchecked(s..e);
+                if let [first, second] = column {
+                    let sum = _mm256_add_pd(
+                        times(first.val, w(work, first.index)),
+                        times(second.val, w(work, second.index)),
+                    );
+                    x = _mm256_sub_pd(x, sum);
+                } else {
+                    for entry in column {
+                        x = _mm256_sub_pd(x, times(entry.val, w(work, entry.index)));
+                    }
+                }
+                put(work, k, x);
+                let mut axes = [0.0; 4];
+                _mm256_storeu_pd(axes.as_mut_ptr(), x);
+                let p = *self.perm.get_unchecked(k) as usize;
+                *b.get_unchecked_mut(p) = finish(p, DVec3::new(axes[0], axes[1], axes[2]));
             }
         }
     }

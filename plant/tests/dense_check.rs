@@ -76,7 +76,7 @@ fn sparse_mass_solve_agrees_with_dense_cholesky() {
         let mut noise = Noise(0x9e37_79b9_7f4a_7c15);
         let rhs: Vec<DVec3> = (0..n).map(|_| noise.vec(1.0)).collect();
         let mut x = rhs.clone();
-        let mut work = vec![DVec3::ZERO; n];
+        let mut work = model.mass_factor.work();
         model.mass_factor.solve_in_place(&mut x, &mut work);
         for axis in 0..3 {
             let b = DVector::from_iterator(n, rhs.iter().map(|v| v[axis]));
@@ -128,12 +128,22 @@ fn ldlt_solves_a_general_sparse_spd_matrix() {
     let b: Vec<DVec3> = (0..n)
         .map(|i| DVec3::new(i as f64, 1.0, -(i as f64).sqrt()))
         .collect();
-    let mut x = b.clone();
-    ldlt.solve_in_place(&mut x, &mut vec![DVec3::ZERO; n]);
-    for axis in 0..3 {
-        let xv = DVector::from_iterator(n, x.iter().map(|v| v[axis]));
-        let bv = DVector::from_iterator(n, b.iter().map(|v| v[axis]));
-        assert!((&dense * xv - bv).amax() < 1e-12);
+    // Every SIMD path solves with the same operations per axis: the portable path's bits.
+    let mut portable = None;
+    for path in esail_plant::SimdPath::supported() {
+        let mut ldlt = ldlt.clone();
+        ldlt.set_simd_path(path).unwrap();
+        let mut x = b.clone();
+        ldlt.solve_in_place(&mut x, &mut ldlt.work());
+        for axis in 0..3 {
+            let xv = DVector::from_iterator(n, x.iter().map(|v| v[axis]));
+            let bv = DVector::from_iterator(n, b.iter().map(|v| v[axis]));
+            assert!((&dense * xv - bv).amax() < 1e-12, "{path}");
+        }
+        match &portable {
+            None => portable = Some(x),
+            Some(want) => assert_eq!(&x, want, "{path}"),
+        }
     }
     let indefinite = SymmetricCsr::from_triplets(2, &[(0, 0, 1.0), (1, 1, 1.0), (0, 1, 2.0)]);
     assert!(Ldlt::factor(&indefinite).is_err());
