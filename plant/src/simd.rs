@@ -47,6 +47,9 @@ pub enum SimdError {
     /// The CPU lacks the path's instructions.
     #[error("SIMD path {0}: this CPU lacks its instructions (it supports: {supported})", supported = SimdPath::supported_names())]
     Unsupported(SimdPath),
+    /// `ESAIL_PLANT_SIMD` names a path whose instructions the CPU lacks.
+    #[error("{SIMD_ENV}={0}: this CPU lacks its instructions (it supports: {supported})", supported = SimdPath::supported_names())]
+    UnsupportedInEnv(SimdPath),
 }
 
 impl SimdPath {
@@ -128,9 +131,11 @@ impl SimdPath {
             Ok(value) => SimdPath::from_name(&value)?,
             Err(_) => None,
         };
-        named
-            .unwrap_or_else(SimdPath::default_for_this_cpu)
-            .checked()
+        match named {
+            Some(path) if !path.is_supported() => Err(SimdError::UnsupportedInEnv(path)),
+            Some(path) => Ok(path),
+            None => Ok(SimdPath::default_for_this_cpu()),
+        }
     }
 
     /// This path if the CPU supports it.

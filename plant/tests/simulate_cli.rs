@@ -103,6 +103,40 @@ fn simulate_refuses_a_bad_config_naming_file_and_key() {
 }
 
 #[test]
+fn a_bad_or_unsupported_simd_path_is_refused_naming_the_variable() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut values = vec!["avx512"];
+    if !esail_plant::SimdPath::Avx2Fma.is_supported() {
+        values.push("avx2-fma");
+    }
+    for value in values {
+        let out = Command::new(BIN)
+            .args([
+                "simulate",
+                "--duration-s",
+                "1",
+                "--config",
+                &sail("small.toml"),
+            ])
+            .arg("--out")
+            .arg(dir.path().join("out"))
+            .env("ESAIL_PLANT_SIMD", value)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{value}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(&format!("ESAIL_PLANT_SIMD={value}"))
+                || err.contains(&format!("ESAIL_PLANT_SIMD=\"{value}\"")),
+            "{err}"
+        );
+        assert!(!dir.path().join("out").exists(), "{value}: nothing written");
+    }
+    let out = Command::new(BIN).arg("--help").output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).contains("ESAIL_PLANT_SIMD=auto|portable"));
+}
+
+#[test]
 fn simulate_refuses_a_bad_duration() {
     let dir = tempfile::tempdir().unwrap();
     let out = Command::new(BIN)

@@ -8,10 +8,19 @@ mod simulate;
 mod validate;
 
 use clap::{Parser, Subcommand};
+use esail_bus::exit::BadInputExt;
 
 /// The E-sail NPFEM plant of esail-bench.
 #[derive(Debug, Parser)]
-#[command(version, about)]
+#[command(
+    version,
+    about,
+    after_help = "Environment:\n  ESAIL_PLANT_SIMD=auto|portable|sse2|avx2|avx2-fma  the SIMD lanes of the \
+                  NPFEM kernels (default auto: avx2 where the CPU has it, else sse2). Every path \
+                  but avx2-fma computes the same bits on every machine; avx2-fma (fused \
+                  multiply-adds, faster) does not, so a run made with it replays identically only \
+                  with it."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -31,13 +40,15 @@ fn main() -> std::process::ExitCode {
     esail_bus::runtime::install_termination_handler();
     iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
     let cli = Cli::parse();
-    let result = match cli.command {
+    // A bad ESAIL_PLANT_SIMD is bad input of every subcommand, found before any work.
+    let simd = esail_plant::SimdPath::from_env().bad_input();
+    let result = simd.and_then(|_| match cli.command {
         Command::Run(args) => run::run(args),
         Command::Simulate(args) => simulate::simulate(args),
         Command::Validate(args) => validate::validate(args).and_then(|passed| {
             anyhow::ensure!(passed, "the validation failed (the checks above)");
             Ok(())
         }),
-    };
+    });
     esail_bus::exit::finish("esail-plant", result)
 }
