@@ -165,33 +165,47 @@ pub(super) struct ElementOut<'a> {
 }
 
 impl MainLanes {
-    /// The smallest length of the lanes.
+    /// The smallest length of the lanes (an array of the lengths rather than an iterator
+    /// chain, which the compiler left as a call in every evaluation).
     fn min_len(&self) -> usize {
-        let threes = [
+        let [a, b, c, d, e] = [
             &self.mid,
             &self.dir,
             &self.force_a,
             &self.force_b,
             &self.thrust,
         ];
-        let ones = [
-            &self.rest_length_m,
-            &self.inv_rest_length,
-            &self.axial_stiffness_n,
-            &self.damping_n_s,
-            &self.inv_voltage,
-            &self.cos,
-            &self.sin2,
-            &self.q,
-            &self.exponent,
-            &self.exp,
+        let lens = [
+            a.x.len(),
+            a.y.len(),
+            a.z.len(),
+            b.x.len(),
+            b.y.len(),
+            b.z.len(),
+            c.x.len(),
+            c.y.len(),
+            c.z.len(),
+            d.x.len(),
+            d.y.len(),
+            d.z.len(),
+            e.x.len(),
+            e.y.len(),
+            e.z.len(),
+            self.rest_length_m.len(),
+            self.inv_rest_length.len(),
+            self.axial_stiffness_n.len(),
+            self.damping_n_s.len(),
+            self.inv_voltage.len(),
+            self.cos.len(),
+            self.sin2.len(),
+            self.q.len(),
+            self.exponent.len(),
+            self.exp.len(),
+            self.node_a.len(),
+            self.node_b.len(),
+            self.tether.len(),
         ];
-        (threes.iter())
-            .flat_map(|v| [v.x.len(), v.y.len(), v.z.len()])
-            .chain(ones.iter().map(|v| v.len()))
-            .chain([self.node_a.len(), self.node_b.len(), self.tether.len()])
-            .min()
-            .unwrap_or(0)
+        lens.into_iter().fold(usize::MAX, usize::min)
     }
 }
 
