@@ -10,6 +10,7 @@
 //! | [`record`] | the MCAP recorder thread (JSON schema + JSON, zstd chunks) |
 //! | [`report`] | the report keys (docs/report.md), `report.json`, the terminal summary |
 //! | [`plots`] | SVG plots (plotters; no system fonts needed) |
+//! | [`html`] | self-contained HTML pages (`report.html`): sections of tables and SVG images |
 //! | [`sweep`] | parameter sweeps: keys set by dotted path, the plan, the table of results |
 //! | [`margin`] | the margin search: bracketing and bisection of one fault's magnitude |
 //!
@@ -34,6 +35,7 @@
 #![warn(missing_docs)]
 
 pub mod files;
+pub mod html;
 pub mod margin;
 pub mod metrics;
 pub mod plots;

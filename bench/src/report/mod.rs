@@ -12,6 +12,7 @@
 //! ```
 
 pub mod keys;
+mod page;
 mod summary;
 
 use crate::metrics::MetricValues;

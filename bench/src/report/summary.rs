@@ -3,7 +3,8 @@
 use super::{Report, Verdict};
 use std::fmt::Write;
 
-fn fmt(v: Option<f64>, unit: &str) -> String {
+/// A value for a person: integers whole, very large or small ones in e-notation, `-` for none.
+pub(super) fn fmt(v: Option<f64>, unit: &str) -> String {
     match v {
         Some(x) if x.fract() == 0.0 && x.abs() < 1e12 => format!("{x:.0}{unit}"),
         Some(x) if x.abs() >= 1e5 || x.abs() < 1e-2 => format!("{x:.4e}{unit}"),

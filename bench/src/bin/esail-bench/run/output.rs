@@ -1,4 +1,4 @@
-//! The end of a run: metrics to report keys, assertions, report.json, plots, the MCAP footer,
+//! The end of a run: metrics to report keys, assertions, report.json, plots, report.html, the MCAP footer,
 //! the terminal summary and the exit code.
 
 use super::session::{Ending, Session};
@@ -157,28 +157,36 @@ pub fn finish(f: Finish<'_>) -> anyhow::Result<i32> {
     }
     let floor_timing = floor.as_ref().and_then(|f| f.echo.as_ref());
     let floor_timer = floor.as_ref().map(|f| &f.timer_lateness);
-    match render_all(
+    let plots = match render_all(
         &session.history,
         &session.metrics[0].timing,
         floor_timing,
         floor_timer,
     ) {
-        Ok(plots) => {
-            let plots_dir = out.join("plots");
-            match std::fs::create_dir_all(&plots_dir) {
-                Ok(()) => {
-                    for (name, svg) in plots {
-                        if let Err(e) = write_atomic(&plots_dir.join(name), svg) {
-                            failures.push(e);
-                        }
+        Ok(plots) => plots,
+        Err(e) => {
+            eprintln!("esail-bench: warning: {e}");
+            Vec::new()
+        }
+    };
+    if !plots.is_empty() {
+        let plots_dir = out.join("plots");
+        match std::fs::create_dir_all(&plots_dir) {
+            Ok(()) => {
+                for (name, svg) in &plots {
+                    if let Err(e) = write_atomic(&plots_dir.join(name), svg) {
+                        failures.push(e);
                     }
                 }
-                Err(e) => failures.push(
-                    anyhow::Error::new(e).context(format!("creating {}", plots_dir.display())),
-                ),
             }
+            Err(e) => failures
+                .push(anyhow::Error::new(e).context(format!("creating {}", plots_dir.display()))),
         }
-        Err(e) => eprintln!("esail-bench: warning: {e}"),
+    }
+    // The page embeds the plots, so it opens alone (mailed, attached to a ticket).
+    let page = report.to_page(&plots).render();
+    if let Err(e) = write_atomic(&out.join("report.html"), page) {
+        failures.push(e);
     }
     if failures.is_empty() {
         return Ok(verdict.exit_code());
