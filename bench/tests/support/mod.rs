@@ -292,12 +292,68 @@ pub fn in_ci() -> bool {
     std::env::var("CI").is_ok_and(|v| v == "true" || v == "1")
 }
 
-/// Says why the independent MCAP reader is skipped; panics under CI.
-fn skip_reader(reason: &str) -> Option<serde_json::Value> {
+/// Says why a check with an outside tool (the Python MCAP reader, Chromium) is skipped;
+/// panics under CI.
+fn skip_reader<T>(reason: &str) -> Option<T> {
     assert!(
         !in_ci(),
         "{reason} (CI=true: a skipped check fails the run)"
     );
     eprintln!("SKIPPED: {reason}");
     None
+}
+
+/// The checker [`images_in_browser`] appends to a page: on `load`, it marks
+/// `<body data-images="ok">` when the page has images and each is decoded with a width
+/// (`complete && naturalWidth > 0`), else `broken N of M`.
+const IMAGE_CHECK: &str = "<script>window.addEventListener('load',()=>{\
+    const imgs=[...document.images];\
+    const bad=imgs.filter(i=>!(i.complete&&i.naturalWidth>0));\
+    document.body.dataset.images=(bad.length===0&&imgs.length>0)\
+        ?'ok':'broken '+bad.length+' of '+imgs.length;});</script>";
+
+/// Opens `html` (a page's text) in headless Chromium from a `file://` URL with the
+/// [`IMAGE_CHECK`] appended, and returns the `data-images` mark the page's DOM ends with
+/// (`ok`, `broken N of M`, or `no mark` when the checker never ran), or `None` (with the
+/// reason printed) when Chromium cannot run. Under `CI=true` that fails the test instead.
+/// `CHROMIUM` names the browser (default `chromium`; Debian: `apt-get install chromium`).
+pub fn images_in_browser(html: &str, dir: &Path) -> Option<String> {
+    let browser = std::env::var("CHROMIUM").unwrap_or_else(|_| "chromium".into());
+    let page = dir.join("checked.html");
+    let checked = match html.rfind("</body>") {
+        Some(i) => format!("{}{IMAGE_CHECK}{}", &html[..i], &html[i..]),
+        None => format!("{html}{IMAGE_CHECK}"),
+    };
+    std::fs::write(&page, checked).unwrap();
+    let profile = dir.join("chromium-profile");
+    // --no-sandbox: CI runs as root, where Chromium's sandbox refuses to start.
+    let out = match Command::new("timeout")
+        .arg("120")
+        .arg(&browser)
+        .args(["--headless", "--disable-gpu", "--no-sandbox", "--no-first-run"])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg("--dump-dom")
+        .arg(format!("file://{}", page.display()))
+        .output()
+    {
+        Ok(out) => out,
+        Err(e) => return skip_reader(&format!("cannot start `timeout {browser}` ({e})")),
+    };
+    if out.status.code() == Some(127) {
+        return skip_reader(&format!(
+            "{browser} is not installed; `apt-get install -y chromium` (or set CHROMIUM)"
+        ));
+    }
+    assert!(
+        out.status.success(),
+        "{browser} --dump-dom failed ({}):\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let mark = dom
+        .split_once("data-images=\"")
+        .and_then(|(_, rest)| rest.split_once('"'))
+        .map_or("no mark", |(mark, _)| mark);
+    Some(mark.to_string())
 }
