@@ -1,6 +1,11 @@
 //! SVG plots of a run, rendered to strings with plotters' SVG backend (text is written as SVG
 //! `<text>` with a generic font family: no font files or fontconfig are needed).
 //!
+//! Legends sit in a column right of the plot area ([`draw_legend`]), never over the data. The
+//! per-tether signals are drawn as their envelope over every tether and the mean, with tether 1
+//! zoomed on the last spin periods below ([`tether_plot`], [`History`] says why that cannot
+//! alias).
+//!
 //! ```
 //! use esail_bench::plots::{History, render_all};
 //! use esail_bench::metrics::timing::TimingMetrics;
@@ -12,10 +17,11 @@ mod history;
 pub mod sweep;
 pub mod trajectory;
 
-pub use history::{History, HistoryPoint};
+pub use history::{Envelope, History, HistoryPoint, TetherSignal, TetherWindow, Zoom};
 
 use crate::metrics::histogram::LatencyHistogram;
 use crate::metrics::timing::TimingMetrics;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// A plot that could not be drawn.
@@ -35,6 +41,56 @@ fn err<E: std::fmt::Display>(plot: &'static str) -> impl Fn(E) -> PlotError {
         plot,
         message: e.to_string(),
     }
+}
+
+/// How a legend entry is drawn.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Swatch {
+    /// A line of this colour and width (px).
+    Line(RGBAColor, u32),
+    /// A filled band.
+    Band(RGBAColor),
+    /// A filled dot.
+    Dot(RGBAColor),
+    /// A cross.
+    Cross(RGBAColor),
+}
+
+/// Width of the legend column, px.
+const LEGEND_WIDTH: u32 = 240;
+
+/// `root` split into the plot area (left) and the legend column (right).
+pub(crate) fn legend_column<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+) -> (DrawingArea<DB, Shift>, DrawingArea<DB, Shift>) {
+    let (width, _) = root.dim_in_pixel();
+    root.split_horizontally(width.saturating_sub(LEGEND_WIDTH))
+}
+
+/// The legend, one entry a row from the top of `column` (see [`legend_column`]): the one
+/// legend style of every plot of the bench.
+pub(crate) fn draw_legend<DB: DrawingBackend>(
+    column: &DrawingArea<DB, Shift>,
+    entries: &[(String, Swatch)],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let font = ("sans-serif", 14).into_font().color(&BLACK);
+    for (i, (label, swatch)) in entries.iter().enumerate() {
+        // Below the caption's height, so the first row lines up with the plot's top.
+        let y = 56 + 24 * i as i32;
+        let (x0, x1) = (6, 30);
+        match *swatch {
+            Swatch::Line(c, w) => {
+                column.draw(&PathElement::new(vec![(x0, y), (x1, y)], c.stroke_width(w)))?
+            }
+            Swatch::Band(c) => {
+                column.draw(&Rectangle::new([(x0, y - 6), (x1, y + 6)], c.filled()))?
+            }
+            Swatch::Dot(c) => column.draw(&Circle::new((18, y), 5, c.filled()))?,
+            Swatch::Cross(c) => column.draw(&Cross::new((18, y), 5, c.stroke_width(2)))?,
+        }
+        column.draw(&Text::new(label.as_str(), (x1 + 8, y - 8), font.clone()))?;
+    }
+    Ok(())
 }
 
 /// A named line series: `(label, points)`.
@@ -102,7 +158,20 @@ fn line_plot(
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
         root.fill(&WHITE).map_err(&e)?;
         let ((x0, x1), (y0, y1)) = bounds(series, log_y);
-        let mut builder = ChartBuilder::on(&root);
+        let color = |i: usize| Palette99::pick(i).to_rgba();
+        let area = if series.len() > 1 {
+            let (area, column) = legend_column(&root);
+            let entries: Vec<_> = series
+                .iter()
+                .enumerate()
+                .map(|(i, (label, _))| (label.clone(), Swatch::Line(color(i), 2)))
+                .collect();
+            draw_legend(&column, &entries).map_err(&e)?;
+            area
+        } else {
+            root.clone()
+        };
+        let mut builder = ChartBuilder::on(&area);
         builder
             .caption(title, ("sans-serif", 22))
             .margin(12)
@@ -115,29 +184,17 @@ fn line_plot(
                     .configure_mesh()
                     .x_desc(x_desc)
                     .y_desc(y_desc)
+                    .x_label_formatter(&|v| tick_label(*v, x1 - x0))
                     .y_label_formatter(&|v| tick_label(*v, y1 - y0))
                     .draw()
                     .map_err(&e)?;
-                for (i, (label, pts)) in series.iter().enumerate() {
-                    let color = Palette99::pick(i).to_rgba();
+                for (i, (_, pts)) in series.iter().enumerate() {
                     let pts = pts
                         .iter()
                         .copied()
                         .filter(|p| p.0.is_finite() && p.1.is_finite() && (!log_y || p.1 > 0.0));
                     chart
-                        .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                        .map_err(&e)?
-                        .label(label.as_str())
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                        });
-                }
-                if series.len() > 1 && series.len() <= 16 {
-                    chart
-                        .configure_series_labels()
-                        .background_style(WHITE.mix(0.8))
-                        .border_style(BLACK)
-                        .draw()
+                        .draw_series(LineSeries::new(pts, color(i).stroke_width(2)))
                         .map_err(&e)?;
                 }
             }};
@@ -214,14 +271,176 @@ pub fn latency_distribution(
     )
 }
 
-fn per_tether(h: &History, pick: fn(&HistoryPoint) -> &Vec<f64>, label: &str) -> Vec<Series> {
-    let n = h.points.first().map_or(0, |p| pick(p).len());
-    (0..n)
-        .map(|i| {
-            let pts = h.points.iter().map(|p| (p.t_s, pick(p)[i])).collect();
-            (format!("{label} {}", i + 1), pts)
-        })
-        .collect()
+/// Seconds per unit of a time axis spanning `span_s`, and the axis label: s, h or days.
+fn time_axis(span_s: f64) -> (f64, &'static str) {
+    if span_s > 2.0 * 86_400.0 {
+        (86_400.0, "simulated time, days")
+    } else if span_s > 3.0 * 3_600.0 {
+        (3_600.0, "simulated time, h")
+    } else {
+        (1.0, "simulated time, s")
+    }
+}
+
+/// The band `min..max` of `windows` as a closed outline (upper edge, then the lower back).
+fn band(windows: &[(f64, Envelope)], scale_s: f64) -> Vec<(f64, f64)> {
+    let upper = windows.iter().map(|(t, e)| (t / scale_s, e.max));
+    let lower = windows.iter().rev().map(|(t, e)| (t / scale_s, e.min));
+    upper.chain(lower).collect()
+}
+
+fn envelope_bounds(windows: &[&[(f64, Envelope)]], scale_s: f64) -> ((f64, f64), (f64, f64)) {
+    let series: Vec<Series> = windows
+        .iter()
+        .map(|w| (String::new(), band(w, scale_s)))
+        .collect();
+    bounds(&series, false)
+}
+
+const BAND: RGBColor = RGBColor(110, 150, 210);
+const MEAN: RGBColor = RGBColor(20, 50, 120);
+const TETHER_1: RGBColor = RGBColor(220, 90, 20);
+
+/// A per-tether signal: above, over the whole run, the band from the smallest to the largest
+/// value of any tether in each window, and their mean; below, the last spin periods of the run
+/// ([`Zoom`]) with tether 1 in the band of all.
+pub fn tether_plot(
+    plot: &'static str,
+    title: &str,
+    y_desc: &str,
+    history: &History,
+    signal: TetherSignal,
+) -> Result<String, PlotError> {
+    let k = signal as usize;
+    let whole: Vec<(f64, Envelope)> = history
+        .points
+        .iter()
+        .map(|p| (p.tethers.mid_s(), p.tethers.all[k]))
+        .filter(|(_, e)| e.count() > 0)
+        .collect();
+    let zoom = &history.zoom.windows;
+    let zoom_all: Vec<(f64, Envelope)> = zoom
+        .iter()
+        .map(|w| (w.mid_s(), w.all[k]))
+        .filter(|(_, e)| e.count() > 0)
+        .collect();
+    let zoom_first: Vec<(f64, Envelope)> = zoom
+        .iter()
+        .map(|w| (w.mid_s(), w.first[k]))
+        .filter(|(_, e)| e.count() > 0)
+        .collect();
+    // A window's length: from one window's first state to the next one's.
+    let window_s = match history.points.as_slice() {
+        [a, b, ..] => b.t_s - a.t_s,
+        _ => 0.0,
+    };
+    let window_s = (window_s * 1e3).round() / 1e3;
+    let mut svg = String::new();
+    {
+        let e = err(plot);
+        let root = SVGBackend::with_string(&mut svg, (SIZE.0, 760)).into_drawing_area();
+        root.fill(&WHITE).map_err(&e)?;
+        let (area, column) = legend_column(&root);
+        draw_legend(
+            &column,
+            &[
+                (
+                    "min–max of all tethers".into(),
+                    Swatch::Band(BAND.mix(0.45)),
+                ),
+                (
+                    "mean of all tethers".into(),
+                    Swatch::Line(MEAN.to_rgba(), 2),
+                ),
+                (
+                    "tether 1 (zoom)".into(),
+                    Swatch::Line(TETHER_1.to_rgba(), 2),
+                ),
+            ],
+        )
+        .map_err(&e)?;
+        let (top, bottom) = area.split_vertically(430);
+        let panels = [
+            (
+                top,
+                format!(
+                    "{title}: whole run, windows of {} states ({window_s} s)",
+                    history.stride()
+                ),
+                false,
+            ),
+            (
+                bottom,
+                format!(
+                    "zoom: last {:.0} s (3 spin periods), tether 1",
+                    history.zoom.span_s.unwrap_or(0.0)
+                ),
+                true,
+            ),
+        ];
+        for (panel, caption, zoomed) in panels {
+            let sets: Vec<&[(f64, Envelope)]> = if zoomed {
+                vec![zoom_all.as_slice(), zoom_first.as_slice()]
+            } else {
+                vec![whole.as_slice()]
+            };
+            let span = sets
+                .iter()
+                .flat_map(|w| w.first().zip(w.last()))
+                .map(|(a, b)| b.0 - a.0)
+                .fold(0.0, f64::max);
+            let (scale_s, x_desc) = time_axis(span);
+            let ((x0, x1), (y0, y1)) = envelope_bounds(&sets, scale_s);
+            let mut chart = ChartBuilder::on(&panel)
+                .caption(caption, ("sans-serif", if zoomed { 16 } else { 20 }))
+                .margin(10)
+                .x_label_area_size(36)
+                .y_label_area_size(70)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(&e)?;
+            chart
+                .configure_mesh()
+                .x_desc(x_desc)
+                .y_desc(y_desc)
+                .x_label_formatter(&|v| tick_label(*v, x1 - x0))
+                .y_label_formatter(&|v| tick_label(*v, y1 - y0))
+                .draw()
+                .map_err(&e)?;
+            let all = sets[0];
+            if !all.is_empty() {
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        band(all, scale_s),
+                        BAND.mix(0.45).filled(),
+                    )))
+                    .map_err(&e)?;
+            }
+            let mean = |w: &[(f64, Envelope)]| -> Vec<(f64, f64)> {
+                w.iter()
+                    .filter_map(|(t, e)| e.mean().map(|m| (t / scale_s, m)))
+                    .collect()
+            };
+            chart
+                .draw_series(LineSeries::new(mean(all), MEAN.stroke_width(2)))
+                .map_err(&e)?;
+            if zoomed {
+                let first = sets[1];
+                if !first.is_empty() {
+                    chart
+                        .draw_series(std::iter::once(Polygon::new(
+                            band(first, scale_s),
+                            TETHER_1.mix(0.35).filled(),
+                        )))
+                        .map_err(&e)?;
+                }
+                chart
+                    .draw_series(LineSeries::new(mean(first), TETHER_1.stroke_width(2)))
+                    .map_err(&e)?;
+            }
+        }
+        root.present().map_err(&e)?;
+    }
+    Ok(svg)
 }
 
 /// Every plot of a run: `(file name, SVG)`.
@@ -231,8 +450,18 @@ pub fn render_all(
     floor_timing: Option<&TimingMetrics>,
     floor_timer: Option<&LatencyHistogram>,
 ) -> Result<Vec<(&'static str, String)>, PlotError> {
+    let span_s = history
+        .points
+        .first()
+        .zip(history.points.last())
+        .map_or(0.0, |(a, b)| b.tethers.t_end_s - a.t_s);
+    let (scale_s, t) = time_axis(span_s);
     let series = |f: fn(&HistoryPoint) -> f64| -> Vec<(f64, f64)> {
-        history.points.iter().map(|p| (p.t_s, f(p))).collect()
+        history
+            .points
+            .iter()
+            .map(|p| (p.t_s / scale_s, f(p)))
+            .collect()
     };
     let floor_lateness = floor_timer.or(floor_timing.map(|f| &f.tick_lateness));
     let mut out = vec![
@@ -245,7 +474,6 @@ pub fn render_all(
             latency_distribution(timing, floor_timing)?,
         ),
     ];
-    let t = "simulated time, s";
     out.push((
         "sail_angle.svg",
         line_plot(
@@ -283,7 +511,7 @@ pub fn render_all(
         let hub = history
             .points
             .iter()
-            .filter_map(|p| p.hub.map(|h| (p.t_s, h.0)))
+            .filter_map(|p| p.hub.map(|h| (p.t_s / scale_s, h.0)))
             .collect();
         spin_series.push(("hub".into(), hub));
     }
@@ -302,7 +530,7 @@ pub fn render_all(
         let nutation = history
             .points
             .iter()
-            .filter_map(|p| p.hub.map(|h| (p.t_s, h.1)))
+            .filter_map(|p| p.hub.map(|h| (p.t_s / scale_s, h.1)))
             .collect();
         out.push((
             "hub_nutation.svg",
@@ -316,50 +544,34 @@ pub fn render_all(
             )?,
         ));
     }
-    out.push((
-        "coning.svg",
-        line_plot(
+    for (name, title, unit, signal) in [
+        (
             "coning.svg",
-            "Coning angle of each main tether",
-            t,
+            "Coning angle of the main tethers",
             "degrees",
-            &per_tether(history, |p| &p.coning_deg, "tether"),
-            false,
-        )?,
-    ));
-    out.push((
-        "tensions.svg",
-        line_plot(
+            TetherSignal::ConingDeg,
+        ),
+        (
             "tensions.svg",
-            "Root tension of each main tether",
-            t,
+            "Root tension of the main tethers",
             "N",
-            &per_tether(history, |p| &p.tension_main_n, "tether"),
-            false,
-        )?,
-    ));
-    out.push((
-        "voltages.svg",
-        line_plot(
+            TetherSignal::TensionMainN,
+        ),
+        (
             "voltages.svg",
             "Applied tether voltages",
-            t,
             "kV",
-            &per_tether(history, |p| &p.voltage_kv, "tether"),
-            false,
-        )?,
-    ));
-    out.push((
-        "thrust.svg",
-        line_plot(
+            TetherSignal::VoltageKv,
+        ),
+        (
             "thrust.svg",
             "Applied remote-unit thrust",
-            t,
             "mN",
-            &per_tether(history, |p| &p.thrust_mn, "unit"),
-            false,
-        )?,
-    ));
+            TetherSignal::ThrustMn,
+        ),
+    ] {
+        out.push((name, tether_plot(name, title, unit, history, signal)?));
+    }
     Ok(out)
 }
 
@@ -444,5 +656,71 @@ mod tests {
             "legend: {labels:?}"
         );
         assert!(plots.iter().any(|p| p.0 == "hub_nutation.svg"));
+    }
+
+    /// A two-day record at 1 Hz whose twelve tethers swing at the spin period.
+    #[test]
+    fn a_long_run_plots_as_envelopes_with_the_legend_beside_the_data() {
+        let mut h = History::new();
+        let sp = SetpointDeg {
+            sail_angle_deg: 30.0,
+            clock_angle_deg: 90.0,
+            spin_rate_rad_s: 0.004,
+        };
+        let mut s = synthetic_state(12, 1e4, DVec3::X, 0.004, 0.3, DVec3::new(1.5e11, 0.0, 0.0));
+        for k in 0..172_800u64 {
+            let t = k as f64;
+            s.header.sim_time_s = t;
+            for i in 0..12 {
+                let phase = 0.004 * t + i as f64 * std::f64::consts::TAU / 12.0;
+                s.voltage_applied_v[i] = 20e3 + 10e3 * phase.sin();
+                s.tension_main_root_n[i] = 0.36 + 0.05 * phase.cos();
+            }
+            h.offer(&s, &Truth::of(&s), &sp);
+        }
+        let timing = TimingMetrics::new(None);
+        let plots = render_all(&h, &timing, None, None).unwrap();
+        let voltages = &plots.iter().find(|p| p.0 == "voltages.svg").unwrap().1;
+        // One band and one mean a panel (and tether 1 in the zoom), not twelve traces.
+        assert_eq!(voltages.matches("<polygon").count(), 3, "bands");
+        // Lines: the means above and below and the legend's swatch; tether 1 and its swatch.
+        let lines = |c: RGBColor| {
+            let stroke = format!("stroke=\"#{:02X}{:02X}{:02X}\"", c.0, c.1, c.2);
+            voltages
+                .split("<polyline")
+                .skip(1)
+                .filter(|l| l.contains(&stroke))
+                .count()
+        };
+        assert_eq!((lines(MEAN), lines(TETHER_1)), (3, 2), "lines");
+        if let Ok(dir) = std::env::var("ESAIL_PLOTS_OUT") {
+            for (name, svg) in &plots {
+                std::fs::write(std::path::Path::new(&dir).join(name), svg).unwrap();
+            }
+        }
+        assert!(voltages.contains("simulated time, h"), "48 h in hours");
+        assert!(voltages.contains("3 spin periods"));
+        // The legend's text stands right of the plot area.
+        let legend_x = |svg: &str, label: &str| -> f64 {
+            let at = svg.find(&format!("\n{label}\n</text>")).expect(label);
+            let tag = &svg[svg[..at].rfind("<text").unwrap()..at];
+            let x = tag.split("x=\"").nth(1).unwrap().split('"').next().unwrap();
+            x.parse().unwrap()
+        };
+        assert!(legend_x(voltages, "mean of all tethers") > (SIZE.0 - LEGEND_WIDTH) as f64);
+        let sail = &plots.iter().find(|p| p.0 == "sail_angle.svg").unwrap().1;
+        assert!(legend_x(sail, "setpoint") > (SIZE.0 - LEGEND_WIDTH) as f64);
+        for (name, svg) in &plots {
+            assert!(
+                svg.len() > 1000 && svg.trim_end().ends_with("</svg>"),
+                "{name}"
+            );
+        }
+        // Files on disk, non-empty (as `esail-bench run` writes them).
+        let dir = tempfile::tempdir().unwrap();
+        for (name, svg) in &plots {
+            crate::files::write_atomic(&dir.path().join(name), svg).unwrap();
+            assert!(std::fs::metadata(dir.path().join(name)).unwrap().len() > 1000);
+        }
     }
 }

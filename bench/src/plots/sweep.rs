@@ -1,7 +1,7 @@
 //! Plots of a sweep: a metric against a swept key, and the pass/fail map of two keys. Passing
 //! points are green circles, the others red crosses.
 
-use super::{PlotError, SIZE, err, tick_label};
+use super::{PlotError, SIZE, Swatch, draw_legend, err, legend_column, tick_label};
 use plotters::prelude::*;
 
 /// An axis of swept values: numbers, or categories (strings, booleans...) at 0, 1, 2...
@@ -106,13 +106,23 @@ fn scatter(
         let e = err("sweep");
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
         root.fill(&WHITE).map_err(&e)?;
+        let green = RGBColor(20, 140, 60);
+        let (area, column) = legend_column(&root);
+        draw_legend(
+            &column,
+            &[
+                ("pass".into(), Swatch::Dot(green.to_rgba())),
+                ("fail / invalid".into(), Swatch::Cross(RED.to_rgba())),
+            ],
+        )
+        .map_err(&e)?;
         let (x0, x1) = x.range();
         let (y0, y1) = if y.categories.is_some() {
             y.range()
         } else {
             range(y_values.iter().copied())
         };
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(&area)
             .caption(title, ("sans-serif", 22))
             .margin(12)
             .x_label_area_size(40)
@@ -145,30 +155,19 @@ fn scatter(
                 .filter(|((a, b), _)| a.is_finite() && b.is_finite())
                 .map(|((a, b), p)| ((*a, *b), *p))
         };
-        let green = RGBColor(20, 140, 60);
         chart
             .draw_series(
                 pts()
                     .filter(|(_, p)| *p)
                     .map(|(c, _)| Circle::new(c, 6, green.filled())),
             )
-            .map_err(&e)?
-            .label("pass")
-            .legend(move |(a, b)| Circle::new((a + 10, b), 5, green.filled()));
+            .map_err(&e)?;
         chart
             .draw_series(
                 pts()
                     .filter(|(_, p)| !*p)
                     .map(|(c, _)| Cross::new(c, 6, RED.stroke_width(2))),
             )
-            .map_err(&e)?
-            .label("fail / invalid")
-            .legend(|(a, b)| Cross::new((a + 10, b), 5, RED.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
             .map_err(&e)?;
         root.present().map_err(&e)?;
     }

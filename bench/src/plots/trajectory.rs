@@ -1,7 +1,7 @@
 //! Plots of a designed transfer (`esail-bench traj design`): the path in the ecliptic plane
 //! with both circular orbits, the sail angle, τ and the distance from the Sun against time.
 
-use super::{PlotError, Series, err, line_plot};
+use super::{PlotError, Series, Swatch, draw_legend, err, legend_column, line_plot};
 use esail_geometry::constants::AU_M;
 use esail_trajectory::design::Design;
 use plotters::prelude::*;
@@ -21,9 +21,28 @@ pub fn transfer_plane(design: &Design) -> Result<String, PlotError> {
             .fold(design.arrival_radius_au, f64::max);
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (760, 760)).into_drawing_area();
+        // A square plot and the legend column beside it.
+        let root = SVGBackend::with_string(&mut svg, (1000, 760)).into_drawing_area();
         root.fill(&WHITE).map_err(&e)?;
-        let mut chart = ChartBuilder::on(&root)
+        let (area, column) = legend_column(&root);
+        let grey = RGBColor(150, 150, 150);
+        let mut legend = vec![
+            (
+                format!("departure orbit ({} au)", design.departure_radius_au),
+                Swatch::Line(BLUE.to_rgba(), 1),
+            ),
+            (
+                format!("arrival orbit ({} au)", design.arrival_radius_au),
+                Swatch::Line(RED.to_rgba(), 1),
+            ),
+        ];
+        for (tau, label, color) in [(1, "thrust (τ = 1)", BLACK), (0, "coast (τ = 0)", grey)] {
+            if design.arcs.iter().any(|a| a.tau == tau) {
+                legend.push((label.into(), Swatch::Line(color.to_rgba(), 2)));
+            }
+        }
+        draw_legend(&column, &legend).map_err(&e)?;
+        let mut chart = ChartBuilder::on(&area)
             .caption(
                 format!(
                     "{}: {:.1} days, a_c = {:.3} mm/s²",
@@ -51,17 +70,14 @@ pub fn transfer_plane(design: &Design) -> Result<String, PlotError> {
             })
         };
         let orbits = [
-            ("departure orbit", design.departure_radius_au, BLUE),
-            ("arrival orbit", design.arrival_radius_au, RED),
+            (design.departure_radius_au, BLUE),
+            (design.arrival_radius_au, RED),
         ];
-        for (label, r, color) in orbits {
+        for (r, color) in orbits {
             chart
                 .draw_series(LineSeries::new(circle(r), color.stroke_width(1)))
-                .map_err(&e)?
-                .label(format!("{label} ({r} au)"))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+                .map_err(&e)?;
         }
-        let mut labelled = [false, false];
         for arc in &design.arcs {
             let pts: Vec<(f64, f64)> = design
                 .samples
@@ -73,35 +89,13 @@ pub fn transfer_plane(design: &Design) -> Result<String, PlotError> {
                 })
                 .map(|s| (s.position_m[0] / AU_M, s.position_m[1] / AU_M))
                 .collect();
-            let color = if arc.tau == 1 {
-                BLACK
-            } else {
-                RGBColor(150, 150, 150)
-            };
-            let series = chart
+            let color = if arc.tau == 1 { BLACK } else { grey };
+            chart
                 .draw_series(LineSeries::new(pts, color.stroke_width(2)))
                 .map_err(&e)?;
-            if !labelled[arc.tau as usize] {
-                labelled[arc.tau as usize] = true;
-                series
-                    .label(if arc.tau == 1 {
-                        "thrust (τ = 1)"
-                    } else {
-                        "coast (τ = 0)"
-                    })
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                    });
-            }
         }
         chart
             .draw_series(std::iter::once(Circle::new((0.0, 0.0), 5, YELLOW.filled())))
-            .map_err(&e)?;
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
             .map_err(&e)?;
         root.present().map_err(&e)?;
     }
