@@ -10,6 +10,7 @@
 //! | [`record`] | the MCAP recorder thread (JSON schema + JSON, zstd chunks) |
 //! | [`report`] | the report keys (docs/report.md), `report.json`, the terminal summary |
 //! | [`plots`] | SVG plots (plotters; no system fonts needed) |
+//! | [`html`] | self-contained HTML pages (`report.html`): sections of tables and SVG images |
 //! | [`sweep`] | parameter sweeps: keys set by dotted path, the plan, the table of results |
 //! | [`margin`] | the margin search: bracketing and bisection of one fault's magnitude |
 //! | [`replay`] | reading a record back, what a replay needs, the bit-for-bit comparison |
@@ -37,6 +38,7 @@
 
 pub mod diff;
 pub mod files;
+pub mod html;
 pub mod margin;
 pub mod metrics;
 pub mod plots;
