@@ -355,7 +355,9 @@ fn changed(a: Option<f64>, b: Option<f64>, tolerance: Option<f64>) -> bool {
         (Some(x), Some(y)) if x.is_nan() && y.is_nan() => false,
         (Some(x), Some(y)) => match tolerance {
             None => x != y,
-            Some(tol) => x != y && !((y - x).abs() <= tol * x.abs().max(y.abs())),
+            Some(tol) => {
+                x != y && (x.is_nan() || y.is_nan() || (y - x).abs() > tol * x.abs().max(y.abs()))
+            }
         },
         _ => true,
     }
