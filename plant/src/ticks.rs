@@ -98,6 +98,22 @@ struct Forced {
 }
 
 impl Forced {
+    /// The watchdog transition the record shows at the close of control tick `tick`: the
+    /// flag of the state published at `tick + 1` against that of `tick`.
+    fn watchdog_transition(&self, tick: u64) -> WatchdogTransition {
+        let flag = |t: u64| {
+            self.schedule
+                .entries
+                .get(t as usize)
+                .is_some_and(|e| e.watchdog_at_publish)
+        };
+        match (flag(tick), flag(tick + 1)) {
+            (false, true) => WatchdogTransition::Tripped,
+            (true, false) => WatchdogTransition::Resumed,
+            _ => WatchdogTransition::None,
+        }
+    }
+
     fn applied(&self, tick: u64) -> Applied {
         self.schedule
             .entries
@@ -371,9 +387,12 @@ impl CommandLedger {
         {
             self.counters.deadline_misses += 1;
         }
-        let transition = match self.watchdog.as_mut() {
-            Some(w) => w.control_tick(self.received_since_tick),
-            None => WatchdogTransition::None,
+        let transition = match (&self.forced, self.watchdog.as_mut()) {
+            // A replay's watchdog is the record's: the flag of the next tick's state against
+            // this one's, so its trips are counted as the original run counted them.
+            (Some(f), _) => f.watchdog_transition(tick),
+            (None, Some(w)) => w.control_tick(self.received_since_tick),
+            (None, None) => WatchdogTransition::None,
         };
         if transition == WatchdogTransition::Tripped {
             self.counters.watchdog_trips += 1;
@@ -487,6 +506,18 @@ mod tests {
             [(u64::MAX, 0), (0, 0), (0, 0), (u64::MAX, 1), (2, 0)]
         );
         assert!(l.ready_to_step(5));
+    }
+
+    #[test]
+    fn forced_schedule_counts_the_watchdog_trips_of_the_record() {
+        // Tripped at the close of ticks 1 and 4 (the states of 2 and 5 carry the flag).
+        let text = "0 0 0\n1 0 0\n2 1 safe\n3 1 safe\n4 0 3\n5 1 safe\n6 0 end\n";
+        let mut l = ledger(0, Some(2));
+        l.force(AppliedSchedule::parse(text, "test").unwrap());
+        let transitions: Vec<_> = (0..6).map(|tick| l.close_tick(tick)).collect();
+        use WatchdogTransition::{None as Idle, Resumed, Tripped};
+        assert_eq!(transitions, [Idle, Tripped, Idle, Resumed, Tripped, Resumed]);
+        assert_eq!(l.counters.watchdog_trips, 2);
     }
 
     #[test]
