@@ -37,6 +37,10 @@ pub struct SailConfig {
     pub actuators: ActuatorLimits,
     /// Time integration.
     pub integrator: IntegratorConfig,
+    /// Tether deployment from reels on the rigid hub (docs/deployment.md); off by default
+    /// (and then absent from the serialised config).
+    #[serde(skip_serializing_if = "DeploymentConfig::is_off")]
+    pub deployment: DeploymentConfig,
 }
 
 /// Mesh topology and discretisation (`[mesh]`).
@@ -296,6 +300,9 @@ pub use pic_k::PicK;
 
 mod hub;
 pub use hub::{AttachmentType, HubConfig, PlantModel};
+
+mod deployment;
+pub use deployment::{DeploymentConfig, DeploymentProfile};
 
 /// Solar-wind speed profile (`[solar-wind]`). The wind is radial from the Sun.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

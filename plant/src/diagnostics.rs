@@ -156,7 +156,7 @@ impl Npfem {
             angular_momentum_nms: inv.angular_momentum_nms,
             energy_internal_j: inv.energy_j(),
             strain_energy_j: inv.strain_j,
-            tension_main_root_n: (0..n).map(|t| tension[mesh.main_element(t, 0)]).collect(),
+            tension_main_root_n: (0..n).map(|t| tension[mesh.root_element(t)]).collect(),
             tension_aux_n,
             slack_elements: totals.slack_elements,
             thrust_n: totals.thrust_n,

@@ -77,6 +77,21 @@ impl ForceBuffers {
     }
 }
 
+impl ForceBuffers {
+    /// Copy element `k` of `model` into the lanes again (tether deployment changes
+    /// elements between steps). Allocation-free.
+    pub(crate) fn set_element(&mut self, model: &Model, k: usize) {
+        let el = &model.elements[k];
+        let n_main = model.mesh.n_main_elements();
+        if k < n_main {
+            self.main.set(k, el);
+        } else {
+            self.aux_elastic.set(k - n_main, el);
+        }
+        self.all_elastic.set(k, el);
+    }
+}
+
 const THIRD: f64 = 1.0 / 3.0;
 
 /// Node `i` of `v` without a bounds check.
@@ -207,7 +222,9 @@ impl Model {
                 totals.thrust_n = self.propulsion(frame, &law, pos, input, force, buffers);
             }
         }
-        totals.slack_elements = buffers.tension_n.iter().map(|&t| u32::from(t == 0.0)).sum();
+        let zero_tension: u32 = buffers.tension_n.iter().map(|&t| u32::from(t == 0.0)).sum();
+        // Elements still on a deployment's reels carry no tension without being slack.
+        totals.slack_elements = zero_tension - mesh.stowed_elements as u32;
         if self.gravity == GravityModel::Quadrature {
             for (k, el) in self.elements.iter().enumerate() {
                 let (a, b) = (el.node_a as usize, el.node_b as usize);

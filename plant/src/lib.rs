@@ -49,6 +49,7 @@ pub mod actuation;
 pub mod applied;
 pub mod config;
 pub mod diagnostics;
+pub mod deploy;
 pub mod dynamics;
 pub mod equilibrium;
 pub mod forces;

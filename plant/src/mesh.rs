@@ -33,6 +33,12 @@ pub struct Mesh {
     pub linear_density_kg_m: Vec<f64>,
     /// Lumped point mass at each node, kg (hub and remote units; 0 elsewhere).
     pub point_mass_kg: Vec<f64>,
+    /// Root element (the one at the hub) of each main tether: element 0 of the tether, or
+    /// while a tether is being deployed its innermost active element (docs/deployment.md).
+    pub main_root: Vec<usize>,
+    /// Elements still on the reels during a deployment (zero stiffness and mass; not counted
+    /// as slack); 0 for fixed-length tethers.
+    pub stowed_elements: usize,
 }
 
 impl Mesh {
@@ -58,6 +64,8 @@ impl Mesh {
             kelvin_voigt_s: Vec::new(),
             linear_density_kg_m: Vec::new(),
             point_mass_kg: vec![0.0; n_nodes],
+            main_root: (0..n_main).map(|t| t * per_main).collect(),
+            stowed_elements: 0,
         };
         let main = &cfg.main_tether;
         let main_ea = axial_stiffness_n(main.youngs_modulus_pa, main.radius_m);
@@ -138,6 +146,11 @@ impl Mesh {
     /// Element index of element j (0 at the hub) of main tether i.
     pub fn main_element(&self, tether: usize, j: usize) -> usize {
         tether * self.per_main + j
+    }
+
+    /// Root element (at the hub) of main tether i.
+    pub fn root_element(&self, tether: usize) -> usize {
+        self.main_root[tether]
     }
 
     /// Element index of element j of auxiliary tether i.

@@ -486,6 +486,47 @@ impl Plant {
         self.npfem().and_then(|p| p.hub_body())
     }
 
+    /// The tether deployment (lengths, reel speed, element counts, wrap angle:
+    /// docs/deployment.md); `None` for fixed-length tethers.
+    pub fn deployment(&self) -> Option<&crate::deploy::Deployment> {
+        self.npfem().and_then(|p| p.deployment.as_deref())
+    }
+
+    /// Split main tether `tether`'s root element now (a deploying plant; the split rule does
+    /// this by itself): for checks that a split conserves momentum and energy.
+    pub fn split_root_element(&mut self, tether: usize) -> Result<(), String> {
+        let Body::Npfem(p) = &mut self.body else {
+            return Err("the reduced model has no tethers".into());
+        };
+        let Some(mut deployment) = p.deployment.take() else {
+            return Err("the tethers have a fixed length (no [deployment])".into());
+        };
+        let result = deployment.split_now(p, tether);
+        p.deployment = Some(deployment);
+        result
+    }
+
+    /// Spin rate of the sail, rad/s: the remote units' mean angular rate about the spin axis
+    /// (the total angular momentum's direction), relative to the hub centre. Allocation-free.
+    pub fn sail_spin_rate_rad_s(&self) -> f64 {
+        let n = self.n_main();
+        let axis = self.spin_axis();
+        let (mut pos, mut vel) = ([DVec3::ZERO; 1], [DVec3::ZERO; 1]);
+        let mut sum = 0.0;
+        for t in 0..n {
+            match &self.body {
+                Body::Npfem(p) => {
+                    let ru = p.model.mesh.remote_unit(t);
+                    (pos[0], vel[0]) = (p.pos[ru] - p.pos[0], p.vel[ru] - p.vel[0]);
+                }
+                Body::Reduced(r) => (pos[0], vel[0]) = r.plant.remote_unit_rel_hub(t),
+            }
+            let r = pos[0] - pos[0].dot(axis) * axis;
+            sum += r.cross(vel[0]).dot(axis) / r.length_squared();
+        }
+        sum / n as f64
+    }
+
     /// Orbital rate √(μ/r³) at the hub's distance, rad/s.
     pub fn orbital_rate_rad_s(&self) -> f64 {
         esail_geometry::frames::orbital_rate_rad_s(
@@ -538,11 +579,17 @@ pub(crate) struct Npfem {
     pub(crate) recenterings: u64,
     /// The rigid hub of `model = "rigid-hub"` (physics.md §4); `None` for the lumped hub.
     pub(crate) rigid_hub: Option<Box<crate::rigid_hub::RigidHub>>,
+    /// The tether deployment of a `[deployment]` profile (docs/deployment.md); `None` for
+    /// fixed-length tethers.
+    pub(crate) deployment: Option<Box<crate::deploy::Deployment>>,
 }
 
 impl Npfem {
     /// Build the mesh, factor the mass matrix and place the sail in its initial state.
     pub fn new(cfg: &SailConfig) -> Result<Npfem, PlantError> {
+        if !cfg.deployment.is_off() {
+            return crate::deploy::build(cfg);
+        }
         let model = Model::new(cfg)?;
         let n_nodes = model.mesh.n_nodes;
         let spin = cfg.initial.spin_rate_rad_s;
@@ -584,6 +631,7 @@ impl Npfem {
             recenterings: 0,
             model,
             rigid_hub: None,
+            deployment: None,
         };
         if cfg.model == crate::config::PlantModel::RigidHub {
             crate::rigid_hub::attach(&mut plant)?;
@@ -632,6 +680,11 @@ impl Npfem {
             });
         }
         self.step_index += 1;
+        if let Some(mut deployment) = self.deployment.take() {
+            let result = deployment.after_step(self);
+            self.deployment = Some(deployment);
+            result?;
+        }
         Ok(())
     }
 

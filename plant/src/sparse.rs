@@ -82,6 +82,12 @@ impl SymmetricCsr {
             .collect()
     }
 
+    /// Position of entry (i, j) in `col`/`val`, `None` when not stored.
+    pub fn index_of(&self, i: usize, j: usize) -> Option<usize> {
+        let cols = &self.col[self.row_start[i]..self.row_start[i + 1]];
+        cols.binary_search(&j).ok().map(|k| self.row_start[i] + k)
+    }
+
     /// Entry (i, j), 0 when not stored.
     pub fn get(&self, i: usize, j: usize) -> f64 {
         let cols = &self.col[self.row_start[i]..self.row_start[i + 1]];
@@ -286,6 +292,132 @@ impl Ldlt {
     }
 }
 
+/// Where a numeric refactorisation ([`Ldlt::refactor`]) puts each value of a matrix with the
+/// same pattern as the one first factored, and its work space: built once (allocates), then
+/// refactoring allocates nothing. For mass matrices whose values change during a run (tether
+/// deployment) while their pattern stays.
+#[derive(Debug, Clone, Default)]
+pub struct RefactorPlan {
+    /// For each stored entry of the matrix: its place in the factor's `by_col` (lower
+    /// triangle), or `DIAGONAL | k` for the permuted diagonal k, or `UPPER` (mirrored).
+    target: Vec<u32>,
+    /// For each `by_col` entry, the index of the same entry in `by_row`.
+    row_of_col_entry: Vec<u32>,
+    /// The permuted diagonal during elimination.
+    diag: Vec<f64>,
+}
+
+const DIAGONAL: u32 = 1 << 31;
+const UPPER: u32 = u32::MAX;
+
+impl RefactorPlan {
+    /// The plan of `factor`, the factor of `a` (same pattern as every later matrix).
+    pub fn new(factor: &Ldlt, a: &SymmetricCsr) -> RefactorPlan {
+        let n = a.n;
+        let mut position = vec![0usize; n];
+        for (k, &p) in factor.perm.iter().enumerate() {
+            position[p as usize] = k;
+        }
+        let mut target = Vec::with_capacity(a.val.len());
+        for i in 0..n {
+            for k in a.row_start[i]..a.row_start[i + 1] {
+                let (pi, pj) = (position[i], position[a.col[k]]);
+                target.push(if pi == pj {
+                    DIAGONAL | pi as u32
+                } else if pi > pj {
+                    factor.col_entry(pi, pj).expect("pattern entry in the factor") as u32
+                } else {
+                    UPPER
+                });
+            }
+        }
+        let row_of_col_entry = (0..factor.col_start.len() - 1)
+            .flat_map(|col| {
+                let (s, e) = (factor.col_start[col], factor.col_start[col + 1]);
+                (s..e).map(move |x| (col, x))
+            })
+            .map(|(col, x)| {
+                let row = factor.by_col[x as usize].index as usize;
+                let (s, e) = (factor.row_start[row], factor.row_start[row + 1]);
+                let r = factor.by_row[s as usize..e as usize]
+                    .iter()
+                    .position(|entry| entry.index as usize == col)
+                    .expect("factor entry stored by rows");
+                s + r as u32
+            })
+            .collect();
+        RefactorPlan {
+            target,
+            row_of_col_entry,
+            diag: vec![0.0; n],
+        }
+    }
+}
+
+impl Ldlt {
+    /// Position in `by_col` of the factor entry (row `i`, column `j`), permuted indices.
+    fn col_entry(&self, i: usize, j: usize) -> Option<usize> {
+        let (s, e) = (self.col_start[j] as usize, self.col_start[j + 1] as usize);
+        let rows = &self.by_col[s..e];
+        rows.binary_search_by_key(&(i as u32), |entry| entry.index)
+            .ok()
+            .map(|x| s + x)
+    }
+
+    /// Factor `a` again in place, with the ordering and pattern of the first factorisation
+    /// (`a` has the pattern the plan was built for; its values may differ), by the same
+    /// right-looking elimination as [`Ldlt::factor`]. Allocation-free. On a bad pivot the
+    /// factor is left unusable and the error names the row.
+    pub fn refactor(
+        &mut self,
+        a: &SymmetricCsr,
+        plan: &mut RefactorPlan,
+    ) -> Result<(), NotPositiveDefinite> {
+        assert_eq!(plan.target.len(), a.val.len(), "matrix of another pattern");
+        plan.diag.fill(0.0);
+        for entry in &mut self.by_col {
+            entry.val = 0.0;
+        }
+        for (&t, &v) in plan.target.iter().zip(&a.val) {
+            if t == UPPER {
+            } else if t & DIAGONAL != 0 {
+                plan.diag[(t & !DIAGONAL) as usize] += v;
+            } else {
+                self.by_col[t as usize].val += v;
+            }
+        }
+        let n = self.order();
+        for k in 0..n {
+            let d = plan.diag[k];
+            if d.is_nan() || d <= 0.0 {
+                return Err(NotPositiveDefinite {
+                    row: self.perm[k] as usize,
+                    pivot: d,
+                });
+            }
+            let (s, e) = (self.col_start[k] as usize, self.col_start[k + 1] as usize);
+            for x in s..e {
+                self.by_col[x].val /= d;
+            }
+            for x in s..e {
+                let (i, li) = (self.by_col[x].index as usize, self.by_col[x].val);
+                plan.diag[i] -= li * d * li;
+                for y in s..x {
+                    let (j, lj) = (self.by_col[y].index as usize, self.by_col[y].val);
+                    // i > j: update entry (i, j) in column j.
+                    let at = self.col_entry(i, j).expect("fill entry in the factor");
+                    self.by_col[at].val -= li * d * lj;
+                }
+            }
+            self.inv_diag[k] = 1.0 / d;
+        }
+        for (x, &r) in plan.row_of_col_entry.iter().enumerate() {
+            self.by_row[r as usize].val = self.by_col[x].val;
+        }
+        Ok(())
+    }
+}
+
 /// (row, column, value) of an entry of the strictly lower factor, permuted indices.
 type FactorTriplet = (usize, usize, f64);
 
@@ -342,4 +474,47 @@ fn minimum_degree_order(a: &SymmetricCsr) -> Vec<usize> {
         adj[v].clear();
     }
     order
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_refactorisation_equals_a_fresh_factorisation_of_the_new_values() {
+        // A star (node 0) with chains and a ring: the sail's kind of graph, some entries 0.
+        let n = 9;
+        let mut triplets: Vec<(usize, usize, f64)> = (0..n).map(|i| (i, i, 2.0 + i as f64)).collect();
+        for (i, j) in [(0, 1), (1, 2), (0, 3), (3, 4), (0, 5), (5, 6), (2, 4), (4, 6), (6, 2), (0, 7), (7, 8)] {
+            triplets.push((i, j, if j == 8 { 0.0 } else { 0.3 }));
+        }
+        let a = SymmetricCsr::from_triplets(n, &triplets);
+        let mut factor = Ldlt::factor(&a).unwrap();
+        let mut plan = RefactorPlan::new(&factor, &a);
+        let mut b = a.clone();
+        for (k, v) in b.val.iter_mut().enumerate() {
+            *v *= 1.0 + 0.1 * (k % 5) as f64;
+        }
+        let x = b.index_of(7, 8).unwrap();
+        b.val[x] = 0.25;
+        let y = b.index_of(8, 7).unwrap();
+        b.val[y] = 0.25;
+        factor.refactor(&b, &mut plan).unwrap();
+        let fresh = Ldlt::factor(&b).unwrap();
+        let rhs: Vec<DVec3> = (0..n).map(|i| DVec3::new(i as f64, 1.0, -2.0 * i as f64)).collect();
+        let (mut x1, mut x2, mut work) = (rhs.clone(), rhs.clone(), vec![DVec3::ZERO; n]);
+        factor.solve_in_place(&mut x1, &mut work);
+        fresh.solve_in_place(&mut x2, &mut work);
+        assert_eq!(x1, x2);
+        let mut back = vec![DVec3::ZERO; n];
+        b.mul_vec3(&x1, &mut back);
+        for (r, s) in back.iter().zip(&rhs) {
+            assert!((*r - *s).length() < 1e-12);
+        }
+        // A bad pivot is reported.
+        let mut bad = b.clone();
+        let d = bad.index_of(3, 3).unwrap();
+        bad.val[d] = -5.0;
+        assert!(factor.refactor(&bad, &mut plan).is_err());
+    }
 }

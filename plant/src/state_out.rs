@@ -26,7 +26,7 @@ impl Npfem {
             let ru = mesh.remote_unit(t);
             state.ru_pos_rel_hub_m[t] = (self.pos[ru] - x0).to_array();
             state.ru_vel_rel_hub_m_s[t] = (self.vel[ru] - v0).to_array();
-            state.tension_main_root_n[t] = self.scratch.buffers.tension_n[mesh.main_element(t, 0)];
+            state.tension_main_root_n[t] = self.scratch.buffers.tension_n[mesh.root_element(t)];
             state.tension_aux_n[t] = if mesh.per_aux > 0 {
                 (0..mesh.per_aux)
                     .map(|j| self.scratch.buffers.tension_n[mesh.aux_element(t, j)])

@@ -201,6 +201,62 @@ impl SailConfig {
             "integrator.recenter-distance-m",
             self.integrator.recenter_distance_m,
         )?;
+        self.check_deployment(&c)
+    }
+
+    /// The `[deployment]` keys (docs/deployment.md), when a profile is set.
+    fn check_deployment(&self, c: &Checker) -> Result<(), ConfigError> {
+        let d = &self.deployment;
+        if d.is_off() {
+            return Ok(());
+        }
+        if self.model != super::PlantModel::RigidHub {
+            return Err(c.invalid(
+                "deployment.profile",
+                &format!("{:?} with model = \"{}\"", d.profile, self.model.name()),
+                "model = \"rigid-hub\": deployment needs a hub that rotates (the wrap \
+                 angle between hub and tethers is what deployment must keep bounded), \
+                 so the lumped and reduced models refuse it",
+            ));
+        }
+        c.range("deployment.split-factor", d.split_factor, 1.2, 3.0)?;
+        let full = self.main_tether.length_m;
+        let split_m = d.split_factor * full / self.mesh.elements_per_main_tether as f64;
+        match d.profile {
+            super::DeploymentProfile::ConstantSpeed => {
+                c.range("deployment.start-length-m", d.start_length_m, 1e-3, split_m)?;
+                c.positive("deployment.reel-speed-m-s", d.reel_speed_m_s)?;
+                c.non_negative("deployment.start-time-s", d.start_time_s)?;
+                if !d.schedule.is_empty() {
+                    return Err(c.invalid(
+                        "deployment.schedule",
+                        "[..]",
+                        "a schedule only with profile = \"schedule\"",
+                    ));
+                }
+            }
+            _ => {
+                let s = &d.schedule;
+                let ok = s.len() >= 2
+                    && s.iter().all(|p| p[0].is_finite() && p[1].is_finite())
+                    && s.windows(2).all(|w| w[1][0] > w[0][0] && w[1][1] >= w[0][1])
+                    && s[0][1] >= 1e-3
+                    && s[0][1] <= split_m
+                    && s[s.len() - 1][1] <= full;
+                if !ok {
+                    return Err(c.invalid(
+                        "deployment.schedule",
+                        &format!("{s:?}"),
+                        &format!(
+                            "at least two [time-s, length-m] points, times increasing, \
+                             lengths non-decreasing, the first length in [1e-3, {split_m}] \
+                             m (split-factor × the target element length) and the last at \
+                             most main-tether.length-m = {full} m"
+                        ),
+                    ));
+                }
+            }
+        }
         Ok(())
     }
 

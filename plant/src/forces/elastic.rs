@@ -45,6 +45,17 @@ impl ElasticLanes {
         lanes
     }
 
+    /// Element `k` of the run again (its nodes below the node count).
+    pub fn set(&mut self, k: usize, el: &ElementRecord) {
+        assert!((el.node_a as usize) < self.n_nodes && (el.node_b as usize) < self.n_nodes);
+        self.node_a[k] = el.node_a;
+        self.node_b[k] = el.node_b;
+        self.rest_length_m[k] = el.rest_length_m;
+        self.inv_rest_length[k] = el.inv_rest_length;
+        self.axial_stiffness_n[k] = el.axial_stiffness_n;
+        self.damping_n_s[k] = el.damping_n_s;
+    }
+
     /// Tension of each element (N) into `tension_n` (as long as the run) and its elastic
     /// nodal forces added into `force`, N.
     pub fn add<const DAMPED: bool>(

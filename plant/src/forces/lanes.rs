@@ -143,6 +143,19 @@ impl MainLanes {
     }
 }
 
+impl MainLanes {
+    /// Main element `k` again (same tether; its nodes below the node count).
+    pub fn set(&mut self, k: usize, el: &ElementRecord) {
+        assert!((el.node_a as usize) < self.n_nodes && (el.node_b as usize) < self.n_nodes);
+        self.node_a[k] = el.node_a;
+        self.node_b[k] = el.node_b;
+        self.rest_length_m[k] = el.rest_length_m;
+        self.inv_rest_length[k] = el.inv_rest_length;
+        self.axial_stiffness_n[k] = el.axial_stiffness_n;
+        self.damping_n_s[k] = el.damping_n_s;
+    }
+}
+
 /// The constants the lanes need of one evaluation.
 pub(super) struct LawConstants {
     /// `pic` exponent per unit u⊥²/V at the reference distance.

@@ -104,7 +104,7 @@ impl Npfem {
         let centre_of_thrust = if weight > 0.0 { centroid / weight } else { cm };
         let mut tether_torque = DVec3::ZERO;
         for t in 0..mesh.n_main {
-            let (k, att) = (mesh.main_element(t, 0), hub.pos[n + t]);
+            let (k, att) = (mesh.root_element(t), hub.pos[n + t]);
             let el = &hub.forces.model.elements[k];
             let root_dir = (hub.pos[el.node_b as usize] - att).normalize_or_zero();
             tether_torque += (att - x0).cross(self.scratch.buffers.tension_n[k] * root_dir);
