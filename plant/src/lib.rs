@@ -48,8 +48,8 @@
 pub mod actuation;
 pub mod applied;
 pub mod config;
-pub mod diagnostics;
 pub mod deploy;
+pub mod diagnostics;
 pub mod dynamics;
 pub mod equilibrium;
 pub mod forces;

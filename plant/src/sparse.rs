@@ -325,7 +325,9 @@ impl RefactorPlan {
                 target.push(if pi == pj {
                     DIAGONAL | pi as u32
                 } else if pi > pj {
-                    factor.col_entry(pi, pj).expect("pattern entry in the factor") as u32
+                    factor
+                        .col_entry(pi, pj)
+                        .expect("pattern entry in the factor") as u32
                 } else {
                     UPPER
                 });
@@ -484,8 +486,21 @@ mod tests {
     fn a_refactorisation_equals_a_fresh_factorisation_of_the_new_values() {
         // A star (node 0) with chains and a ring: the sail's kind of graph, some entries 0.
         let n = 9;
-        let mut triplets: Vec<(usize, usize, f64)> = (0..n).map(|i| (i, i, 2.0 + i as f64)).collect();
-        for (i, j) in [(0, 1), (1, 2), (0, 3), (3, 4), (0, 5), (5, 6), (2, 4), (4, 6), (6, 2), (0, 7), (7, 8)] {
+        let mut triplets: Vec<(usize, usize, f64)> =
+            (0..n).map(|i| (i, i, 2.0 + i as f64)).collect();
+        for (i, j) in [
+            (0, 1),
+            (1, 2),
+            (0, 3),
+            (3, 4),
+            (0, 5),
+            (5, 6),
+            (2, 4),
+            (4, 6),
+            (6, 2),
+            (0, 7),
+            (7, 8),
+        ] {
             triplets.push((i, j, if j == 8 { 0.0 } else { 0.3 }));
         }
         let a = SymmetricCsr::from_triplets(n, &triplets);
@@ -501,7 +516,9 @@ mod tests {
         b.val[y] = 0.25;
         factor.refactor(&b, &mut plan).unwrap();
         let fresh = Ldlt::factor(&b).unwrap();
-        let rhs: Vec<DVec3> = (0..n).map(|i| DVec3::new(i as f64, 1.0, -2.0 * i as f64)).collect();
+        let rhs: Vec<DVec3> = (0..n)
+            .map(|i| DVec3::new(i as f64, 1.0, -2.0 * i as f64))
+            .collect();
         let (mut x1, mut x2, mut work) = (rhs.clone(), rhs.clone(), vec![DVec3::ZERO; n]);
         factor.solve_in_place(&mut x1, &mut work);
         fresh.solve_in_place(&mut x2, &mut work);

@@ -10,9 +10,7 @@ mod counting_alloc;
 
 /// A deploying rigid-hub sail: `extra` TOML lines after the common ones.
 fn deploying(extra: &str) -> SailConfig {
-    let text = format!(
-        "model = \"rigid-hub\"\n[propulsion]\nmodel = \"none\"\n{extra}"
-    );
+    let text = format!("model = \"rigid-hub\"\n[propulsion]\nmodel = \"none\"\n{extra}");
     SailConfig::from_toml_str(&text, "deployment-test.toml").unwrap()
 }
 
@@ -37,7 +35,10 @@ fn total_mass_kg(plant: &Plant) -> f64 {
 /// units at R_s + L, each tether ρ((R_s + L)³ − R_s³)/3.
 fn inertia_kg_m2(cfg: &SailConfig, plant: &Plant, length_m: f64) -> f64 {
     let hub = plant.hub_body().unwrap().inertia_kg_m2.z;
-    let (r_s, rho) = (cfg.hub.attachment_radius_m, cfg.main_tether.linear_density_kg_m);
+    let (r_s, rho) = (
+        cfg.hub.attachment_radius_m,
+        cfg.main_tether.linear_density_kg_m,
+    );
     let r = r_s + length_m;
     let per_tether = cfg.masses.remote_unit_kg * r * r + rho * (r.powi(3) - r_s.powi(3)) / 3.0;
     hub + cfg.mesh.main_tethers as f64 * per_tether
@@ -87,7 +88,10 @@ fn uncontrolled_deployment_conserves_mass_and_angular_momentum_and_follows_h_ove
     assert!(max_m < 1e-12, "mass drift {max_m:e}");
     assert!(max_omega < 0.01, "Ω(t) against H/I(t): {max_omega:e}");
     // The spin fell with the inertia (no torque): by about (301/1001)² at the units.
-    assert!((omega_end / 0.004 - 0.0904).abs() < 0.005, "Ω at the end {omega_end:e} rad/s");
+    assert!(
+        (omega_end / 0.004 - 0.0904).abs() < 0.005,
+        "Ω at the end {omega_end:e} rad/s"
+    );
 }
 
 #[test]
@@ -107,8 +111,13 @@ fn deployment_with_the_auxiliary_ring_conserves_mass_and_angular_momentum() {
     let dep = plant.deployment().unwrap();
     let aux = dep.aux_length_m();
     let chord = 2.0 * (1.0 + dep.length_m()) * (std::f64::consts::PI / 6.0).sin();
-    println!("aux ring: H drift {max_h:.2e}, mass drift {max_m:.2e}, aux {aux:.3} m / chord {chord:.3} m");
-    assert!((aux - chord).abs() < 1e-9 * chord, "the aux length follows the chord");
+    println!(
+        "aux ring: H drift {max_h:.2e}, mass drift {max_m:.2e}, aux {aux:.3} m / chord {chord:.3} m"
+    );
+    assert!(
+        (aux - chord).abs() < 1e-9 * chord,
+        "the aux length follows the chord"
+    );
     assert!(max_h < 1e-8, "angular momentum drift {max_h:e}");
     assert!(max_m < 1e-12, "mass drift {max_m:e}");
 }
@@ -146,27 +155,53 @@ fn a_split_conserves_momentum_and_energy_and_keeps_the_state_continuous() {
     let dh = (after.angular_momentum_total_nms - before.angular_momentum_total_nms).length()
         / before.angular_momentum_total_nms.length();
     let de = (after.energy_internal_j - before.energy_internal_j).abs() / before.energy_internal_j;
-    let tether_change = ((after.energy_internal_j - hub_after)
-        - (before.energy_internal_j - hub_before))
-        .abs()
-        / before.energy_internal_j;
+    let tether_change =
+        ((after.energy_internal_j - hub_after) - (before.energy_internal_j - hub_before)).abs()
+            / before.energy_internal_j;
     println!("split: ΔH/H {dh:.2e}, ΔE/E {de:.2e} (tethers and units: {tether_change:.2e})");
     assert!(dh < 1e-13, "angular momentum changed by {dh:e}");
     // The tethers' kinetic and strain energy are those of the same linear fields: exact.
-    assert!(tether_change < 1e-13, "tether energy changed by {tether_change:e}");
+    assert!(
+        tether_change < 1e-13,
+        "tether energy changed by {tether_change:e}"
+    );
     // The hub takes the angular momentum the root-end approximation moves ((1 − s) R_s × the
     // new node's momentum, docs/deployment.md), which costs ω·ΔH of energy: about 2 ΔH/H E.
     assert!(de < 1e-6, "energy changed by {de:e}");
-    // Every node that was deployed stays where it was, with its velocity; the new node lies
-    // on the root element's line at 50 m from the exit point.
-    let mut moved = 0;
-    for i in 0..n {
-        if (x1[i] - x0[i]).length() > 0.0 || (v1[i] - v0[i]).length() > 1e-15 {
-            moved += 1;
+    // Every deployed node (outside the hub's 1 m rim) stays where it was, with its velocity;
+    // one node leaves the reel, onto the root element's line 100 m from the exit point.
+    let mut appeared = vec![];
+    for i in 1..n {
+        if x0[i].length() > 2.0 {
+            assert_eq!((x1[i], v1[i]), (x0[i], v0[i]), "node {i} moved");
+        } else if x1[i].length() > 2.0 {
+            appeared.push(i);
         }
     }
-    assert_eq!(moved, 1, "only the new node appears");
-    assert_eq!(remote_before.tension_main_root_n, remote_after.tension_main_root_n);
+    assert_eq!(appeared.len(), 1, "one node leaves the reel: {appeared:?}");
+    let ru = plant.model().unwrap().mesh.remote_unit(2);
+    let (new, exit) = (
+        x1[appeared[0]],
+        x1[ru] - (x1[ru] - x1[appeared[0]]) * (350.0 / 250.0),
+    );
+    assert!(
+        ((new - exit).length() - 100.0).abs() < 0.01,
+        "{} m from the exit",
+        (new - exit).length()
+    );
+    let (t0, t1) = (
+        &remote_before.tension_main_root_n,
+        &remote_after.tension_main_root_n,
+    );
+    for t in 0..6 {
+        // The split tether's new root is evaluated from the new node: round-off.
+        assert!(
+            (t1[t] - t0[t]).abs() <= 1e-9 * t0[t],
+            "root tension {t}: {} → {} N",
+            t0[t],
+            t1[t]
+        );
+    }
     // Further splits are refused once the root is not longer than a target element.
     assert!(plant.split_root_element(2).is_err());
 }
@@ -188,27 +223,49 @@ fn a_deploying_step_allocates_nothing_through_a_split() {
             plant.write_state(&mut state);
         }
     });
-    assert_eq!(plant.deployment().unwrap().elements(0), 2, "the window holds a split");
+    assert_eq!(
+        plant.deployment().unwrap().elements(0),
+        2,
+        "the window holds a split"
+    );
     assert_eq!(allocated, 0, "allocations in the deploying step");
 }
 
 #[test]
 fn deployment_needs_a_rigid_hub_and_a_valid_profile() {
-    let err = |text: &str| SailConfig::from_toml_str(text, "bad.toml").unwrap_err().to_string();
+    let err = |text: &str| {
+        SailConfig::from_toml_str(text, "bad.toml")
+            .unwrap_err()
+            .to_string()
+    };
     let lumped = err("[deployment]\nprofile = \"constant-speed\"\n");
-    assert!(lumped.contains("deployment.profile") && lumped.contains("rigid-hub"), "{lumped}");
+    assert!(
+        lumped.contains("deployment.profile") && lumped.contains("rigid-hub"),
+        "{lumped}"
+    );
     let reduced = err("model = \"reduced\"\n[deployment]\nprofile = \"constant-speed\"\n");
     assert!(reduced.contains("deployment.profile"), "{reduced}");
-    let long_start =
-        err("model = \"rigid-hub\"\n[deployment]\nprofile = \"constant-speed\"\nstart-length-m = 5000\n");
-    assert!(long_start.contains("deployment.start-length-m") && long_start.contains("3000"), "{long_start}");
+    let long_start = err(
+        "model = \"rigid-hub\"\n[deployment]\nprofile = \"constant-speed\"\nstart-length-m = 5000\n",
+    );
+    assert!(
+        long_start.contains("deployment.start-length-m") && long_start.contains("3000"),
+        "{long_start}"
+    );
     let reel_in = err(
         "model = \"rigid-hub\"\n[deployment]\nprofile = \"schedule\"\nschedule = [[0, 500], [10, 400]]\n",
     );
-    assert!(reel_in.contains("deployment.schedule") && reel_in.contains("non-decreasing"), "{reel_in}");
-    let speed = err("model = \"rigid-hub\"\n[deployment]\nprofile = \"constant-speed\"\nreel-speed-m-s = 0\n");
+    assert!(
+        reel_in.contains("deployment.schedule") && reel_in.contains("non-decreasing"),
+        "{reel_in}"
+    );
+    let speed = err(
+        "model = \"rigid-hub\"\n[deployment]\nprofile = \"constant-speed\"\nreel-speed-m-s = 0\n",
+    );
     assert!(speed.contains("deployment.reel-speed-m-s"), "{speed}");
-    let split = err("model = \"rigid-hub\"\n[deployment]\nprofile = \"constant-speed\"\nsplit-factor = 1\n");
+    let split = err(
+        "model = \"rigid-hub\"\n[deployment]\nprofile = \"constant-speed\"\nsplit-factor = 1\n",
+    );
     assert!(split.contains("deployment.split-factor"), "{split}");
     let unknown = err("model = \"rigid-hub\"\n[deployment]\nprofile = \"reel-in\"\n");
     assert!(unknown.contains("deployment.profile"), "{unknown}");

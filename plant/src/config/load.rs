@@ -239,7 +239,8 @@ impl SailConfig {
                 let s = &d.schedule;
                 let ok = s.len() >= 2
                     && s.iter().all(|p| p[0].is_finite() && p[1].is_finite())
-                    && s.windows(2).all(|w| w[1][0] > w[0][0] && w[1][1] >= w[0][1])
+                    && s.windows(2)
+                        .all(|w| w[1][0] > w[0][0] && w[1][1] >= w[0][1])
                     && s[0][1] >= 1e-3
                     && s[0][1] <= split_m
                     && s[s.len() - 1][1] <= full;

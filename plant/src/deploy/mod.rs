@@ -140,9 +140,15 @@ pub(crate) fn build(cfg: &SailConfig) -> Result<Npfem, PlantError> {
     let dt = cfg.integrator.dt_s;
     let reel_speed = (d.length_at_m(dt, full) - l0) / dt;
     let spin_axis = {
-        let h = small.model.invariants(&small.pos, &small.vel).angular_momentum_nms;
-        (h + small.rigid_hub.as_deref().map_or(DVec3::ZERO, |h| h.spin_angular_momentum_nms()))
-            .normalize_or_zero()
+        let h = small
+            .model
+            .invariants(&small.pos, &small.vel)
+            .angular_momentum_nms;
+        (h + small
+            .rigid_hub
+            .as_deref()
+            .map_or(DVec3::ZERO, |h| h.spin_angular_momentum_nms()))
+        .normalize_or_zero()
     };
     for i in 1..plant.model.mesh.n_nodes {
         let r = plant.pos[i] - plant.pos[0];
@@ -192,7 +198,10 @@ impl Deployment {
             main: material(&cfg.main_tether),
             aux: TetherMaterial {
                 density_kg_m: a.linear_density_kg_m,
-                axial_stiffness_n: crate::config::axial_stiffness_n(a.youngs_modulus_pa, a.radius_m),
+                axial_stiffness_n: crate::config::axial_stiffness_n(
+                    a.youngs_modulus_pa,
+                    a.radius_m,
+                ),
                 kelvin_voigt_s: a.kelvin_voigt_s,
             },
             mass_matrix: cfg.mesh.mass_matrix,
@@ -236,7 +245,11 @@ impl Deployment {
         let m = self.reel_kg();
         let mut inertia = self.hub_dry_inertia_kg_m2;
         for r in attachment_hub_m {
-            inertia += m * DVec3::new(r.y * r.y + r.z * r.z, r.x * r.x + r.z * r.z, r.x * r.x + r.y * r.y);
+            inertia += m * DVec3::new(
+                r.y * r.y + r.z * r.z,
+                r.x * r.x + r.z * r.z,
+                r.x * r.x + r.y * r.y,
+            );
         }
         inertia
     }
@@ -318,7 +331,9 @@ impl Deployment {
         let mass = &mut model.mass;
         mass.val.fill(0.0);
         let add = |mass: &mut SymmetricCsr, i: usize, j: usize, v: f64| {
-            let at = mass.index_of(i, j).expect("entry of the deployment pattern");
+            let at = mass
+                .index_of(i, j)
+                .expect("entry of the deployment pattern");
             mass.val[at] += v;
         };
         let mesh = &model.mesh;
@@ -348,11 +363,18 @@ impl Deployment {
         }
         for t in 0..mesh.n_main {
             for j in 0..self.root_index(mesh, t) {
-                add(mass, mesh.main_node(t, j), mesh.main_node(t, j), STOWED_PLACEHOLDER_KG);
+                add(
+                    mass,
+                    mesh.main_node(t, j),
+                    mesh.main_node(t, j),
+                    STOWED_PLACEHOLDER_KG,
+                );
             }
         }
         for (i, m) in model.node_mass_kg.iter_mut().enumerate() {
-            *m = mass.val[mass.row_start[i]..mass.row_start[i + 1]].iter().sum();
+            *m = mass.val[mass.row_start[i]..mass.row_start[i + 1]]
+                .iter()
+                .sum();
         }
         for t in 0..mesh.n_main {
             for j in 0..self.root_index(mesh, t) {
@@ -425,7 +447,8 @@ impl Deployment {
             kept_by_hub += d * (d.dot(carried) / d.length_squared());
         }
         self.length_m = length;
-        self.aux_length_m = self.aux_full_m * (length + self.attachment_radius_m) / self.full_radius_m;
+        self.aux_length_m =
+            self.aux_full_m * (length + self.attachment_radius_m) / self.full_radius_m;
         self.write_mesh(plant);
         self.refactor(plant)?;
         plant
@@ -471,7 +494,9 @@ impl Deployment {
     /// conservation. Refused when the root is not longer than a target element or no node
     /// is left on the reel.
     pub(crate) fn split_now(&mut self, plant: &mut Npfem, t: usize) -> Result<(), String> {
-        if self.root_rest_m(t) <= self.target_element_m || self.active[t] == plant.model.mesh.per_main {
+        if self.root_rest_m(t) <= self.target_element_m
+            || self.active[t] == plant.model.mesh.per_main
+        {
             return Err(format!(
                 "main tether {t}: root element {} m, {} of {} elements active",
                 self.root_rest_m(t),
@@ -578,7 +603,13 @@ impl Deployment {
 
 /// Element `k` of `model`: first node `node_a`, unstretched length `rest_m`, the material or
 /// `None` for a stowed element (no stiffness, no mass).
-fn set_element(model: &mut Model, k: usize, node_a: u32, rest_m: f64, material: Option<TetherMaterial>) {
+fn set_element(
+    model: &mut Model,
+    k: usize,
+    node_a: u32,
+    rest_m: f64,
+    material: Option<TetherMaterial>,
+) {
     let m = material.unwrap_or(TetherMaterial {
         density_kg_m: 0.0,
         axial_stiffness_n: 0.0,
