@@ -37,6 +37,8 @@ pub struct HistoryPoint {
     pub voltage_kv: Vec<f64>,
     /// Applied thrust magnitude per remote unit, mN.
     pub thrust_mn: Vec<f64>,
+    /// What the deployment plots read (`None` without a rigid hub).
+    pub deployment: Option<super::deployment::DeploymentPoint>,
 }
 
 /// The decimated history of a run.
@@ -87,6 +89,7 @@ impl History {
                 .iter()
                 .map(|f| DVec3::from_array(*f).length() * 1e3)
                 .collect(),
+            deployment: (s.rigid_hub == 1).then(|| super::deployment::DeploymentPoint::of(s)),
         });
         if self.points.len() >= 2 * MAX_POINTS {
             let mut i = 0;

@@ -8,6 +8,7 @@
 //! assert!(plots.iter().all(|(_, svg)| svg.starts_with("<svg")));
 //! ```
 
+pub mod deployment;
 mod history;
 pub mod sweep;
 pub mod trajectory;
@@ -360,6 +361,7 @@ pub fn render_all(
             false,
         )?,
     ));
+    out.extend(deployment::render(history)?);
     Ok(out)
 }
 

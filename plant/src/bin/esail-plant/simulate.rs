@@ -23,7 +23,9 @@ use std::time::Instant;
     angular_momentum_internal_nms, thrust_n, thrust_angle_deg; with model = \"rigid-hub\"\n\
     also hub_rate_x/y/z_rad_s (hub frame), nutation_deg, libration_deg_1..N,\n\
     disturbance_torque_nm, tether_torque_nm (magnitudes), centre_of_mass_x/y/z_m and\n\
-    centre_of_thrust_x/y/z_m (relative to the hub centre). summary.json: the config,\n\
+    centre_of_thrust_x/y/z_m (relative to the hub centre); with a [deployment] profile\n\
+    also deployed_length_m, aux_length_m, reel_speed_m_s, elements_1..N, sail_spin_rad_s,\n\
+    hub_spin_rad_s, wrap_angle_rad (docs/deployment.md). summary.json: the config,\n\
     duration, wall time, steps/s, the final diagnostics and the extremes of the run.")]
 pub struct SimulateArgs {
     /// Sail configuration (TOML, see configs/sails/default.toml).
@@ -186,8 +188,19 @@ pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
     } else {
         String::new()
     };
-    writeln!(csv, "{}{hub_columns}", header(plant.n_main()))?;
-    writeln!(csv, "{}{}", row(&first), hub_row(&mut plant))?;
+    let deploy_columns = deploy_header(&plant);
+    writeln!(
+        csv,
+        "{}{hub_columns}{deploy_columns}",
+        header(plant.n_main())
+    )?;
+    writeln!(
+        csv,
+        "{}{}{}",
+        row(&first),
+        hub_row(&mut plant),
+        deploy_row(&plant)
+    )?;
     let mut extremes = Extremes::new();
     extremes.add(&first, &first);
     let bar = std::io::stderr().is_terminal().then(|| {
@@ -208,7 +221,13 @@ pub fn simulate(args: SimulateArgs) -> anyhow::Result<()> {
         if k % every == 0 || k == total {
             last = plant.diagnostics();
             extremes.add(&last, &first);
-            writeln!(csv, "{}{}", row(&last), hub_row(&mut plant))?;
+            writeln!(
+                csv,
+                "{}{}{}",
+                row(&last),
+                hub_row(&mut plant),
+                deploy_row(&plant)
+            )?;
             if let Some(bar) = &bar {
                 bar.set_position(k);
                 bar.set_message(format!("{:.0} s", last.time_s));
@@ -313,4 +332,35 @@ fn hub_row(plant: &mut Plant) -> String {
         r += &format!(",{:.9e},{:.9e},{:.9e}", v.x, v.y, v.z);
     }
     r
+}
+
+/// The deployment's extra CSV columns; empty for fixed-length tethers.
+fn deploy_header(plant: &Plant) -> String {
+    if plant.deployment().is_none() {
+        return String::new();
+    }
+    let mut h = String::from(",deployed_length_m,aux_length_m,reel_speed_m_s");
+    (1..=plant.n_main()).for_each(|i| h += &format!(",elements_{i}"));
+    h + ",sail_spin_rad_s,hub_spin_rad_s,wrap_angle_rad"
+}
+
+/// The deployment's extra CSV fields; empty for fixed-length tethers.
+fn deploy_row(plant: &Plant) -> String {
+    let Some(d) = plant.deployment() else {
+        return String::new();
+    };
+    let mut r = format!(
+        ",{:.6},{:.6},{:.6e}",
+        d.length_m(),
+        d.aux_length_m(),
+        d.reel_speed_m_s()
+    );
+    (0..plant.n_main()).for_each(|t| r += &format!(",{}", d.elements(t)));
+    let hub = plant.hub_angular_velocity_rad_s().map_or(0.0, |w| w.z);
+    r + &format!(
+        ",{:.9e},{:.9e},{:.9e}",
+        plant.sail_spin_rate_rad_s(),
+        hub,
+        d.wrap_angle_rad()
+    )
 }
