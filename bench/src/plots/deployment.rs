@@ -18,6 +18,8 @@ pub struct DeploymentPoint {
     pub wrap_deg: f64,
     /// Applied hub torque magnitude, mN·m.
     pub hub_torque_mnm: f64,
+    /// Mean applied remote-unit force magnitude, mN.
+    pub mean_thrust_mn: f64,
 }
 
 impl DeploymentPoint {
@@ -32,6 +34,8 @@ impl DeploymentPoint {
                 .count(),
             wrap_deg: s.libration_rad[..m].iter().sum::<f64>().to_degrees() / m.max(1) as f64,
             hub_torque_mnm: glam::DVec3::from_array(s.hub_torque_applied_nm).length() * 1e3,
+            mean_thrust_mn: s.ru_force_applied_n[..m].iter().map(length).sum::<f64>() * 1e3
+                / m.max(1) as f64,
         }
     }
 }
@@ -69,7 +73,7 @@ pub fn render(history: &History) -> Result<Vec<(&'static str, String)>, PlotErro
         ("hub torque, mN·m".into(), series(&|_, d| d.hub_torque_mnm)),
         (
             "mean remote-unit force, mN".into(),
-            series(&|p, _| p.thrust_mn.iter().sum::<f64>() / p.thrust_mn.len().max(1) as f64),
+            series(&|_, d| d.mean_thrust_mn),
         ),
     ];
     Ok(vec![

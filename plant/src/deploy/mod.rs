@@ -15,7 +15,7 @@ use crate::math::DVec3;
 use crate::model::{ElementRecord, Model};
 use crate::plant::{Npfem, PlantError};
 use crate::rigid_hub::RigidHub;
-use crate::sparse::{Ldlt, RefactorPlan, SymmetricCsr};
+use crate::sparse::{Ldlt, RefactorPlan, SymmetricCsr, WorkNode};
 
 /// Spacing of the stowed nodes at an exit point (along the hub axis), m: they must not
 /// coincide (an element of zero length has no direction).
@@ -62,7 +62,7 @@ pub struct Deployment {
     plan: RefactorPlan,
     /// M v (then the new velocities) during a remap.
     momentum: Vec<DVec3>,
-    solve_work: Vec<DVec3>,
+    solve_work: Vec<WorkNode>,
 }
 
 /// What an element of one kind of tether needs.
@@ -213,7 +213,7 @@ impl Deployment {
             splits: 0,
             plan: RefactorPlan::default(),
             momentum: vec![DVec3::ZERO; n],
-            solve_work: vec![DVec3::ZERO; n],
+            solve_work: vec![WorkNode::default(); n],
         }
     }
 
