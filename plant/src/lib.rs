@@ -48,6 +48,7 @@
 pub mod actuation;
 pub mod applied;
 pub mod config;
+pub mod deploy;
 pub mod diagnostics;
 pub mod dynamics;
 pub mod equilibrium;

@@ -188,6 +188,9 @@ pub struct HistoryPoint {
     pub hub: Option<(f64, f64)>,
     /// The per-tether signals over every state of the window.
     pub tethers: TetherWindow,
+    /// What the deployment plots read, first state of the window (`None` without a rigid
+    /// hub).
+    pub deployment: Option<super::deployment::DeploymentPoint>,
 }
 
 /// The last [`ZOOM_SPIN_PERIODS`] spin periods of a run, in windows of fixed length (about a
@@ -299,6 +302,7 @@ impl History {
                 )
             }),
             tethers: TetherWindow::start(s, t),
+            deployment: (s.rigid_hub == 1).then(|| super::deployment::DeploymentPoint::of(s)),
         });
         if self.points.len() >= 2 * MAX_POINTS {
             // Windows 2i and 2i+1 become one: states [2i·stride, (2i+2)·stride).

@@ -13,6 +13,7 @@
 //! assert!(plots.iter().all(|(_, svg)| svg.starts_with("<svg")));
 //! ```
 
+pub mod deployment;
 pub mod diff;
 mod history;
 pub mod sweep;
@@ -573,6 +574,7 @@ pub fn render_all(
     ] {
         out.push((name, tether_plot(name, title, unit, history, signal)?));
     }
+    out.extend(deployment::render(history)?);
     Ok(out)
 }
 
