@@ -516,7 +516,10 @@ mod tests {
         l.force(AppliedSchedule::parse(text, "test").unwrap());
         let transitions: Vec<_> = (0..6).map(|tick| l.close_tick(tick)).collect();
         use WatchdogTransition::{None as Idle, Resumed, Tripped};
-        assert_eq!(transitions, [Idle, Tripped, Idle, Resumed, Tripped, Resumed]);
+        assert_eq!(
+            transitions,
+            [Idle, Tripped, Idle, Resumed, Tripped, Resumed]
+        );
         assert_eq!(l.counters.watchdog_trips, 2);
     }
 
