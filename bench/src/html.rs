@@ -49,6 +49,8 @@ pub struct Section {
 pub enum Block {
     /// A paragraph of text.
     Paragraph(String),
+    /// Text shown as is, in a fixed-width font (a terminal table).
+    Preformatted(String),
     /// A table.
     Table(Table),
     /// An SVG image.
@@ -139,7 +141,7 @@ th{background:#f3f3f3}td{font-variant-numeric:tabular-nums}\
 .warn{background:#fdf1d6;color:#7a5200}\
 .verdict{display:inline-block;font-size:140%;font-weight:bold;padding:.2em .8em;border-radius:.3em}\
 figure{margin:1em 0}figure img{max-width:100%;height:auto;border:1px solid #eee}\
-figcaption{font-size:85%;color:#555}";
+figcaption{font-size:85%;color:#555}pre{background:#f6f6f6;padding:.6em;overflow-x:auto}";
 
 impl Page {
     /// The whole page as one HTML document.
@@ -175,6 +177,9 @@ fn render_block(out: &mut String, block: &Block) {
     match block {
         Block::Paragraph(text) => {
             let _ = writeln!(out, "<p>{}</p>", escape(text));
+        }
+        Block::Preformatted(text) => {
+            let _ = writeln!(out, "<pre>{}</pre>", escape(text));
         }
         Block::Table(table) => {
             out.push_str("<table>\n<tr>");
@@ -247,6 +252,7 @@ mod tests {
                 heading: nasty.into(),
                 blocks: vec![
                     Block::Paragraph(nasty.into()),
+                    Block::Preformatted(nasty.into()),
                     Block::Table(Table {
                         columns: vec![nasty.into()],
                         rows: vec![vec![Cell::toned(nasty, Tone::Warn)]],

@@ -102,8 +102,19 @@ fn diff_names_what_changed_and_a_lockstep_replay_with_other_gains_is_that_run() 
     assert!(spin["max_abs_difference"].as_f64().unwrap() > 0.0, "{spin}");
     for plot in ["sail_angle", "spin_rate", "tensions", "voltages"] {
         let svg = std::fs::read_to_string(d.join(format!("a-b/diff-plots/{plot}.svg"))).unwrap();
-        assert_eq!(svg.matches("<polyline").count(), 2, "{plot}: A and B drawn");
+        assert_eq!(
+            esail_bench::plots::data_lines(&svg),
+            2,
+            "{plot}: A and B drawn"
+        );
     }
+
+    let page = std::fs::read_to_string(d.join("a-b/diff.html")).unwrap();
+    assert!(page.contains("class=\"verdict fail\">DIFFERENT<"));
+    assert_eq!(
+        page.matches("<img ").count(),
+        json["plots"].as_array().unwrap().len()
+    );
 
     // Bad input: each exits 2 and names the file.
     let missing = d.join("no-such-run");

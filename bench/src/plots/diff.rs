@@ -75,6 +75,6 @@ mod tests {
         assert_eq!(names, ["sail_angle.svg", "tensions.svg"]);
         let svg = &plots[1].1;
         assert!(svg.contains("mean over the tethers") && svg.contains("B replay"));
-        assert_eq!(svg.matches("<polyline").count(), 2, "two lines");
+        assert_eq!(crate::plots::data_lines(svg), 2, "two lines");
     }
 }

@@ -94,6 +94,16 @@ pub(crate) fn draw_legend<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The lines of data in a plot's SVG: its polylines of more than two points (an axis, a
+/// tick or a legend swatch is a polyline of two).
+pub fn data_lines(svg: &str) -> usize {
+    svg.split("<polyline")
+        .skip(1)
+        .filter_map(|l| l.split("points=\"").nth(1)?.split('"').next())
+        .filter(|points| points.split_whitespace().count() > 2)
+        .count()
+}
+
 /// A named line series: `(label, points)`.
 type Series = (String, Vec<(f64, f64)>);
 
@@ -629,7 +639,7 @@ mod tests {
         }
         let sail = &plots.iter().find(|p| p.0 == "sail_angle.svg").unwrap().1;
         assert!(sail.contains("<text") && sail.contains("Sail angle"));
-        assert!(sail.contains("<polyline"), "no line drawn");
+        assert_eq!(data_lines(sail), 2, "true and setpoint drawn");
         let lateness = &plots[0].1;
         assert!(lateness.contains("floor"));
         assert!(

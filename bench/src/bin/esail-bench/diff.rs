@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
     records. Exit status: 0 the two runs' physics is identical (every state, estimate and\n\
     command bit for bit; with --tolerance: every physics and control metric within it), 1 it\n\
     differs, 2 bad input (a missing file, a folder that is not a run, an unreadable record).\n\
-    Writes diff.json, diff.txt and diff-plots/*.svg into the output directory.")]
+    Writes diff.json, diff.txt, diff.html and diff-plots/*.svg into the output directory.")]
 pub struct DiffArgs {
     /// Run A (a run folder or its run.mcap).
     pub a: PathBuf,
@@ -117,7 +117,47 @@ pub fn write_diff(
     let table = diff.table_with(all_metrics);
     esail_bench::files::write_atomic(&out.join("diff.txt"), &table)?;
     esail_bench::files::write_atomic(&out.join("diff.json"), serde_json::to_string_pretty(&diff)?)?;
+    let page = diff_page(&diff, &table, a, b, &plots);
+    esail_bench::files::write_atomic(&out.join("diff.html"), page.render())?;
     Ok((diff, table))
+}
+
+/// `diff.html`: the verdict, the table of diff.txt and the overlay plots on one page.
+fn diff_page(
+    diff: &RunDiff,
+    table: &str,
+    a: &RunInput,
+    b: &RunInput,
+    plots: &[(&str, String)],
+) -> esail_bench::html::Page {
+    use esail_bench::html::{Block, Image, Page, Section, Tone};
+    let verdict = if diff.exit_code() == 0 {
+        ("IDENTICAL physics".to_string(), Tone::Pass)
+    } else {
+        ("DIFFERENT".to_string(), Tone::Fail)
+    };
+    Page {
+        title: format!("esail-bench diff: {} against {}", a.label, b.label),
+        verdict: Some(verdict),
+        sections: vec![
+            Section {
+                heading: "Differences".into(),
+                blocks: vec![Block::Preformatted(table.to_string())],
+            },
+            Section {
+                heading: "Overlay plots".into(),
+                blocks: plots
+                    .iter()
+                    .map(|(name, svg)| {
+                        Block::Image(Image {
+                            caption: format!("diff-plots/{name}"),
+                            svg: svg.clone(),
+                        })
+                    })
+                    .collect(),
+            },
+        ],
+    }
 }
 
 /// `esail-bench diff`; the exit code.
