@@ -108,7 +108,19 @@ fn diff_names_what_changed_and_a_lockstep_replay_with_other_gains_is_that_run() 
             svg.contains(&la) && svg.contains(&lb),
             "{plot}: A and B in the legend"
         );
+        assert_eq!(
+            esail_bench::plots::data_lines(&svg),
+            2,
+            "{plot}: A and B drawn"
+        );
     }
+
+    let page = std::fs::read_to_string(d.join("a-b/diff.html")).unwrap();
+    assert!(page.contains("class=\"verdict fail\">DIFFERENT<"));
+    assert_eq!(
+        page.matches("<img ").count(),
+        json["plots"].as_array().unwrap().len()
+    );
 
     // Bad input: each exits 2 and names the file.
     let missing = d.join("no-such-run");

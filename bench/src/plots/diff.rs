@@ -79,5 +79,6 @@ mod tests {
             svg.contains("A run") && svg.contains("B replay"),
             "both in the legend"
         );
+        assert_eq!(crate::plots::data_lines(svg), 2, "two lines");
     }
 }
