@@ -29,7 +29,7 @@ impl DeploymentPoint {
         let length = |p: &[f64; 3]| glam::DVec3::from_array(*p).length();
         DeploymentPoint {
             length_m: s.ru_pos_rel_hub_m[..m].iter().map(length).collect(),
-            deployed_nodes: (s.node_pos_rel_hub_m[1..n].iter())
+            deployed_nodes: (s.node_pos_rel_hub_m.iter().take(n).skip(1))
                 .filter(|p| length(p) > ON_THE_REEL_M)
                 .count(),
             wrap_deg: s.libration_rad[..m].iter().sum::<f64>().to_degrees() / m.max(1) as f64,
