@@ -158,11 +158,11 @@ impl SailConfig {
         let hub = &self.hub;
         c.positive("hub.radius-m", hub.radius_m)?;
         c.positive("hub.height-m", hub.height_m)?;
-        c.range(
+        c.range_to_key(
             "hub.attachment-radius-m",
             hub.attachment_radius_m,
-            f64::MIN_POSITIVE,
-            hub.radius_m,
+            (None, f64::MIN_POSITIVE),
+            (Some("hub.radius-m"), hub.radius_m),
         )?;
         let i = &self.initial;
         c.non_negative("initial.spin-rate-rad-s", i.spin_rate_rad_s)?;
@@ -177,17 +177,17 @@ impl SailConfig {
         c.non_negative("actuators.max-thrust-n", lim.max_thrust_n)?;
         c.non_negative("actuators.max-hub-torque-nm", lim.max_hub_torque_nm)?;
         c.non_negative("actuators.min-voltage-v", lim.min_voltage_v)?;
-        c.range(
+        c.range_to_key(
             "actuators.max-voltage-v",
             lim.max_voltage_v,
-            lim.min_voltage_v,
-            1e6,
+            (Some("actuators.min-voltage-v"), lim.min_voltage_v),
+            (None, 1e6),
         )?;
-        c.range(
+        c.range_to_key(
             "propulsion.voltage-v",
             p.voltage_v,
-            lim.min_voltage_v,
-            lim.max_voltage_v,
+            (Some("actuators.min-voltage-v"), lim.min_voltage_v),
+            (Some("actuators.max-voltage-v"), lim.max_voltage_v),
         )?;
         c.non_negative("propulsion.wind-potential-v", p.wind_potential_v)?;
         c.positive("propulsion.electron-density-m3", p.electron_density_m3)?;
@@ -287,6 +287,26 @@ impl Checker<'_> {
             return Ok(());
         }
         Err(self.invalid(key, &v.to_string(), &format!("a number in [{lo}, {hi}]")))
+    }
+
+    /// [`range`](Self::range) where a bound is another key's value: the message names that
+    /// key, so that an edit of either key is found from the error.
+    fn range_to_key(
+        &self,
+        key: &'static str,
+        v: f64,
+        (lo_key, lo): (Option<&str>, f64),
+        (hi_key, hi): (Option<&str>, f64),
+    ) -> Result<(), ConfigError> {
+        if v.is_finite() && (lo..=hi).contains(&v) {
+            return Ok(());
+        }
+        let bound = |k: Option<&str>, b: f64| k.map_or(b.to_string(), |k| format!("{k} = {b}"));
+        Err(self.invalid(
+            key,
+            &v.to_string(),
+            &format!("a number in [{}, {}]", bound(lo_key, lo), bound(hi_key, hi)),
+        ))
     }
 }
 
