@@ -79,15 +79,14 @@ impl Scenario {
             }
         }
         let sp = self.initial_setpoint();
-        if ![sp.sail_angle_deg, sp.clock_angle_deg, sp.spin_rate_rad_s]
-            .iter()
-            .all(|v| v.is_finite())
-        {
-            return bad(
-                "controller",
-                "finite setpoint angles and spin rate",
-                format!("{sp:?}"),
-            );
+        for (key, value) in [
+            ("controller.sail-angle-deg", sp.sail_angle_deg),
+            ("controller.clock-angle-deg", sp.clock_angle_deg),
+            ("controller.spin-rate-rad-s", sp.spin_rate_rad_s),
+        ] {
+            if !value.is_finite() {
+                return bad(key, "a finite setpoint", value.to_string());
+            }
         }
         let cal = &self.calibration;
         if !(cal.duration_s.is_finite() && cal.duration_s > 0.0) {
