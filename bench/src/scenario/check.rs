@@ -99,6 +99,7 @@ impl Scenario {
                 esail_controllers::LawConfig::from_toml_str(&text, &origin.display().to_string())
                     .map_err(|source| ScenarioError::Law {
                         file: self.file.clone(),
+                        key: "controller.law-config",
                         source: Box::new(source),
                     })?
             }
@@ -108,6 +109,10 @@ impl Scenario {
             .map(drop)
             .map_err(|source| ScenarioError::Law {
                 file: self.file.clone(),
+                key: match source {
+                    esail_controllers::LawError::UnknownLaw { .. } => "controller.law",
+                    _ => "controller.law-config",
+                },
                 source: Box::new(source),
             })
     }

@@ -6,11 +6,25 @@ use std::path::PathBuf;
 /// what was expected.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
-    /// The file (or a file it refers to) could not be read.
+    /// The scenario file could not be read.
     #[error("{file}: cannot read: {source}")]
     Read {
         /// The file.
         file: PathBuf,
+        /// The IO error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file a key of the scenario refers to (`sail`, `controller.law-config`) could not be
+    /// read.
+    #[error("{file}: key `{key}`: cannot read {referenced}: {source}")]
+    ReadReferenced {
+        /// The scenario.
+        file: PathBuf,
+        /// The key that names the file.
+        key: &'static str,
+        /// The file named, resolved against the scenario's folder.
+        referenced: PathBuf,
         /// The IO error.
         #[source]
         source: std::io::Error,
@@ -47,10 +61,12 @@ pub enum ScenarioError {
         source: Box<esail_plant::ConfigError>,
     },
     /// The law or its configuration is refused by the controllers' parser.
-    #[error("{file}: key `controller`: {source}")]
+    #[error("{file}: key `{key}`: {source}")]
     Law {
         /// The scenario.
         file: PathBuf,
+        /// `controller.law-config` (its configuration) or `controller.law` (the law).
+        key: &'static str,
         /// The controllers' error.
         #[source]
         source: Box<esail_controllers::LawError>,

@@ -172,12 +172,7 @@ impl Scenario {
         events.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
         let mut assertions = Vec::with_capacity(raw.assert.len());
         for (i, value) in raw.assert.into_iter().enumerate() {
-            let assertion: Assertion = value.try_into().map_err(|source| ScenarioError::Entry {
-                file: file.clone(),
-                key: format!("assert[{i}]"),
-                source: Box::new(source),
-            })?;
-            assertions.push(assertion);
+            assertions.push(parse_entry(value, path, &format!("assert[{i}]"))?);
         }
         let name = raw.name.unwrap_or_else(|| {
             path.file_stem()
@@ -252,7 +247,12 @@ impl Scenario {
                 let path = dir.join(rel);
                 std::fs::read_to_string(&path)
                     .map(|text| Some((text, path.clone())))
-                    .map_err(|source| ScenarioError::Read { file: path, source })
+                    .map_err(|source| ScenarioError::ReadReferenced {
+                        file: self.file.clone(),
+                        key: "controller.law-config",
+                        referenced: path,
+                        source,
+                    })
             }
             Some(toml::Value::Table(table)) => Ok(Some((
                 toml::to_string(table).expect("a TOML table serializes"),
@@ -266,6 +266,41 @@ impl Scenario {
             )),
         }
     }
+}
+
+/// One `[[event]]` or `[[assert]]` table as `T`. A refusal names the entry and, where it can
+/// be told, its key: serde's messages for a value of the wrong type or range do not say which
+/// field held it, so the key is the first field (but the `kind` tag) without which the entry
+/// parses or lacks only that field.
+fn parse_entry<T: serde::de::DeserializeOwned>(
+    value: toml::Value,
+    path: &Path,
+    key: &str,
+) -> Result<T, ScenarioError> {
+    let error = match value.clone().try_into::<T>() {
+        Ok(entry) => return Ok(entry),
+        Err(error) => error,
+    };
+    let culprit = |table: &toml::Table, field: &str| {
+        let mut without = table.clone();
+        without.remove(field);
+        match toml::Value::Table(without).try_into::<T>() {
+            Ok(_) => true,
+            Err(e) => e.message().starts_with(&format!("missing field `{field}`")),
+        }
+    };
+    let field = value.as_table().and_then(|table| {
+        table
+            .keys()
+            .filter(|f| *f != "kind")
+            .find(|f| culprit(table, f))
+            .cloned()
+    });
+    Err(ScenarioError::Entry {
+        file: path.to_path_buf(),
+        key: field.map_or_else(|| key.to_owned(), |f| format!("{key}.{f}")),
+        source: Box::new(error),
+    })
 }
 
 fn parse_event(value: toml::Value, path: &Path, i: usize) -> Result<TimedEvent, ScenarioError> {
@@ -334,14 +369,7 @@ fn parse_event(value: toml::Value, path: &Path, i: usize) -> Result<TimedEvent, 
         (None, Some(duration)) => Some(at_s + duration),
         (None, None) => None,
     };
-    let mut action: EventAction =
-        toml::Value::Table(table)
-            .try_into()
-            .map_err(|source| ScenarioError::Entry {
-                file: path.to_path_buf(),
-                key: key.clone(),
-                source: Box::new(source),
-            })?;
+    let mut action: EventAction = parse_entry(toml::Value::Table(table), path, &key)?;
     // A measured profile is read now, so that a missing report is an error of this file.
     match &mut action {
         EventAction::Jitter {

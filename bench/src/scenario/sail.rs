@@ -35,8 +35,10 @@ pub fn sail_text(source: &SailSource, scenario: &Path) -> Result<(String, PathBu
     match source {
         SailSource::File(path) => std::fs::read_to_string(path)
             .map(|text| (text, path.clone()))
-            .map_err(|source| ScenarioError::Read {
-                file: path.clone(),
+            .map_err(|source| ScenarioError::ReadReferenced {
+                file: scenario.to_path_buf(),
+                key: "sail",
+                referenced: path.clone(),
                 source,
             }),
         SailSource::Inline(table) => Ok((
