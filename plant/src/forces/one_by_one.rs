@@ -119,6 +119,11 @@ impl Model {
             let ex = main.exp[k];
             let u2_over_v = u2 * law.inv_voltage[tether];
             let arg = main.exponent[k] * u2_over_v;
+            if !arg.is_finite() {
+                // u²/V overflows (a voltage of a few 1e-300 V, which a command may carry):
+                // f ∝ e^(−x/2) is 0 there, as at 0 V, and its derivatives would be inf·0.
+                return None;
+            }
             let (f_over_sin, inv_sin2m, ratio) = if ex == f64::INFINITY {
                 // eˣ overflows (a tether at a few volts): f ∝ e^(−x/2) and ½ eˣ/(eˣ − 1)
                 // = ½ to round-off, without inf/inf.
