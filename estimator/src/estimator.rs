@@ -65,7 +65,7 @@ impl Estimator {
     ///
     /// `out.valid` is 1 when the spin axis is determined: at least three remote units, the
     /// chosen units exist and are not collinear (or, for the plane fit, the units are not
-    /// all on a line), every position is finite and the hub is off the ecliptic poles.
+    /// all on a line), every position and velocity is finite and the hub is off the ecliptic poles.
     /// Otherwise `valid` is 0 and the attitude fields repeat the last valid estimate (zeros
     /// before the first), with zero rates.
     ///
@@ -105,7 +105,6 @@ impl Estimator {
                     }
                     _ => DVec3::ZERO,
                 };
-                self.previous = Some((t, euler));
                 out.valid = 1;
                 out.spin_axis = axis_s.to_array();
                 out.spin_axis_orbital = n_o.to_array();
@@ -126,14 +125,24 @@ impl Estimator {
                 if out.hub_rate_valid == 1 {
                     out.nutation_rad = angle_rad(DVec3::from_array(out.hub_axis), axis_s);
                 }
-                copy_attitude(out, &mut self.last_valid);
+                // Finite inputs can still overflow (positions of 1e300 m, a time of NaN):
+                // such an estimate is not valid, and does not become the previous one.
+                if t.is_finite() && attitude_is_finite(out) {
+                    self.previous = Some((t, euler));
+                    copy_attitude(out, &mut self.last_valid);
+                } else {
+                    self.repeat_last_valid(out);
+                }
             }
-            None => {
-                copy_attitude(&self.last_valid, out);
-                out.valid = 0;
-                out.euler_rate_rad_s = [0.0; 3];
-            }
+            None => self.repeat_last_valid(out),
         }
+    }
+
+    /// An invalid estimate: the last valid attitude, zero rates, `valid` 0.
+    fn repeat_last_valid(&self, out: &mut Estimate) {
+        copy_attitude(&self.last_valid, out);
+        out.valid = 0;
+        out.euler_rate_rad_s = [0.0; 3];
     }
 
     /// Copies the remote units' positions (with noise) and velocities into scratch.
@@ -151,7 +160,9 @@ impl Estimator {
     /// The spin axis in S and the orbital frame C_s←o, or `None` when undetermined.
     fn attitude(&self, state: &PlantState, count: usize) -> Option<(DVec3, DMat3)> {
         let pos = &self.pos[..count];
-        if count < 3 || !pos.iter().all(|p| p.is_finite()) {
+        // Velocities too: a non-finite one made a "valid" estimate with a NaN spin rate.
+        let vel = &self.vel[..count];
+        if count < 3 || !pos.iter().chain(vel).all(|p| p.is_finite()) {
             return None;
         }
         let c_s_o = frames::orbital_frame(DVec3::from_array(state.hub_pos_helio_m))?;
@@ -193,6 +204,30 @@ impl Estimator {
 
 /// Passes the rigid hub's gyro and attitude through from the state (a hub sensor, not a
 /// geometric estimate); the nutation is set once the spin axis is known.
+/// Every float of the attitude fields (those [`copy_attitude`] copies and the rates) is finite.
+fn attitude_is_finite(e: &Estimate) -> bool {
+    let vectors = [
+        e.spin_axis,
+        e.spin_axis_orbital,
+        e.euler_rad,
+        e.euler_rate_rad_s,
+    ];
+    let scalars = [
+        e.spin_rate_rad_s,
+        e.sail_angle_rad,
+        e.clock_angle_rad,
+        e.nutation_rad,
+    ];
+    vectors
+        .iter()
+        .flatten()
+        .chain(&scalars)
+        .chain(&e.coning_rad)
+        .chain(&e.adjacent_angle_rad)
+        .chain(&e.coplanarity_m)
+        .all(|x| x.is_finite())
+}
+
 fn copy_hub(state: &PlantState, out: &mut Estimate) {
     let valid = state.rigid_hub == 1
         && state.hub_axis.iter().all(|c| c.is_finite())
