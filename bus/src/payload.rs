@@ -419,7 +419,7 @@ pub struct Status {
     pub plant: PlantCounters,
 }
 
-/// Payloads are plain old data: all-zero bytes are a valid value of each.
+/// Payloads are plain old data: all-zero bytes, and any other bytes, are a valid value of each.
 macro_rules! impl_zeroed {
     ($($t:ty),*) => {$(
         impl $t {
@@ -428,6 +428,26 @@ macro_rules! impl_zeroed {
                 // SAFETY: the type is repr(C) of f64, u32, u64 and arrays of them (enums
                 // travel as u32), for which all-zero bytes are a valid value.
                 unsafe { core::mem::zeroed() }
+            }
+
+            /// A value from raw bytes, as another process may have written it in shared
+            /// memory: the first `size_of::<Self>()` bytes of `bytes`, zero past their end.
+            /// Any bit pattern is a value of the type (non-finite floats, out-of-range counts
+            /// and enums included), so every reader must check what it reads; the property
+            /// tests (tests/tests/fuzz_payloads.rs) build their inputs with this.
+            pub fn from_bytes(bytes: &[u8]) -> Box<Self> {
+                let mut out = Box::new(Self::zeroed());
+                let n = bytes.len().min(core::mem::size_of::<Self>());
+                // SAFETY: as for `zeroed`, every bit pattern is a valid value; `n` bytes fit
+                // in both the source and the destination, which do not overlap.
+                unsafe {
+                    core::ptr::copy_nonoverlapping(
+                        bytes.as_ptr(),
+                        (&mut *out as *mut Self).cast::<u8>(),
+                        n,
+                    );
+                }
+                out
             }
         }
     )*};
