@@ -23,6 +23,7 @@
 //! ```
 
 mod assertion;
+mod chaos;
 mod check;
 mod error;
 mod event;
@@ -32,6 +33,7 @@ mod settings;
 mod validate;
 
 pub use assertion::{Assertion, AssertionOutcome};
+pub use chaos::{ChaosFault, ChaosSettings};
 pub use error::ScenarioError;
 pub use event::{EventAction, ProcessAction, SetpointDeg, TargetProcess, TimedEvent, wrap_deg};
 pub use faults::{DistributionKeys, DistributionName, TimingStream, read_profile_us};
@@ -75,6 +77,7 @@ struct ScenarioFile {
     record: RecordSettings,
     #[serde(default)]
     metrics: MetricsSettings,
+    chaos: Option<ChaosSettings>,
     #[serde(default)]
     event: Vec<toml::Value>,
     #[serde(default)]
@@ -129,7 +132,10 @@ pub struct Scenario {
     pub record: RecordSettings,
     /// `[metrics]`.
     pub metrics: MetricsSettings,
-    /// `[[event]]`, sorted by time (stable: events at the same time keep their order).
+    /// `[chaos]`, if any (its schedule is already in `events`).
+    pub chaos: Option<ChaosSettings>,
+    /// `[[event]]` and the `[chaos]` schedule, sorted by time (stable: events at the same
+    /// time keep their order).
     pub events: Vec<TimedEvent>,
     /// `[[assert]]`.
     pub assertions: Vec<Assertion>,
@@ -169,6 +175,15 @@ impl Scenario {
         for (i, value) in raw.event.into_iter().enumerate() {
             events.push(parse_event(value, path, i)?);
         }
+        if let Some(chaos) = &raw.chaos {
+            if let Some((key, expected, found)) =
+                chaos.problem(raw.duration_s, raw.mode == TimingMode::Realtime)
+            {
+                return Err(ScenarioError::invalid(path, key, expected, found));
+            }
+            let budget = chaos::timed_budget(&events);
+            events.extend(chaos.expand(raw.duration_s, raw.seed, budget));
+        }
         events.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
         let mut assertions = Vec::with_capacity(raw.assert.len());
         for (i, value) in raw.assert.into_iter().enumerate() {
@@ -198,6 +213,7 @@ impl Scenario {
             calibration: raw.calibration,
             record: raw.record,
             metrics: raw.metrics,
+            chaos: raw.chaos,
             events,
             assertions,
         })
