@@ -355,7 +355,14 @@ fn changed(a: Option<f64>, b: Option<f64>, tolerance: Option<f64>) -> bool {
         (Some(x), Some(y)) if x.is_nan() && y.is_nan() => false,
         (Some(x), Some(y)) => match tolerance {
             None => x != y,
-            Some(tol) => x != y && !((y - x).abs() <= tol * x.abs().max(y.abs())),
+            // Beyond the tolerance, or incomparable (a NaN on one side).
+            Some(tol) => {
+                x != y
+                    && !matches!(
+                        (y - x).abs().partial_cmp(&(tol * x.abs().max(y.abs()))),
+                        Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+                    )
+            }
         },
         _ => true,
     }
