@@ -447,20 +447,27 @@ fn a_subnormal_voltage_gives_no_force_and_a_finite_plant() {
     }
 }
 
-/// A NaN remote-unit velocity gave a "valid" estimate with a NaN spin rate.
+/// A NaN remote-unit velocity gave a "valid" estimate with a NaN spin rate (since main's
+/// flagged units, such a unit is left out; overflowing finite values are refused too).
 #[test]
-fn a_non_finite_velocity_makes_the_estimate_invalid() {
+fn a_non_finite_or_overflowing_unit_never_makes_a_non_finite_valid_estimate() {
     let (_, _, good) = &plants()[0];
     let mut state = good.clone();
     state.ru_vel_rel_hub_m_s[1][2] = f64::NAN;
     let mut estimator = Estimator::new(estimator_config()).unwrap();
     let mut out = Box::new(Estimate::zeroed());
     estimator.update(&state, &mut out);
-    assert_eq!(out.valid, 0);
+    assert!(
+        out.valid == 0 || estimate_is_finite(&out).is_ok(),
+        "{out:?}"
+    );
     state.ru_vel_rel_hub_m_s[1][2] = 1e300;
     state.ru_pos_rel_hub_m[1] = [1e300, 1e300, 1e300];
     estimator.update(&state, &mut out);
-    assert_eq!(out.valid, 0, "overflowing finite values: {out:?}");
+    assert!(
+        out.valid == 0 || estimate_is_finite(&out).is_ok(),
+        "overflow: {out:?}"
+    );
     estimator.update(good, &mut out);
     assert_eq!(out.valid, 1);
 }
