@@ -123,8 +123,8 @@ impl Estimator {
     /// reading as it is when it had none; the spin rate uses the trusted units only.
     ///
     /// `out.valid` is 1 when the spin axis is determined: at least three remote units, the
-    /// units used exist and are not collinear, every position used is finite and the hub is
-    /// off the ecliptic poles. Otherwise `valid` is 0, `method` is `Held` and the attitude
+    /// units used exist and are not collinear, every position used is finite, the hub is
+    /// off the ecliptic poles and every attitude value comes out finite. Otherwise `valid` is 0, `method` is `Held` and the attitude
     /// fields repeat the last valid estimate (zeros before the first), with zero rates.
     ///
     /// Euler-angle rates are finite differences against the previous valid estimate,
@@ -178,7 +178,6 @@ impl Estimator {
                     }
                     _ => DVec3::ZERO,
                 };
-                self.previous = Some((t, euler));
                 out.valid = 1;
                 out.method = method as u32;
                 out.spin_axis = axis_s.to_array();
@@ -199,14 +198,16 @@ impl Estimator {
                 if out.hub_rate_valid == 1 {
                     out.nutation_rad = angle_rad(DVec3::from_array(out.hub_axis), axis_s);
                 }
-                copy_attitude(out, &mut self.last_valid);
+                // Finite inputs can still overflow (positions of 1e300 m, a time of NaN):
+                // such an estimate is not valid, and does not become the previous one.
+                if t.is_finite() && attitude_is_finite(out) {
+                    self.previous = Some((t, euler));
+                    copy_attitude(out, &mut self.last_valid);
+                } else {
+                    self.hold_last_valid(out);
+                }
             }
-            None => {
-                copy_attitude(&self.last_valid, out);
-                out.valid = 0;
-                out.method = EstimateMethod::Held as u32;
-                out.euler_rate_rad_s = [0.0; 3];
-            }
+            None => self.hold_last_valid(out),
         }
         for i in 0..MAX_MAIN_TETHERS {
             out.ru_pos_rel_hub_m[i] = if i < count {
@@ -215,6 +216,14 @@ impl Estimator {
                 [0.0; 3]
             };
         }
+    }
+
+    /// An invalid estimate: the last valid attitude, zero rates, `valid` 0, method `Held`.
+    fn hold_last_valid(&self, out: &mut Estimate) {
+        copy_attitude(&self.last_valid, out);
+        out.valid = 0;
+        out.method = EstimateMethod::Held as u32;
+        out.euler_rate_rad_s = [0.0; 3];
     }
 
     /// Copies the remote units' positions (with noise and the position faults of this time)
@@ -361,6 +370,30 @@ fn three_point(pos: &[DVec3], [i, j, k]: [usize; 3]) -> Option<DVec3> {
 
 /// Passes the rigid hub's gyro and attitude through from the state (a hub sensor, not a
 /// geometric estimate); the nutation is set once the spin axis is known.
+/// Every float of the attitude fields (those [`copy_attitude`] copies and the rates) is finite.
+fn attitude_is_finite(e: &Estimate) -> bool {
+    let vectors = [
+        e.spin_axis,
+        e.spin_axis_orbital,
+        e.euler_rad,
+        e.euler_rate_rad_s,
+    ];
+    let scalars = [
+        e.spin_rate_rad_s,
+        e.sail_angle_rad,
+        e.clock_angle_rad,
+        e.nutation_rad,
+    ];
+    vectors
+        .iter()
+        .flatten()
+        .chain(&scalars)
+        .chain(&e.coning_rad)
+        .chain(&e.adjacent_angle_rad)
+        .chain(&e.coplanarity_m)
+        .all(|x| x.is_finite())
+}
+
 fn copy_hub(state: &PlantState, out: &mut Estimate) {
     let valid = state.rigid_hub == 1
         && state.hub_axis.iter().all(|c| c.is_finite())
