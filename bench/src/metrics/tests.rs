@@ -181,3 +181,30 @@ fn an_estimate_that_overtakes_its_state_is_judged_when_the_state_comes() {
     assert!((get(&v, "estimator.axis_error_max_deg") - 2.0).abs() < 1e-9);
     assert!((get(&v, "estimator.sail_angle_error_max_deg") - 2.0).abs() < 1e-9);
 }
+
+/// What a report checkpoint costs the bench's loop (`values()` once a simulated second, with
+/// the state's cost for scale). A measurement, not a test:
+/// `cargo test --release -p esail-bench --lib metrics::tests::values_cost -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn values_cost() {
+    let mut m = Metrics::new(params(), None);
+    let started = std::time::Instant::now();
+    for k in 0..=2000 {
+        let t = k as f64;
+        m.on_state(&state_at(t, alpha(t)));
+    }
+    let per_state = started.elapsed().as_secs_f64() / 2001.0;
+    let started = std::time::Instant::now();
+    let mut keys = 0;
+    for _ in 0..200 {
+        keys += m.values().len();
+    }
+    let per_values = started.elapsed().as_secs_f64() / 200.0;
+    println!(
+        "on_state {:.2} µs, values() {:.1} µs ({} keys)",
+        per_state * 1e6,
+        per_values * 1e6,
+        keys / 200
+    );
+}

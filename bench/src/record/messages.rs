@@ -296,6 +296,31 @@ pub struct EventRecord {
     pub detail: String,
 }
 
+/// The metrics of one assertion window at a checkpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+pub struct WindowValues {
+    /// The window, simulated s.
+    pub window_s: [f64; 2],
+    /// Its metric values by report key (null where the run gives none yet).
+    pub values: std::collections::BTreeMap<String, Option<f64>>,
+}
+
+/// The report's values so far, recorded every simulated second so that a killed run's record
+/// still holds the report of what it recorded (`esail-bench recover`, docs/reliability.md).
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[schemars(title = "Metrics so far (a checkpoint of the report)")]
+pub struct Checkpoint {
+    /// Simulated time of the last state seen, s.
+    pub t_s: f64,
+    /// The whole run's metric values by report key, as `report.json` would hold them now
+    /// (null where the run gives none yet).
+    pub values: std::collections::BTreeMap<String, Option<f64>>,
+    /// Each assertion window's values.
+    pub windows: Vec<WindowValues>,
+    /// The report's notes so far.
+    pub notes: Vec<String>,
+}
+
 /// One message for the recorder.
 #[derive(Debug, Clone)]
 pub enum RecordMessage {
@@ -311,16 +336,19 @@ pub enum RecordMessage {
     Event(EventRecord),
     /// The final metrics (report keys to values).
     Metrics(Value),
+    /// The metrics so far.
+    Checkpoint(Box<Checkpoint>),
 }
 
 /// The topics, in channel order.
-pub const TOPICS: [&str; 6] = [
+pub const TOPICS: [&str; 7] = [
     "/state",
     "/estimate",
     "/command",
     "/timing",
     "/events",
     "/metrics",
+    "/checkpoint",
 ];
 
 impl RecordMessage {
@@ -333,6 +361,7 @@ impl RecordMessage {
             RecordMessage::Timing(_) => 3,
             RecordMessage::Event(_) => 4,
             RecordMessage::Metrics(_) => 5,
+            RecordMessage::Checkpoint(_) => 6,
         }
     }
 
@@ -352,6 +381,7 @@ impl RecordMessage {
                     .unwrap_or(0.0);
                 (sim(t), 0)
             }
+            RecordMessage::Checkpoint(c) => (sim(c.t_s), 0),
         }
     }
 
@@ -364,6 +394,7 @@ impl RecordMessage {
             RecordMessage::Timing(t) => serde_json::to_writer(out, t),
             RecordMessage::Event(e) => serde_json::to_writer(out, e),
             RecordMessage::Metrics(v) => serde_json::to_writer(out, v),
+            RecordMessage::Checkpoint(c) => serde_json::to_writer(out, c),
         }
     }
 
@@ -383,7 +414,7 @@ fn schema_of<T: JsonSchema>() -> Value {
 }
 
 /// `(schema name, JSON schema)` of each topic of [`TOPICS`].
-pub fn schemas() -> [(&'static str, Value); 6] {
+pub fn schemas() -> [(&'static str, Value); 7] {
     [
         ("esail.State", schema_of::<StateRecord>()),
         ("esail.Estimate", schema_of::<EstimateRecord>()),
@@ -396,5 +427,6 @@ pub fn schemas() -> [(&'static str, Value); 6] {
                    "title": "Final metrics by report key (docs/report.md)", "type": "object",
                    "additionalProperties": {"anyOf": [{"type": "number"}, {"type": "null"}]}}),
         ),
+        ("esail.Checkpoint", schema_of::<Checkpoint>()),
     ]
 }

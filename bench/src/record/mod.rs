@@ -7,6 +7,13 @@
 //! in zstd-compressed chunks; `log_time` is the simulated time (so a viewer's timeline is the
 //! simulation's) and `publish_time` the sample's CLOCK_MONOTONIC publish time.
 //!
+//! **What a kill loses.** The open chunk lives in the recorder's memory and half in the file (its
+//! length a placeholder until it closes), so the recorder closes and flushes a chunk to the
+//! kernel as soon as it holds [`FLUSH_BYTES`] of messages or spans [`FLUSH_SIM_NS`] of
+//! simulated time. A SIGKILL of the bench then loses at most that open chunk, plus the messages
+//! still queued for this thread; everything before it is in the file (no fsync: the page cache
+//! survives the process, not the machine), and [`recover`] rewrites it into a complete MCAP.
+//!
 //! ```
 //! use esail_bench::record::{EventRecord, RecordMessage, Recorder, RecorderOptions};
 //! let file = std::io::Cursor::new(Vec::new());
@@ -19,11 +26,18 @@
 //! ```
 
 mod messages;
+pub mod recover;
 
 pub use messages::{
-    CommandRecord, EstimateRecord, EventRecord, HubRecord, RecordMessage, StateRecord, TOPICS,
-    TimingRecord, schemas,
+    Checkpoint, CommandRecord, EstimateRecord, EventRecord, HubRecord, RecordMessage, StateRecord,
+    TOPICS, TimingRecord, WindowValues, schemas,
 };
+
+/// The open chunk is closed and flushed to the file once its messages reach this many bytes
+/// (uncompressed JSON).
+pub const FLUSH_BYTES: usize = 64 << 10;
+/// ...or once its messages span this much simulated time (MCAP log time), ns.
+pub const FLUSH_SIM_NS: u64 = 1_000_000_000;
 
 use crossbeam_channel::{Receiver, Sender, TrySendError, bounded};
 use std::collections::BTreeMap;
@@ -59,6 +73,10 @@ pub struct RecorderOptions {
     pub lossless: bool,
     /// Metadata record `esail` (scenario name, prefix, mode...).
     pub metadata: BTreeMap<String, String>,
+    /// Close and flush the open chunk at this many bytes of messages (default [`FLUSH_BYTES`]).
+    pub flush_bytes: usize,
+    /// ...or when its messages span this much simulated time, ns (default [`FLUSH_SIM_NS`]).
+    pub flush_sim_ns: u64,
 }
 
 impl RecorderOptions {
@@ -68,6 +86,8 @@ impl RecorderOptions {
             capacity: 4096,
             lossless: true,
             metadata: BTreeMap::new(),
+            flush_bytes: FLUSH_BYTES,
+            flush_sim_ns: FLUSH_SIM_NS,
         }
     }
 }
@@ -104,7 +124,8 @@ impl Recorder {
     ) -> Result<Recorder, RecordError> {
         let mut mcap = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
-            .chunk_size(Some(1 << 20))
+            // The write loop closes the chunks itself (FLUSH_BYTES, FLUSH_SIM_NS).
+            .chunk_size(None)
             .profile("")
             .library("esail-bench")
             .create(writer)?;
@@ -121,10 +142,13 @@ impl Recorder {
             name: "esail".into(),
             metadata: options.metadata.clone(),
         })?;
+        // The record's identity (what ran, with which files) is on disk before any message.
+        mcap.flush()?;
         let (tx, rx) = bounded(options.capacity);
+        let flush = (options.flush_bytes, options.flush_sim_ns);
         let handle = std::thread::Builder::new()
             .name("esail-recorder".into())
-            .spawn(move || write_loop(mcap, channels, rx))
+            .spawn(move || write_loop(mcap, channels, flush, rx))
             .expect("spawning a thread");
         Ok(Recorder {
             tx: Some(tx),
@@ -189,20 +213,27 @@ impl Drop for Recorder {
 fn write_loop<W: Write + Seek>(
     mut mcap: mcap::Writer<W>,
     channels: [u16; TOPICS.len()],
+    (flush_bytes, flush_sim_ns): (usize, u64),
     rx: Receiver<Item>,
 ) -> Result<u64, RecordError> {
     let mut sequence = [0u32; TOPICS.len()];
     let mut buf = Vec::with_capacity(16 << 10);
     let mut written = 0;
     let mut result = Ok(());
+    // The open chunk: bytes of its messages and the log time of its first.
+    let mut chunk_bytes = 0usize;
+    let mut chunk_start_ns: Option<u64> = None;
     for item in rx.iter() {
         let msg = match item {
             Item::Message(msg) => msg,
             Item::Attachment(a) => {
-                if let Err(e) = mcap.attach(&a) {
+                // An attachment closes the open chunk: flush both to the file.
+                if let Err(e) = mcap.attach(&a).and_then(|()| mcap.flush()) {
                     result = Err(e.into());
                     break;
                 }
+                chunk_bytes = 0;
+                chunk_start_ns = None;
                 continue;
             }
         };
@@ -228,6 +259,17 @@ fn write_loop<W: Write + Seek>(
             break;
         }
         written += 1;
+        chunk_bytes += buf.len();
+        let start = *chunk_start_ns.get_or_insert(log_time);
+        if chunk_bytes >= flush_bytes || log_time.saturating_sub(start) >= flush_sim_ns {
+            // Close the chunk (its length and index written) and hand it to the kernel.
+            if let Err(e) = mcap.flush() {
+                result = Err(e.into());
+                break;
+            }
+            chunk_bytes = 0;
+            chunk_start_ns = None;
+        }
     }
     // Finish even after an error, so what was written stays readable.
     let finished = mcap.finish();

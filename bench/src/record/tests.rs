@@ -19,10 +19,12 @@ fn sample_messages(n: u64) -> Vec<RecordMessage> {
         out.push(RecordMessage::Timing(TimingRecord::of(&s)));
         let mut e = Estimate::zeroed();
         e.header.seq = k;
+        e.header.sim_time_s = k as f64 * 0.1;
         e.n_main = 12;
         out.push(RecordMessage::Estimate(Box::new(e)));
         let mut c = Command::zeroed();
         c.header.seq = k;
+        c.header.sim_time_s = k as f64 * 0.1;
         c.n_main = 12;
         out.push(RecordMessage::Command(Box::new(c)));
     }
@@ -99,7 +101,7 @@ fn lossy_recorder_counts_what_it_drops() {
     let options = RecorderOptions {
         capacity: 1,
         lossless: false,
-        metadata: BTreeMap::new(),
+        ..RecorderOptions::lossless()
     };
     let mut rec = Recorder::spawn(file, options).unwrap();
     let msgs = sample_messages(2000);
@@ -209,6 +211,133 @@ fn every_message_carries_exactly_the_fields_its_schema_lists() {
         assert_eq!(
             schema["$schema"], "https://json-schema.org/draft/2020-12/schema",
             "{name}"
+        );
+    }
+}
+
+/// What a SIGKILL would leave: the file as the running recorder has written it so far (the
+/// page cache survives the process), read while the recorder still holds it open.
+fn salvage_while_running(path: &std::path::Path, expect_at_least: u64) -> recover::Salvaged {
+    let end = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    loop {
+        let s = recover::salvage(&std::fs::read(path).unwrap());
+        if s.messages >= expect_at_least || std::time::Instant::now() > end {
+            return s;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
+#[test]
+fn a_running_recorder_has_every_message_but_the_open_chunk_in_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let file = std::fs::File::create(&path).unwrap();
+    let rec = Recorder::spawn(std::io::BufWriter::new(file), RecorderOptions::lossless());
+    let mut rec = rec.unwrap();
+    // 10 s of simulated time at 10 ticks per s: four small messages a tick (~3 KiB a second,
+    // so the time bound closes the chunks, not the size bound).
+    let mut msgs = sample_messages(100);
+    msgs.retain(|m| m.topic_index() < 4);
+    let before_last_second = msgs
+        .iter()
+        .position(|m| m.times_ns().0 >= 9_000_000_000)
+        .unwrap() as u64;
+    for m in msgs {
+        rec.record(m);
+    }
+    let s = salvage_while_running(&path, before_last_second);
+    assert!(
+        s.messages >= before_last_second,
+        "{} of the {before_last_second} messages before the last simulated second are in the \
+         file ({:?})",
+        s.messages,
+        s.cut
+    );
+    assert!(s.cut.is_some(), "the file of a running recorder has no footer yet");
+    let metadata = s.metadata();
+    assert!(metadata.is_empty(), "no metadata was given: {metadata:?}");
+    // The salvaged messages rewrite into a file a seeking reader opens, with every message.
+    let mut out = std::io::Cursor::new(Vec::new());
+    recover::write_salvaged(&s, &mut out).unwrap();
+    let summary = mcap::read::Summary::read(out.get_ref()).unwrap().unwrap();
+    assert_eq!(summary.stats.unwrap().message_count, s.messages);
+    assert!(!summary.chunk_indexes.is_empty());
+    rec.finish().unwrap();
+}
+
+#[test]
+fn the_size_bound_closes_a_chunk_within_a_simulated_second() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.mcap");
+    let file = std::fs::File::create(&path).unwrap();
+    let mut options = RecorderOptions::lossless();
+    options.flush_bytes = 4 << 10;
+    let mut rec = Recorder::spawn(file, options).unwrap();
+    // Everything at one simulated time: only the size bound can close the chunks.
+    let mut msgs = sample_messages(60);
+    msgs.retain(|m| m.topic_index() == 0);
+    let n = msgs.len() as u64;
+    let one_state = msgs[0].to_json().to_string().len() as u64;
+    for m in msgs {
+        let RecordMessage::State(mut s) = m else {
+            unreachable!()
+        };
+        s.t_s = 0.0;
+        rec.record(RecordMessage::State(s));
+    }
+    // At most the 4 KiB open chunk (and one message past it) is outside the file.
+    let expect = n - (4 << 10) / one_state - 1;
+    let s = salvage_while_running(&path, expect);
+    assert!(s.messages >= expect, "{} of {n} in the file", s.messages);
+    rec.finish().unwrap();
+    let whole = recover::salvage(&std::fs::read(&path).unwrap());
+    assert_eq!((whole.messages, whole.cut), (n, None));
+}
+
+/// The recorder's cost of the flush policy: messages per second of the recorder thread and
+/// the file size, with the default bounds and with 1 MiB chunks closed by size only (the
+/// policy before). A measurement, not a test:
+/// `cargo test --release -p esail-bench --lib record::tests::flush_cost -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn flush_cost() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, bytes, sim_ns) in [
+        ("64 KiB or 1 s", FLUSH_BYTES, FLUSH_SIM_NS),
+        ("1 MiB only", 1 << 20, u64::MAX),
+    ] {
+        let path = dir.path().join("run.mcap");
+        let file = std::fs::File::create(&path).unwrap();
+        let mut options = RecorderOptions::lossless();
+        options.flush_bytes = bytes;
+        options.flush_sim_ns = sim_ns;
+        // A quickstart's worth: 6000 ticks, a state every 10.
+        let msgs: Vec<_> = sample_messages(6000)
+            .into_iter()
+            .enumerate()
+            .filter(|(i, m)| m.topic_index() != 0 || (i / 4) % 10 == 0)
+            .map(|(_, m)| m)
+            .collect();
+        let n = msgs.len();
+        let started = std::time::Instant::now();
+        let mut rec = Recorder::spawn(std::io::BufWriter::new(file), options).unwrap();
+        for m in msgs {
+            rec.record(m);
+        }
+        rec.finish().unwrap();
+        let s = started.elapsed().as_secs_f64();
+        let size = std::fs::metadata(&path).unwrap().len();
+        let chunks = mcap::read::Summary::read(&std::fs::read(&path).unwrap())
+            .unwrap()
+            .unwrap()
+            .chunk_indexes
+            .len();
+        println!(
+            "{name:>14}: {n} messages in {:.1} ms ({:.2} µs a message), {chunks} chunks, {} KiB",
+            s * 1e3,
+            s * 1e6 / n as f64,
+            size >> 10
         );
     }
 }

@@ -112,6 +112,28 @@ pub struct RunInfo {
     pub notes: Vec<String>,
 }
 
+/// The assertions of `scenario`, evaluated: an assertion with a `window-s` on that window's
+/// values (`windows`), else on the whole run's (`values`).
+pub fn evaluate_assertions(
+    scenario: &Scenario,
+    values: &MetricValues,
+    windows: &[([f64; 2], MetricValues)],
+) -> Vec<AssertionOutcome> {
+    scenario
+        .assertions
+        .iter()
+        .map(|a| {
+            let window = a
+                .window_s
+                .and_then(|w| windows.iter().find(|(ww, _)| *ww == w));
+            let value = window
+                .and_then(|(_, v)| v.get(&a.metric).copied())
+                .unwrap_or_else(|| values.get(&a.metric).copied().flatten());
+            a.evaluate(value)
+        })
+        .collect()
+}
+
 /// Insert `None` for every documented key that `values` lacks, so a report always holds
 /// every key of docs/report.md.
 pub fn complete(values: &mut MetricValues) {

@@ -10,6 +10,7 @@ mod margin;
 mod point;
 mod ports;
 mod raw_floor;
+mod recover;
 mod replay;
 mod run;
 mod sweep;
@@ -28,6 +29,7 @@ use std::process::ExitCode;
     after_help = "Examples:\n  \
     esail-bench run configs/scenarios/quickstart.toml\n  \
     esail-bench replay out/quickstart-1766000000/run.mcap\n  \
+    esail-bench recover out/quickstart-1766000000/run.mcap   # after the bench was killed\n  \
     esail-bench check configs/scenarios/*.toml\n  \
     esail-bench calibrate --duration-s 10\n  \
     esail-bench validate                 # every fast scenario, a table of verdicts\n  \
@@ -48,6 +50,9 @@ enum Command {
     /// Run a recorded run again in lockstep with its recorded timing forced and check that
     /// every state, estimate and command is bit-identical (docs/replay.md).
     Replay(replay::ReplayArgs),
+    /// Rewrite the record of a run whose bench was killed into a complete MCAP, and write the
+    /// report it holds (verdict "interrupted"; docs/reliability.md).
+    Recover(recover::RecoverArgs),
     /// Validate scenario files without running them (exit 0 valid, 2 not).
     #[command(after_help = "Example:\n  esail-bench check configs/scenarios/quickstart.toml")]
     Check {
@@ -214,6 +219,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run::run(args),
         Command::Replay(args) => replay::replay(args),
+        Command::Recover(args) => recover::recover(args),
         Command::Check { scenarios } => Ok(check(&scenarios)),
         Command::Calibrate(args) => calibrate_command(args),
         Command::Validate(args) => validate::validate(args),

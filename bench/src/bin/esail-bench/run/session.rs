@@ -7,7 +7,9 @@ use crate::ports::{BenchPorts, Phases};
 use esail_bench::metrics::Metrics;
 use esail_bench::metrics::truth::Truth;
 use esail_bench::plots::History;
-use esail_bench::record::{EventRecord, RecordMessage, Recorder, StateRecord, TimingRecord};
+use esail_bench::record::{
+    Checkpoint, EventRecord, RecordMessage, Recorder, StateRecord, TimingRecord, WindowValues,
+};
 use esail_bench::scenario::{
     CrashPolicy, EventAction, ProcessAction, Scenario, SetpointDeg, TargetProcess, TimedEvent,
 };
@@ -62,6 +64,9 @@ pub struct Session<'a> {
     /// Events whose hog was started (or failed to start).
     hogs_started: Vec<usize>,
     hog_wall_s: f64,
+    /// Simulated time of the next metrics checkpoint in the record, s.
+    next_checkpoint_s: f64,
+    last_checkpoint_at: Instant,
 }
 
 fn role_of(p: TargetProcess) -> (Role, ProcessKind) {
@@ -70,6 +75,14 @@ fn role_of(p: TargetProcess) -> (Role, ProcessKind) {
         TargetProcess::Controller => (Role::Controller, ProcessKind::Controller),
     }
 }
+
+/// Simulated time between two metrics checkpoints in the record, s...
+const CHECKPOINT_EVERY_S: f64 = 1.0;
+/// ...and the least wall time between them: a checkpoint costs about four states' metrics
+/// (`values()`, ~80 µs), so a fast lockstep run (rtf 100+) checkpoints 20 times a wall second
+/// instead of at every simulated second. A killed run's recovered report covers its record up
+/// to the later of the two before the cut.
+const CHECKPOINT_MIN_WALL: Duration = Duration::from_millis(50);
 
 /// Wall time without a new state after which a running plant counts as stalled.
 const STALL: Duration = Duration::from_secs(60);
@@ -103,6 +116,8 @@ impl<'a> Session<'a> {
             hogs: Vec::new(),
             hogs_started: Vec::new(),
             hog_wall_s: 0.0,
+            next_checkpoint_s: CHECKPOINT_EVERY_S,
+            last_checkpoint_at: Instant::now(),
         }
     }
 
@@ -159,6 +174,56 @@ impl<'a> Session<'a> {
     pub fn stop_cpu_hogs(&mut self) {
         for (_, _, hog) in self.hogs.drain(..) {
             self.hog_wall_s += hog.stop();
+        }
+    }
+
+    /// The run-level values the report adds to the metrics' own, as far as the loop knows them.
+    pub fn run_values(&self) -> esail_bench::metrics::MetricValues {
+        let wall_s = self.wall_s();
+        let dropped = self.recorder.as_ref().map_or(0, Recorder::dropped);
+        [
+            ("run.sim_time_s", self.sim_time_s),
+            ("run.wall_time_s", wall_s),
+            ("run.rtf_achieved", self.sim_time_s / wall_s.max(1e-9)),
+            ("timing.faults.cpu_hog_s", self.cpu_hog_s()),
+            ("record.dropped", dropped as f64),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), Some(v)))
+        .collect()
+    }
+
+    /// Records the report's values so far once a checkpoint's simulated time has come.
+    fn checkpoint(&mut self) {
+        if self.sim_time_s < self.next_checkpoint_s
+            || self.last_checkpoint_at.elapsed() < CHECKPOINT_MIN_WALL
+            || self.recorder.is_none()
+        {
+            return;
+        }
+        self.last_checkpoint_at = Instant::now();
+        self.next_checkpoint_s = (self.sim_time_s / CHECKPOINT_EVERY_S).floor()
+            * CHECKPOINT_EVERY_S
+            + CHECKPOINT_EVERY_S;
+        let mut values = self.metrics[0].values();
+        values.extend(self.run_values());
+        let windows = self.metrics[1..]
+            .iter()
+            .filter_map(|m| {
+                m.window_s().map(|window_s| WindowValues {
+                    window_s,
+                    values: m.values(),
+                })
+            })
+            .collect();
+        let checkpoint = Checkpoint {
+            t_s: self.sim_time_s,
+            values,
+            windows,
+            notes: self.notes.clone(),
+        };
+        if let Some(r) = &mut self.recorder {
+            r.record(RecordMessage::Checkpoint(Box::new(checkpoint)));
         }
     }
 
@@ -356,6 +421,7 @@ impl<'a> Session<'a> {
                 .state_ready
                 .timed_wait(|_| {}, Duration::from_millis(5));
             self.drain(ports, phases)?;
+            self.checkpoint();
             if std::mem::take(&mut self.resend_pending) {
                 self.resend_timeline(ports)?;
             }
