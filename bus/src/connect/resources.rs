@@ -65,17 +65,24 @@ pub fn run_resources(prefix: &str) -> RunResources {
     out
 }
 
-/// Removes the resources of every dead node (any run) and returns how many were cleaned.
-/// A killed process leaves its files behind; the next process to start removes them.
-pub fn cleanup_dead_nodes() -> usize {
-    let mut cleaned = 0;
+/// Removes the resources of every dead node (any run, any program: iceoryx2's own dead-node
+/// API, `DeadNodeView::try_remove_stale_resources`) and returns what it removed, one line per
+/// node: `esail-plant.run42 (pid 1234)`. A killed process leaves its files behind; the next
+/// process to start removes them. Live nodes are never touched (iceoryx2 tells them apart by
+/// the process's node lock), nor the nodes of other users it cannot read.
+pub fn cleanup_dead_nodes() -> Vec<String> {
+    let mut removed = Vec::new();
     let _ = Node::<Ipc>::list(Config::global_config(), |state| {
-        if let NodeState::Dead(view) = state
-            && view.try_remove_stale_resources().is_ok()
-        {
-            cleaned += 1;
+        if let NodeState::Dead(view) = state {
+            let what = match view.details() {
+                Some(d) => format!("{} (pid {})", d.name().as_str(), d.process_id().value()),
+                None => format!("node {} (no details)", view.id()),
+            };
+            if view.try_remove_stale_resources().is_ok() {
+                removed.push(what);
+            }
         }
         CallbackProgression::Continue
     });
-    cleaned
+    removed
 }

@@ -44,50 +44,31 @@ pub fn finish(f: Finish<'_>) -> anyhow::Result<i32> {
         startup_s,
         calibration_s,
     } = f;
-    let wall_s = session.wall_s();
     let mut notes = std::mem::take(&mut session.notes);
     let mut values: MetricValues = session.metrics[0].values();
     if let Some(floor) = &floor {
         values.extend(floor.values());
         notes.extend(floor.notes.iter().cloned());
     }
-    values.insert("run.sim_time_s".into(), Some(session.sim_time_s));
-    values.insert("run.wall_time_s".into(), Some(wall_s));
-    values.insert(
-        "run.rtf_achieved".into(),
-        Some(session.sim_time_s / wall_s.max(1e-9)),
-    );
+    values.extend(session.run_values());
     values.insert("run.restarts".into(), Some(restarts as f64));
-    values.insert("timing.faults.cpu_hog_s".into(), Some(session.cpu_hog_s()));
     values.insert("run.startup_s".into(), Some(startup_s));
     values.insert("run.calibration_s".into(), calibration_s);
     report::add_ratios(&mut values);
     let leftovers = esail_bus::connect::run_resources(prefix);
     if !leftovers.is_empty() {
-        esail_bus::connect::cleanup_dead_nodes();
+        let _ = esail_bus::connect::cleanup_dead_nodes();
         notes.push(format!(
             "iceoryx2 resources left by the run were cleaned: {leftovers:?}"
         ));
     }
     let mut recorder = session.recorder.take();
-    let dropped = recorder.as_ref().map_or(0, |r| r.dropped());
-    values.insert("record.dropped".into(), Some(dropped as f64));
     report::complete(&mut values);
-    let mut assertions = Vec::new();
-    for a in &scenario.assertions {
-        let window_values = a.window_s.and_then(|w| {
-            session
-                .metrics
-                .iter()
-                .find(|m| m.window_s() == Some(w))
-                .map(|m| m.values())
-        });
-        let value = window_values
-            .as_ref()
-            .and_then(|v| v.get(&a.metric).copied())
-            .unwrap_or_else(|| values.get(&a.metric).copied().flatten());
-        assertions.push(a.evaluate(value));
-    }
+    let windows: Vec<_> = session.metrics[1..]
+        .iter()
+        .filter_map(|m| Some((m.window_s()?, m.values())))
+        .collect();
+    let assertions = report::evaluate_assertions(scenario, &values, &windows);
     let (verdict, ending_note) = match &ending {
         Ending::Interrupted(sig) => (
             Verdict::Interrupted,
