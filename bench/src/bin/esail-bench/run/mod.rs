@@ -50,16 +50,22 @@ pub struct RunArgs {
     pub no_calibration: bool,
 }
 
-/// A run prefix no other run on this machine uses.
+/// 64 random bits (std's `RandomState` keys come from the operating system's randomness).
+fn random_u64() -> u64 {
+    use std::hash::{BuildHasher, RandomState};
+    RandomState::new().hash_one(esail_bus::runtime::monotonic_ns())
+}
+
+/// A run prefix no other run on this machine uses, nor guesses: the bench's pid and 64 random
+/// bits, so that two runs of one scenario, or a process started for another run, never join
+/// the same services (docs/reliability.md).
 fn fresh_prefix() -> String {
-    let nanos = esail_bus::runtime::monotonic_ns();
-    format!("b{}-{:x}", std::process::id(), nanos & 0xff_ffff)
+    format!("b{}-{:016x}", std::process::id(), random_u64())
 }
 
 /// A run id: random enough to tell runs apart in records.
 fn fresh_run_id() -> u64 {
-    use std::hash::{BuildHasher, RandomState};
-    RandomState::new().hash_one(esail_bus::runtime::monotonic_ns())
+    random_u64()
 }
 
 fn default_out(s: &Scenario) -> PathBuf {
@@ -181,6 +187,9 @@ pub fn drive(
     replay: Option<&ReplayInputs>,
 ) -> anyhow::Result<i32> {
     let run_id = fresh_run_id();
+    // Before any node of this run exists (creating one cleans dead nodes silently): what
+    // killed processes of any run left in iceoryx2, removed and noted in the report.
+    let stale = esail_bus::connect::cleanup_dead_nodes();
     let environment = environment::record();
     let cal = &scenario.calibration;
     let mode = match scenario.mode {
@@ -310,6 +319,10 @@ pub fn drive(
             ("estimator_seed", scenario.estimator.seed.to_string()),
             ("state_every", scenario.record.state_every.to_string()),
             ("replay", replay.is_some().to_string()),
+            // What `esail-bench recover` needs to write the report of a killed run.
+            ("scenario_file", scenario.file.display().to_string()),
+            ("seed", scenario.seed.to_string()),
+            ("environment", environment.to_string()),
         ] {
             options.metadata.insert(k.into(), v);
         }
@@ -342,6 +355,13 @@ pub fn drive(
         ProgressBar::hidden()
     };
     let mut session = Session::new(scenario, metrics, recorder, progress.clone());
+    if !stale.is_empty() {
+        session.notes.push(format!(
+            "removed the iceoryx2 resources of {} dead node(s) left by killed processes: {}",
+            stale.len(),
+            stale.join(", ")
+        ));
+    }
     let setpoints = scenario.setpoints();
     for ev in &scenario.events {
         // The setpoint in force after this event (omitted keys resolved).
