@@ -10,11 +10,14 @@
 //! | [`record`] | the MCAP recorder thread (JSON schema + JSON, zstd chunks) |
 //! | [`report`] | the report keys (docs/report.md), `report.json`, the terminal summary |
 //! | [`plots`] | SVG plots (plotters; no system fonts needed) |
+//! | [`html`] | self-contained HTML pages (`report.html`): sections of tables and SVG images |
 //! | [`sweep`] | parameter sweeps: keys set by dotted path, the plan, the table of results |
 //! | [`margin`] | the margin search: bracketing and bisection of one fault's magnitude |
+//! | [`replay`] | reading a record back, what a replay needs, the bit-for-bit comparison |
+//! | [`diff`] | the comparison of two runs (`esail-bench diff`, `diff.json`) |
 //!
 //! The `esail-bench` binary wires it to the processes: `check`, `run`, `calibrate`, `validate`,
-//! `sweep`, `margin`, `budget`, `traj design` (trajectory plots: [`plots::trajectory`]).
+//! `sweep`, `margin`, `budget`, `replay`, `diff`, `traj design` (trajectory plots: [`plots::trajectory`]).
 //!
 //! ```
 //! use esail_bench::metrics::{Metrics, MetricsParams, truth::synthetic_state};
@@ -33,7 +36,9 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod diff;
 pub mod files;
+pub mod html;
 pub mod margin;
 pub mod metrics;
 pub mod plots;

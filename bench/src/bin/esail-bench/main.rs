@@ -5,6 +5,7 @@ mod calibrate;
 mod child_run;
 mod children;
 mod cpu_hog;
+mod diff;
 mod environment;
 mod margin;
 mod point;
@@ -30,6 +31,8 @@ use std::process::ExitCode;
     esail-bench run configs/scenarios/quickstart.toml\n  \
     esail-bench replay out/quickstart-1766000000/run.mcap\n  \
     esail-bench recover out/quickstart-1766000000/run.mcap   # after the bench was killed\n  \
+    esail-bench replay out/night/run.mcap --law-config my-gains.toml --out out/night-gains\n  \
+    esail-bench diff out/night out/night-gains\n  \
     esail-bench check configs/scenarios/*.toml\n  \
     esail-bench calibrate --duration-s 10\n  \
     esail-bench validate                 # every fast scenario, a table of verdicts\n  \
@@ -53,6 +56,9 @@ enum Command {
     /// Rewrite the record of a run whose bench was killed into a complete MCAP, and write the
     /// report it holds (verdict "interrupted"; docs/reliability.md).
     Recover(recover::RecoverArgs),
+    /// Compare two runs: metrics side by side, changed assertions, the first divergent tick
+    /// per topic, schedules, key signals, overlay plots (docs/replay.md).
+    Diff(diff::DiffArgs),
     /// Validate scenario files without running them (exit 0 valid, 2 not).
     #[command(after_help = "Example:\n  esail-bench check configs/scenarios/quickstart.toml")]
     Check {
@@ -220,6 +226,7 @@ fn main() -> ExitCode {
         Command::Run(args) => run::run(args),
         Command::Replay(args) => replay::replay(args),
         Command::Recover(args) => recover::recover(args),
+        Command::Diff(args) => diff::diff(args),
         Command::Check { scenarios } => Ok(check(&scenarios)),
         Command::Calibrate(args) => calibrate_command(args),
         Command::Validate(args) => validate::validate(args),
