@@ -19,7 +19,10 @@ fn report_html_opens_alone_in_chromium_with_every_plot_shown() {
     let report = report(&out);
     // Self-contained: nothing to fetch (the SVG's own xmlns is percent-encoded in its URI).
     for outside in ["src=\"http", "href=", "<link", "@import", "url("] {
-        assert!(!html.contains(outside), "report.html refers outside: {outside}");
+        assert!(
+            !html.contains(outside),
+            "report.html refers outside: {outside}"
+        );
     }
     let plots = std::fs::read_dir(out.join("plots")).unwrap().count();
     assert!(plots >= 9, "{plots} plots");
@@ -36,6 +39,10 @@ fn report_html_opens_alone_in_chromium_with_every_plot_shown() {
     // One plot made unreadable (its root element renamed: the SVG no longer parses).
     let broken = html.replacen("%3Csvg", "%3Cnot-svg", 1);
     let mark = images_in_browser(&broken, dir.path()).unwrap();
-    assert_eq!(mark, format!("broken 1 of {plots}"), "a broken plot is caught");
+    assert_eq!(
+        mark,
+        format!("broken 1 of {plots}"),
+        "a broken plot is caught"
+    );
     assert_nothing_left(&p);
 }

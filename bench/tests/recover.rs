@@ -55,7 +55,10 @@ fn seeking_read(bytes: &[u8], topic: &str) -> Vec<serde_json::Value> {
 }
 
 fn seqs(messages: &[serde_json::Value]) -> Vec<u64> {
-    messages.iter().map(|m| m["seq"].as_u64().unwrap()).collect()
+    messages
+        .iter()
+        .map(|m| m["seq"].as_u64().unwrap())
+        .collect()
 }
 
 #[test]
@@ -142,7 +145,10 @@ fn a_sigkilled_bench_leaves_a_record_that_recover_makes_whole() {
     assert_eq!(seqs(&timing), (0..n).collect::<Vec<_>>());
     let ne = estimates.len() as u64;
     assert_eq!(seqs(&estimates), (0..ne).collect::<Vec<_>>());
-    assert_eq!(seqs(&commands), (0..commands.len() as u64).collect::<Vec<_>>());
+    assert_eq!(
+        seqs(&commands),
+        (0..commands.len() as u64).collect::<Vec<_>>()
+    );
     assert_eq!(
         seqs(&states),
         (0..states.len() as u64).map(|k| 10 * k).collect::<Vec<_>>()
@@ -154,9 +160,8 @@ fn a_sigkilled_bench_leaves_a_record_that_recover_makes_whole() {
     // the lockstep plant when full) and the recorder's queue (4096 messages, at least three a
     // control tick).
     let last_s = timing.last().unwrap()["t_s"].as_f64().unwrap();
-    let queued_ticks = stream_settings(Stream::State, Mode::Lockstep).recorder_buffer as f64
-        + 2.0
-        + 4096.0 / 3.0;
+    let queued_ticks =
+        stream_settings(Stream::State, Mode::Lockstep).recorder_buffer as f64 + 2.0 + 4096.0 / 3.0;
     let bound_s = 1.0 + queued_ticks / control_hz;
     assert!(
         last_s >= plant_s - bound_s && last_s <= plant_s,
@@ -185,13 +190,19 @@ fn a_sigkilled_bench_leaves_a_record_that_recover_makes_whole() {
     );
     assert_eq!(report["timing"]["deadline_misses"], 0.0);
     let ticks = report["run"]["control_ticks"].as_f64().unwrap();
-    assert!(ticks <= n as f64 && ticks >= 1.0, "{ticks} ticks, {n} recorded");
+    assert!(
+        ticks <= n as f64 && ticks >= 1.0,
+        "{ticks} ticks, {n} recorded"
+    );
     let assertions = report["assertions"].as_array().unwrap();
     assert_eq!(assertions.len(), 2);
     // The windowed assertion is judged on its window's checkpoint: 2 s at 10 Hz.
     assert_eq!(assertions[1]["value"], 21.0, "{}", report["assertions"]);
     let notes = report["run"]["notes"].to_string();
-    assert!(notes.contains("recovered by esail-bench recover"), "{notes}");
+    assert!(
+        notes.contains("recovered by esail-bench recover"),
+        "{notes}"
+    );
 
     // Recovering a complete record changes nothing.
     let again = run_bench(&["recover", record.to_str().unwrap()]);

@@ -23,7 +23,12 @@ fn wait_until(what: &str, mut done: impl FnMut() -> bool) {
 }
 
 /// `esail-bench run` in `cwd` (the isolated iceoryx2 root), output in `out`.
-fn bench_in(cwd: &std::path::Path, scenario: &std::path::Path, out: &std::path::Path, p: &str) -> Child {
+fn bench_in(
+    cwd: &std::path::Path,
+    scenario: &std::path::Path,
+    out: &std::path::Path,
+    p: &str,
+) -> Child {
     Command::new(bench_exe())
         .current_dir(cwd)
         .env("ESAIL_BIN_DIR", bench_exe().parent().unwrap())
@@ -43,9 +48,11 @@ fn dead_nodes() -> Vec<String> {
     let mut names = Vec::new();
     Node::<ipc::Service>::list(Config::global_config(), |state| {
         if let NodeState::Dead(view) = state {
-            names.push(view.details().as_ref().map_or(String::new(), |d| {
-                d.name().as_str().to_string()
-            }));
+            names.push(
+                view.details()
+                    .as_ref()
+                    .map_or(String::new(), |d| d.name().as_str().to_string()),
+            );
         }
         CallbackProgression::Continue
     })
@@ -100,7 +107,15 @@ fn a_run_removes_what_dead_nodes_left_and_leaves_a_live_run_alone() {
     // A process holding a node, SIGKILLed: its resources stay.
     let victim = prefix("victim");
     let mut plant = Command::new(bench_exe().parent().unwrap().join("esail-plant"))
-        .args(["run", "--prefix", &victim, "--sail", &small_sail(), "--duration-s", "60"])
+        .args([
+            "run",
+            "--prefix",
+            &victim,
+            "--sail",
+            &small_sail(),
+            "--duration-s",
+            "60",
+        ])
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
@@ -126,8 +141,14 @@ fn a_run_removes_what_dead_nodes_left_and_leaves_a_live_run_alone() {
         "the live run ended before the other one did: make it longer"
     );
     let during = run_resources(&pa);
-    assert_eq!(during.alive_nodes, before.alive_nodes, "a live node was touched");
-    assert_eq!(during.services, before.services, "a live run's service was touched");
+    assert_eq!(
+        during.alive_nodes, before.alive_nodes,
+        "a live node was touched"
+    );
+    assert_eq!(
+        during.services, before.services,
+        "a live run's service was touched"
+    );
 
     // The dead node's resources are gone, and the report says so.
     let left = run_resources(&victim);

@@ -254,7 +254,10 @@ fn a_running_recorder_has_every_message_but_the_open_chunk_in_the_file() {
         s.messages,
         s.cut
     );
-    assert!(s.cut.is_some(), "the file of a running recorder has no footer yet");
+    assert!(
+        s.cut.is_some(),
+        "the file of a running recorder has no footer yet"
+    );
     let metadata = s.metadata();
     assert!(metadata.is_empty(), "no metadata was given: {metadata:?}");
     // The salvaged messages rewrite into a file a seeking reader opens, with every message.

@@ -330,7 +330,12 @@ pub fn images_in_browser(html: &str, dir: &Path) -> Option<String> {
     let out = match Command::new("timeout")
         .arg("120")
         .arg(&browser)
-        .args(["--headless", "--disable-gpu", "--no-sandbox", "--no-first-run"])
+        .args([
+            "--headless",
+            "--disable-gpu",
+            "--no-sandbox",
+            "--no-first-run",
+        ])
         .arg(format!("--user-data-dir={}", profile.display()))
         .arg("--dump-dom")
         .arg(format!("file://{}", page.display()))

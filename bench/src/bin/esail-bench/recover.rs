@@ -14,14 +14,16 @@ use std::path::{Path, PathBuf};
 
 /// Arguments of `esail-bench recover`.
 #[derive(Debug, clap::Args)]
-#[command(after_help = "Example:\n  esail-bench recover out/quickstart-1766000000/run.mcap\n\n\
+#[command(
+    after_help = "Example:\n  esail-bench recover out/quickstart-1766000000/run.mcap\n\n\
     Reads the record with a streaming reader up to its first damaged record (a killed bench \
     leaves its open chunk unfinished: at most 1 s of simulated time or 64 KiB of messages), \
     rewrites it in place as a complete MCAP (summary, chunk and message indexes), and writes \
     report.json and summary.txt beside it from the last metrics checkpoint, with \
     \"verdict\": \"interrupted\". A complete record is left as it is.\n\n\
     Exit status: 0 recovered (or nothing to recover), 1 the files could not be written, 2 \
-    not a readable esail-bench record.")]
+    not a readable esail-bench record."
+)]
 pub struct RecoverArgs {
     /// The record of the killed run (`run.mcap` in its output directory).
     pub record: PathBuf,
@@ -46,7 +48,10 @@ pub fn recover(args: RecoverArgs) -> Result<i32, Failure> {
         return Err(Failure::Config(anyhow!(
             "{}: not an esail-bench record, or cut before its metadata ({})",
             path.display(),
-            salvaged.cut.as_deref().unwrap_or("no esail metadata record")
+            salvaged
+                .cut
+                .as_deref()
+                .unwrap_or("no esail metadata record")
         )));
     }
     let report = interrupted_report(&salvaged, &metadata, path).map_err(Failure::Config)?;
@@ -64,7 +69,8 @@ pub fn recover(args: RecoverArgs) -> Result<i32, Failure> {
         salvaged.messages
     );
     let dir = path.parent().unwrap_or(Path::new("."));
-    let json = serde_json::to_string_pretty(&report.to_json()).map_err(|e| Failure::Run(e.into()))?;
+    let json =
+        serde_json::to_string_pretty(&report.to_json()).map_err(|e| Failure::Run(e.into()))?;
     write_atomic(&dir.join("report.json"), json).map_err(Failure::Run)?;
     write_atomic(&dir.join("summary.txt"), summary).map_err(Failure::Run)?;
     println!("  report   {}", dir.join("report.json").display());
