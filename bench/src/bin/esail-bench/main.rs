@@ -11,6 +11,7 @@ mod margin;
 mod point;
 mod ports;
 mod raw_floor;
+mod recover;
 mod replay;
 mod run;
 mod sweep;
@@ -29,6 +30,7 @@ use std::process::ExitCode;
     after_help = "Examples:\n  \
     esail-bench run configs/scenarios/quickstart.toml\n  \
     esail-bench replay out/quickstart-1766000000/run.mcap\n  \
+    esail-bench recover out/quickstart-1766000000/run.mcap   # after the bench was killed\n  \
     esail-bench replay out/night/run.mcap --law-config my-gains.toml --out out/night-gains\n  \
     esail-bench diff out/night out/night-gains\n  \
     esail-bench check configs/scenarios/*.toml\n  \
@@ -51,6 +53,9 @@ enum Command {
     /// Run a recorded run again in lockstep with its recorded timing forced and check that
     /// every state, estimate and command is bit-identical (docs/replay.md).
     Replay(replay::ReplayArgs),
+    /// Rewrite the record of a run whose bench was killed into a complete MCAP, and write the
+    /// report it holds (verdict "interrupted"; docs/reliability.md).
+    Recover(recover::RecoverArgs),
     /// Compare two runs: metrics side by side, changed assertions, the first divergent tick
     /// per topic, schedules, key signals, overlay plots (docs/replay.md).
     Diff(diff::DiffArgs),
@@ -220,6 +225,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run::run(args),
         Command::Replay(args) => replay::replay(args),
+        Command::Recover(args) => recover::recover(args),
         Command::Diff(args) => diff::diff(args),
         Command::Check { scenarios } => Ok(check(&scenarios)),
         Command::Calibrate(args) => calibrate_command(args),
