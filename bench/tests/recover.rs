@@ -67,7 +67,7 @@ fn a_sigkilled_bench_leaves_a_record_that_recover_makes_whole() {
     let seed = std::env::var("ESAIL_TEST_SEED")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or_else(|| esail_bus::runtime::monotonic_ns());
+        .unwrap_or_else(esail_bus::runtime::monotonic_ns);
     // Kill 0.3 to 2.3 s of wall time after the first chunk is in the file.
     let delay = Duration::from_millis(300 + draw(seed) % 2000);
     eprintln!("ESAIL_TEST_SEED={seed}: SIGKILL {delay:?} after the first chunk");

@@ -86,10 +86,8 @@ fn a_run_removes_what_dead_nodes_left_and_leaves_a_live_run_alone() {
     let long = write(
         dir.path(),
         "long.toml",
-        &format!(
-            "name = \"alive\"\nsail = {{}}\nduration-s = 2400\n[controller]\nlaw = \"spin-rate\"\n\
-             [calibration]\nenabled = false\n[[assert]]\nmetric = \"timing.lost_samples.state\"\nmax = 0\n"
-        ),
+        "name = \"alive\"\nsail = {}\nduration-s = 2400\n[controller]\nlaw = \"spin-rate\"\n\
+         [calibration]\nenabled = false\n[[assert]]\nmetric = \"timing.lost_samples.state\"\nmax = 0\n",
     );
     let short = write(
         dir.path(),
