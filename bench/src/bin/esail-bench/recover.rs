@@ -31,6 +31,11 @@ pub struct RecoverArgs {
 
 /// Runs `esail-bench recover`; the exit code.
 pub fn recover(args: RecoverArgs) -> Result<i32, Failure> {
+    // A killed bench leaves its own node's iceoryx2 files behind; recovering its run is the
+    // moment to remove them (dead nodes only: a live run is never touched).
+    for node in esail_bus::connect::cleanup_dead_nodes() {
+        println!("removed the iceoryx2 resources of dead node {node}");
+    }
     let path = &args.record;
     let bytes = std::fs::read(path)
         .with_context(|| format!("reading {}", path.display()))
