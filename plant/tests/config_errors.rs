@@ -128,7 +128,14 @@ fn any_pic_coefficient_is_accepted() {
 #[test]
 fn voltage_outside_the_actuator_limits_is_refused() {
     let (_, msg) = refused("[propulsion]\nvoltage-v = 50000.0\n");
-    assert_mentions(&msg, &["propulsion.voltage-v", "50000", "[0, 40000]"]);
+    assert_mentions(
+        &msg,
+        &[
+            "propulsion.voltage-v",
+            "50000",
+            "actuators.max-voltage-v = 40000",
+        ],
+    );
 }
 
 #[test]
