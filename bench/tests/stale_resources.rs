@@ -60,10 +60,56 @@ fn dead_nodes() -> Vec<String> {
     names
 }
 
+/// The shared-memory files of an isolated root (`/dev/shm/iox2s<pid>_*`), removed when the
+/// test ends, even by a panic; a root whose test process was killed (and cannot clean up) is
+/// removed by the next run of the test.
+struct IsolatedRoot(u32);
+
+impl IsolatedRoot {
+    fn new() -> IsolatedRoot {
+        for entry in std::fs::read_dir("/dev/shm")
+            .into_iter()
+            .flatten()
+            .flatten()
+        {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            let pid = name
+                .strip_prefix("iox2s")
+                .and_then(|rest| rest.split('_').next())
+                .and_then(|pid| pid.parse::<i32>().ok());
+            // Signal 0 probes a pid: ESRCH means no such process.
+            let dead = |pid: i32| {
+                (unsafe { libc::kill(pid, 0) }) != 0
+                    && std::io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH)
+            };
+            if pid.is_some_and(dead) {
+                let _ = std::fs::remove_file(entry.path());
+            }
+        }
+        IsolatedRoot(std::process::id())
+    }
+}
+
+impl Drop for IsolatedRoot {
+    fn drop(&mut self) {
+        let own = format!("iox2s{}_", self.0);
+        for entry in std::fs::read_dir("/dev/shm")
+            .into_iter()
+            .flatten()
+            .flatten()
+        {
+            if entry.file_name().to_string_lossy().starts_with(&own) {
+                let _ = std::fs::remove_file(entry.path());
+            }
+        }
+    }
+}
+
 #[test]
 #[ignore = "has not passed yet: the cleaning run's notes come out empty (docs/reliability.md, Not done)"]
 fn a_run_removes_what_dead_nodes_left_and_leaves_a_live_run_alone() {
     ensure_process_binaries();
+    let _shm = IsolatedRoot::new();
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path().join("iox2");
     std::fs::create_dir_all(dir.path().join("config")).unwrap();
