@@ -1,6 +1,12 @@
 //! The MCAP recorder: a thread fed by a bounded channel, so the loop that receives samples never
 //! waits on compression or disk.
 //!
+//! Messages cross the channel in batches of up to [`BATCH_MESSAGES`] (a batch also leaves once
+//! its first message is [`BATCH_MAX_AGE`] old, at the next [`Recorder::record`] or
+//! [`Recorder::flush_stale`]): one wake-up of the recorder thread per batch instead of one per
+//! message, which at lockstep's tens of thousands of messages per second on a 2-core machine
+//! took a core's worth of context switches from the plant, estimator and controller.
+//!
 //! In lockstep the recorder is *lossless*: a full channel makes the sender wait (which in turn
 //! holds the plant, exactly as a slow bench subscriber would). In realtime it is *lossy*: a full
 //! channel drops the message and counts it. Messages are JSON with a JSON schema per channel,
@@ -11,7 +17,8 @@
 //! length a placeholder until it closes), so the recorder closes and flushes a chunk to the
 //! kernel as soon as it holds [`FLUSH_BYTES`] of messages or spans [`FLUSH_SIM_NS`] of
 //! simulated time. A SIGKILL of the bench then loses at most that open chunk, plus the messages
-//! still queued for this thread; everything before it is in the file (no fsync: the page cache
+//! still queued for this thread or batched in the caller's (at most [`BATCH_MESSAGES`], at most
+//! [`BATCH_MAX_AGE`] of wall time); everything before it is in the file (no fsync: the page cache
 //! survives the process, not the machine), and [`recover`] rewrites it into a complete MCAP.
 //!
 //! ```
@@ -38,11 +45,16 @@ pub use messages::{
 pub const FLUSH_BYTES: usize = 64 << 10;
 /// ...or once its messages span this much simulated time (MCAP log time), ns.
 pub const FLUSH_SIM_NS: u64 = 1_000_000_000;
+/// Messages handed to the recorder thread at once.
+pub const BATCH_MESSAGES: usize = 64;
+/// A batch is handed over once its first message is this old (wall time), full or not.
+pub const BATCH_MAX_AGE: std::time::Duration = std::time::Duration::from_millis(20);
 
 use crossbeam_channel::{Receiver, Sender, TrySendError, bounded};
 use std::collections::BTreeMap;
 use std::io::{Seek, Write};
 use std::thread::JoinHandle;
+use std::time::Instant;
 
 /// Errors of the recorder.
 #[derive(Debug, thiserror::Error)]
@@ -67,7 +79,7 @@ pub enum RecordError {
 /// How the recorder behaves.
 #[derive(Debug, Clone)]
 pub struct RecorderOptions {
-    /// Channel capacity, messages (default 4096).
+    /// Channel capacity, messages (default 4096; rounded up to whole batches).
     pub capacity: usize,
     /// Wait when the channel is full (lockstep) instead of dropping (realtime).
     pub lossless: bool,
@@ -101,9 +113,10 @@ pub struct RecordSummary {
     pub dropped: u64,
 }
 
-/// What the recorder thread is handed: a message, or a file to attach (MCAP attachment).
+/// What the recorder thread is handed: a batch of messages, or a file to attach (MCAP
+/// attachment).
 enum Item {
-    Message(RecordMessage),
+    Messages(Vec<RecordMessage>),
     Attachment(mcap::Attachment<'static>),
 }
 
@@ -113,6 +126,9 @@ pub struct Recorder {
     handle: Option<JoinHandle<Result<u64, RecordError>>>,
     lossless: bool,
     dropped: u64,
+    /// Messages not yet handed to the thread, and when the first of them was queued.
+    batch: Vec<RecordMessage>,
+    batch_since: Instant,
 }
 
 impl Recorder {
@@ -144,7 +160,7 @@ impl Recorder {
         })?;
         // The record's identity (what ran, with which files) is on disk before any message.
         mcap.flush()?;
-        let (tx, rx) = bounded(options.capacity);
+        let (tx, rx) = bounded(options.capacity.div_ceil(BATCH_MESSAGES).max(1));
         let flush = (options.flush_bytes, options.flush_sim_ns);
         let handle = std::thread::Builder::new()
             .name("esail-recorder".into())
@@ -155,17 +171,44 @@ impl Recorder {
             handle: Some(handle),
             lossless: options.lossless,
             dropped: 0,
+            batch: Vec::with_capacity(BATCH_MESSAGES),
+            batch_since: Instant::now(),
         })
     }
 
-    /// Queue one message (waits when lossless and full; drops and counts when lossy and full).
+    /// Queue one message (handed over with its batch: waits when lossless and the channel is
+    /// full; drops and counts the batch when lossy and full).
     pub fn record(&mut self, msg: RecordMessage) {
+        if self.batch.is_empty() {
+            self.batch_since = Instant::now();
+        }
+        self.batch.push(msg);
+        if self.batch.len() >= BATCH_MESSAGES || self.batch_since.elapsed() >= BATCH_MAX_AGE {
+            self.hand_over();
+        }
+    }
+
+    /// Hands the batch over if its first message is [`BATCH_MAX_AGE`] old (the receive loop
+    /// calls it between samples, so a slow run's messages do not wait for a full batch).
+    pub fn flush_stale(&mut self) {
+        if !self.batch.is_empty() && self.batch_since.elapsed() >= BATCH_MAX_AGE {
+            self.hand_over();
+        }
+    }
+
+    /// Hands the open batch to the thread.
+    fn hand_over(&mut self) {
+        if self.batch.is_empty() {
+            return;
+        }
+        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH_MESSAGES));
         let Some(tx) = &self.tx else { return };
+        let n = batch.len() as u64;
         if self.lossless {
             // A send fails only if the thread ended (an IO error): finish() reports it.
-            let _ = tx.send(Item::Message(msg));
-        } else if let Err(TrySendError::Full(_)) = tx.try_send(Item::Message(msg)) {
-            self.dropped += 1;
+            let _ = tx.send(Item::Messages(batch));
+        } else if let Err(TrySendError::Full(_)) = tx.try_send(Item::Messages(batch)) {
+            self.dropped += n;
         }
     }
 
@@ -173,6 +216,8 @@ impl Recorder {
     /// law texts and the applied-command schedule a replay reads (docs/replay.md). Never
     /// dropped (waits when the channel is full).
     pub fn attach(&mut self, name: &str, media_type: &str, data: Vec<u8>) {
+        // The messages recorded before it stay before it in the file.
+        self.hand_over();
         let Some(tx) = &self.tx else { return };
         let _ = tx.send(Item::Attachment(mcap::Attachment {
             log_time: 0,
@@ -190,6 +235,7 @@ impl Recorder {
 
     /// Write the remaining messages, the summary and the footer.
     pub fn finish(mut self) -> Result<RecordSummary, RecordError> {
+        self.hand_over();
         self.tx = None;
         let handle = self.handle.take().expect("finish is called once");
         let messages = handle.join().map_err(|_| RecordError::Panicked)??;
@@ -203,6 +249,7 @@ impl Recorder {
 impl Drop for Recorder {
     fn drop(&mut self) {
         // Finalize the file even on an early return of the caller.
+        self.hand_over();
         self.tx = None;
         if let Some(h) = self.handle.take() {
             let _ = h.join();
@@ -223,10 +270,18 @@ fn write_loop<W: Write + Seek>(
     // The open chunk: bytes of its messages and the log time of its first.
     let mut chunk_bytes = 0usize;
     let mut chunk_start_ns: Option<u64> = None;
-    for item in rx.iter() {
+    // The messages of each batch in order; an attachment as an `Err` between them.
+    let messages = rx.iter().flat_map(|item| {
+        let (batch, attachment) = match item {
+            Item::Messages(batch) => (batch, None),
+            Item::Attachment(a) => (Vec::new(), Some(Err(a))),
+        };
+        batch.into_iter().map(Ok).chain(attachment)
+    });
+    for item in messages {
         let msg = match item {
-            Item::Message(msg) => msg,
-            Item::Attachment(a) => {
+            Ok(msg) => msg,
+            Err(a) => {
                 // An attachment closes the open chunk: flush both to the file.
                 if let Err(e) = mcap.attach(&a).and_then(|()| mcap.flush()) {
                     result = Err(e.into());

@@ -3,11 +3,12 @@
 //! plant hops (the three processes in `--echo` mode).
 
 use crate::children::{Children, Role};
-use crate::ports::{BenchPorts, Phases};
+use crate::ports::{BenchPorts, Phases, poll_period};
 use anyhow::Context;
 use esail_bench::metrics::MetricValues;
 use esail_bench::metrics::histogram::LatencyHistogram;
 use esail_bench::metrics::timing::TimingMetrics;
+use esail_bench::scenario::TimingMode;
 use esail_bus::connect::Mode;
 use esail_bus::runtime::{monotonic_ns, sleep_until_ns, termination_requested};
 use esail_bus::{ControlKind, Phase};
@@ -199,10 +200,14 @@ pub fn echo_floor(
     let mut timing = TimingMetrics::new(period);
     let mut phases = Phases::default();
     let end = Instant::now() + Duration::from_secs_f64(duration_s * 2.0 + 10.0);
+    // As in a run: the bench drains its queues between sleeps, not woken by each state.
+    let timing_mode = match e.mode {
+        Mode::Lockstep => TimingMode::Lockstep,
+        Mode::Realtime => TimingMode::Realtime,
+    };
+    let poll = poll_period(timing_mode, e.control_hz, e.rtf);
     loop {
-        let _ = ports
-            .state_ready
-            .timed_wait(|_| {}, Duration::from_millis(20));
+        std::thread::sleep(poll);
         while let Some(state) = ports.states.receive()? {
             timing.on_state(&state);
         }

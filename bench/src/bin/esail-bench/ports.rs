@@ -2,11 +2,11 @@
 
 use crate::children::Children;
 use anyhow::{Context, bail};
+use esail_bench::scenario::TimingMode;
 use esail_bus::connect::{Bus, Ipc, Join, Mode, Role as BusRole, Stream};
 use esail_bus::{
     BenchControl, Command, ControlKind, Estimate, Header, Phase, PlantState, ProcessKind, Status,
 };
-use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
@@ -24,13 +24,35 @@ pub struct BenchPorts {
     pub status: Subscriber<Ipc, Status, ()>,
     control: Publisher<Ipc, BenchControl, ()>,
     control_ready: Notifier<Ipc>,
-    /// Woken at each published state.
-    pub state_ready: Listener<Ipc>,
     /// The run id written in control headers.
     pub run_id: u64,
     control_seq: u64,
     // Last: dropped after the ports.
     bus: Bus,
+}
+
+/// How long the bench sleeps between drains of its queues in a run of `mode`, with
+/// `control_hz` states per simulated second at real-time factor `rtf` (realtime).
+///
+/// The bench is not woken by each state: on a 2-core machine a fourth process woken at every
+/// control tick takes a core from the plant → estimator → controller chain (issue 17: 1.3 fewer
+/// context switches per tick and a fifth less CPU per lockstep tick without it). Its queues
+/// hold 32 states, 64 estimates and commands (`esail_bus::connect::stream_settings`), so a
+/// drain every 8 control ticks of wall time (at most 5 ms, at least 0.3 ms) keeps every state
+/// of a realtime run; in lockstep, where the plant waits when a queue is full, 0.3 ms holds
+/// 9 states at 30,000 ticks per second.
+pub fn poll_period(mode: TimingMode, control_hz: f64, rtf: f64) -> Duration {
+    const FASTEST: Duration = Duration::from_micros(300);
+    const SLOWEST: Duration = Duration::from_millis(5);
+    match mode {
+        TimingMode::Lockstep => FASTEST,
+        TimingMode::Realtime => {
+            let eight_ticks_s = 8.0 / (control_hz * rtf);
+            Duration::from_secs_f64(
+                eight_ticks_s.clamp(FASTEST.as_secs_f64(), SLOWEST.as_secs_f64()),
+            )
+        }
+    }
 }
 
 /// Phase last reported by each process (`None`: not heard from yet).
@@ -82,7 +104,6 @@ impl BenchPorts {
             status: bus.subscriber()?,
             control: bus.publisher()?,
             control_ready: bus.notifier(Stream::Control)?,
-            state_ready: bus.listener(Stream::State)?,
             run_id,
             control_seq: 0,
             bus,

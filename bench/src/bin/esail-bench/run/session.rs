@@ -3,7 +3,7 @@
 
 use crate::children::{Children, Role};
 use crate::cpu_hog::CpuHog;
-use crate::ports::{BenchPorts, Phases};
+use crate::ports::{BenchPorts, Phases, poll_period};
 use esail_bench::metrics::Metrics;
 use esail_bench::metrics::truth::Truth;
 use esail_bench::plots::History;
@@ -416,11 +416,17 @@ impl<'a> Session<'a> {
         let mut last_progress = Instant::now();
         // Without a terminal (CI, logs), a line every tenth of the run instead of a bar.
         let mut next_line = 0.1;
+        let poll = poll_period(
+            self.scenario.mode,
+            self.scenario.control_hz,
+            self.scenario.rtf,
+        );
         loop {
-            let _ = ports
-                .state_ready
-                .timed_wait(|_| {}, Duration::from_millis(5));
+            std::thread::sleep(poll);
             self.drain(ports, phases)?;
+            if let Some(r) = &mut self.recorder {
+                r.flush_stale();
+            }
             self.checkpoint();
             if std::mem::take(&mut self.resend_pending) {
                 self.resend_timeline(ports)?;
