@@ -1,5 +1,5 @@
-//! Every shipped scenario of class `fast` passes (`esail-bench validate`, one run after the
-//! other so the realtime ones have the machine to themselves), and every shipped scenario,
+//! Every shipped scenario of class `fast` passes (`esail-bench validate`: the lockstep ones two
+//! at a time, then the realtime ones alone), and every shipped scenario,
 //! fast or long, passes `esail-bench check`.
 
 mod support;
@@ -32,7 +32,13 @@ fn every_fast_scenario_passes() {
     ensure_c_example();
     let out_dir = tempfile::tempdir().unwrap();
     let result = bench_cmd()
-        .args(["validate", "--out", out_dir.path().to_str().unwrap()])
+        .args([
+            "validate",
+            "--jobs",
+            "2",
+            "--out",
+            out_dir.path().to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&result.stdout);
