@@ -289,6 +289,9 @@ fn the_size_bound_closes_a_chunk_within_a_simulated_second() {
         s.t_s = 0.0;
         rec.record(RecordMessage::State(s));
     }
+    // The bench's loop hands the last, partial batch over once it is BATCH_MAX_AGE old.
+    std::thread::sleep(super::BATCH_MAX_AGE);
+    rec.flush_stale();
     // At most the 4 KiB open chunk (and one message past it) is outside the file.
     let expect = n - (4 << 10) / one_state - 1;
     let s = salvage_while_running(&path, expect);
