@@ -17,7 +17,10 @@ pub struct Harness {
     /// The run's bus, created by the harness in its mode.
     pub bus: Bus,
     states: Subscriber<Ipc, PlantState, ()>,
-    state_ready: Listener<Ipc>,
+    /// Woken by each state; `None` when the harness polls ([`Harness::polling`]).
+    state_ready: Option<Listener<Ipc>>,
+    /// Sleep between drains of the state queue when polling.
+    poll: Duration,
     status: Subscriber<Ipc, Status, ()>,
     control: Publisher<Ipc, BenchControl, ()>,
     control_ready: Notifier<Ipc>,
@@ -34,7 +37,8 @@ impl Harness {
         let bus = Bus::open(&prefix, Role::Tool, Join::Create(mode)).expect("open bus");
         Harness {
             states: bus.subscriber::<PlantState>().unwrap(),
-            state_ready: bus.listener(Stream::State).unwrap(),
+            state_ready: Some(bus.listener(Stream::State).unwrap()),
+            poll: Duration::ZERO,
             status: bus.subscriber::<Status>().unwrap(),
             control: bus.publisher::<BenchControl>().unwrap(),
             control_ready: bus.notifier(Stream::Control).unwrap(),
@@ -42,6 +46,29 @@ impl Harness {
             log_dir: tempfile::tempdir().unwrap(),
             bus,
             prefix,
+        }
+    }
+
+    /// Like [`Harness::new`], but the harness is not woken by each state: it drains a
+    /// recorder-deep state queue (32 states) every `poll`, as `esail-bench` does, so that a
+    /// benchmark's reader is not a fourth process woken at every control tick. `poll` must
+    /// be shorter than 32 control ticks of wall time in realtime (states are overwritten)
+    /// and is the plant's longest wait in lockstep.
+    pub fn polling(tag: &str, mode: Mode, poll: Duration) -> Harness {
+        let mut h = Harness::new(tag, mode);
+        h.states = h.bus.recording_subscriber::<PlantState>().unwrap();
+        h.state_ready = None;
+        h.poll = poll;
+        h
+    }
+
+    /// Waits for states: on the state event (at most 10 ms) or one poll period.
+    fn wait_for_states(&self) {
+        match &self.state_ready {
+            Some(listener) => {
+                let _ = listener.timed_wait(|_| {}, Duration::from_millis(10));
+            }
+            None => std::thread::sleep(self.poll),
         }
     }
 
@@ -176,9 +203,7 @@ impl Harness {
     ) {
         let start = Instant::now();
         loop {
-            let _ = self
-                .state_ready
-                .timed_wait(|_| {}, Duration::from_millis(10));
+            self.wait_for_states();
             while let Some(state) = self.states.receive().expect("state") {
                 on_state(&state);
             }
@@ -209,9 +234,7 @@ impl Harness {
     ) {
         let start = Instant::now();
         loop {
-            let _ = self
-                .state_ready
-                .timed_wait(|_| {}, Duration::from_millis(10));
+            self.wait_for_states();
             while let Some(state) = self.states.receive().expect("state") {
                 if !on_state(&state) {
                     return;

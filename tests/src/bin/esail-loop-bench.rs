@@ -86,9 +86,14 @@ fn histogram() -> Histogram<u64> {
 }
 
 fn realtime_run(args: &Args, echo: bool, ticks: u64, out: &mut Latencies) -> anyhow::Result<()> {
-    let mut h = Harness::new(
+    // As esail-bench: the reader drains every 8 control ticks of wall time (0.3-5 ms), not
+    // woken by each state.
+    let eight_ticks_s = 8.0 / (10.0 * args.rtf);
+    let poll = Duration::from_secs_f64(eight_ticks_s.clamp(300e-6, 5e-3));
+    let mut h = Harness::polling(
         if echo { "bench-floor" } else { "bench-loop" },
         Mode::Realtime,
+        poll,
     );
     let sail = workspace_root()
         .join(&args.latency_sail)
@@ -246,14 +251,12 @@ fn report_realtime(args: &Args, real: &Latencies, floor: &Latencies) {
     }
 }
 
-/// Wall time of one lockstep run on the bus, s.
-fn lockstep_bus_run(args: &Args) -> anyhow::Result<(f64, u64)> {
-    let sail = workspace_root()
-        .join("configs/sails/default.toml")
-        .display()
-        .to_string();
-    let duration = args.lockstep_s.to_string();
-    let mut h = Harness::new("bench-lockstep", Mode::Lockstep);
+/// Wall time of one lockstep run of `sail_file` (relative to the workspace root) for
+/// `duration_s` simulated on the bus, s, and the states read.
+fn lockstep_bus_run(args: &Args, sail_file: &str, duration_s: f64) -> anyhow::Result<(f64, u64)> {
+    let sail = workspace_root().join(sail_file).display().to_string();
+    let duration = duration_s.to_string();
+    let mut h = Harness::polling("bench-lockstep", Mode::Lockstep, Duration::from_micros(300));
     let mut plant_args = vec![
         "--sail",
         sail.as_str(),
@@ -292,7 +295,12 @@ fn lockstep_bus_run(args: &Args) -> anyhow::Result<(f64, u64)> {
 
 fn lockstep_throughput(args: &Args) -> anyhow::Result<()> {
     let sail_path = workspace_root().join("configs/sails/default.toml");
-    let (bus_wall_s, states) = lockstep_bus_run(args)?;
+    let (bus_wall_s, states) =
+        lockstep_bus_run(args, "configs/sails/default.toml", args.lockstep_s)?;
+    // The reduced-order disc (one RK4 step per control tick): the bus's own cost per tick.
+    let reduced_s = 3000.0;
+    let (reduced_wall_s, reduced_states) =
+        lockstep_bus_run(args, "configs/sails/reduced.toml", reduced_s)?;
     let config = LoopConfig::new(esail_plant::SailConfig::from_toml_file(&sail_path)?);
     let mut in_process = InProcessLoop::new(&config)?;
     let start = Instant::now();
@@ -311,6 +319,16 @@ fn lockstep_throughput(args: &Args) -> anyhow::Result<()> {
          (bus overhead {:.1} µs per control tick)",
         args.lockstep_s / local_wall_s,
         (bus_wall_s - local_wall_s) / (args.lockstep_s * 10.0) * 1e6
+    );
+    println!(
+        "  bus / in-process speed:      {:.2}",
+        local_wall_s / bus_wall_s
+    );
+    println!(
+        "  reduced-order disc on the bus: {reduced_wall_s:.2} s wall for {reduced_states} states \
+         = {:.0} control ticks/s ({:.1} µs per tick)",
+        reduced_states as f64 / reduced_wall_s,
+        reduced_wall_s / reduced_states as f64 * 1e6
     );
     Ok(())
 }

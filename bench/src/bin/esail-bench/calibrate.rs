@@ -3,7 +3,7 @@
 //! plant hops (the three processes in `--echo` mode).
 
 use crate::children::{Children, Role};
-use crate::ports::{BenchPorts, Phases, poll_period};
+use crate::ports::{BenchPorts, Phases, PollPeriod};
 use anyhow::Context;
 use esail_bench::metrics::MetricValues;
 use esail_bench::metrics::histogram::LatencyHistogram;
@@ -205,12 +205,15 @@ pub fn echo_floor(
         Mode::Lockstep => TimingMode::Lockstep,
         Mode::Realtime => TimingMode::Realtime,
     };
-    let poll = poll_period(timing_mode, e.control_hz, e.rtf);
+    let mut poll = PollPeriod::new(timing_mode, e.control_hz, e.rtf);
     loop {
-        std::thread::sleep(poll);
+        std::thread::sleep(poll.period());
+        let mut states = 0;
         while let Some(state) = ports.states.receive()? {
             timing.on_state(&state);
+            states += 1;
         }
+        poll.after_drain(states);
         while ports.estimates.receive()?.is_some() {}
         while ports.commands.receive()?.is_some() {}
         ports.read_status(&mut phases)?;

@@ -31,26 +31,60 @@ pub struct BenchPorts {
     bus: Bus,
 }
 
-/// How long the bench sleeps between drains of its queues in a run of `mode`, with
-/// `control_hz` states per simulated second at real-time factor `rtf` (realtime).
+/// How long the bench sleeps between drains of its queues.
 ///
 /// The bench is not woken by each state: on a 2-core machine a fourth process woken at every
 /// control tick takes a core from the plant → estimator → controller chain (issue 17: 1.3 fewer
-/// context switches per tick and a fifth less CPU per lockstep tick without it). Its queues
-/// hold 32 states, 64 estimates and commands (`esail_bus::connect::stream_settings`), so a
-/// drain every 8 control ticks of wall time (at most 5 ms, at least 0.3 ms) keeps every state
-/// of a realtime run; in lockstep, where the plant waits when a queue is full, 0.3 ms holds
-/// 9 states at 30,000 ticks per second.
-pub fn poll_period(mode: TimingMode, control_hz: f64, rtf: f64) -> Duration {
+/// context switches per tick and a quarter less CPU per lockstep tick without it). Its queues
+/// hold 32 states and 64 estimates and commands (`esail_bus::connect::stream_settings`). In
+/// realtime, where a full queue loses states, it drains every 8 control ticks of wall time
+/// (0.3–5 ms). In lockstep, where a full queue holds the plant, the period adapts to the
+/// plant's pace between 0.3 ms (9 states at 30,000 ticks per second) and 5 ms: halved when a
+/// drain found more than 16 states, doubled when it found fewer than 4, so that a slow sail's
+/// run does not wake the bench more often than it has states to read.
+#[derive(Debug, Clone, Copy)]
+pub struct PollPeriod {
+    period: Duration,
+    adaptive: bool,
+}
+
+impl PollPeriod {
     const FASTEST: Duration = Duration::from_micros(300);
     const SLOWEST: Duration = Duration::from_millis(5);
-    match mode {
-        TimingMode::Lockstep => FASTEST,
-        TimingMode::Realtime => {
-            let eight_ticks_s = 8.0 / (control_hz * rtf);
-            Duration::from_secs_f64(
-                eight_ticks_s.clamp(FASTEST.as_secs_f64(), SLOWEST.as_secs_f64()),
-            )
+
+    /// The period of a run of `mode` with `control_hz` states per simulated second at
+    /// real-time factor `rtf` (realtime).
+    pub fn new(mode: TimingMode, control_hz: f64, rtf: f64) -> PollPeriod {
+        match mode {
+            TimingMode::Lockstep => PollPeriod {
+                period: Self::FASTEST,
+                adaptive: true,
+            },
+            TimingMode::Realtime => {
+                let eight_ticks_s = 8.0 / (control_hz * rtf);
+                let (fastest, slowest) = (Self::FASTEST.as_secs_f64(), Self::SLOWEST.as_secs_f64());
+                PollPeriod {
+                    period: Duration::from_secs_f64(eight_ticks_s.clamp(fastest, slowest)),
+                    adaptive: false,
+                }
+            }
+        }
+    }
+
+    /// The sleep before the next drain.
+    pub fn period(&self) -> Duration {
+        self.period
+    }
+
+    /// Adapts the lockstep period to the `states` the last drain found.
+    pub fn after_drain(&mut self, states: u64) {
+        if !self.adaptive {
+            return;
+        }
+        if states > 16 {
+            self.period = (self.period / 2).max(Self::FASTEST);
+        } else if states < 4 {
+            self.period = (self.period * 2).min(Self::SLOWEST);
         }
     }
 }
@@ -179,5 +213,45 @@ impl BenchPorts {
             }
             std::thread::sleep(Duration::from_millis(5));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_realtime_bench_drains_every_eight_control_ticks_within_its_bounds() {
+        let period = |hz, rtf| PollPeriod::new(TimingMode::Realtime, hz, rtf).period();
+        // 10 Hz at rtf 100: a tick per ms, 8 ms capped at 5 ms (32 states would take 32 ms).
+        assert_eq!(period(10.0, 100.0), Duration::from_millis(5));
+        // 10 Hz at rtf 1000: 0.8 ms, 8 of the queue's 32 states.
+        assert_eq!(period(10.0, 1000.0), Duration::from_micros(800));
+        assert_eq!(period(10.0, 1e6), Duration::from_micros(300));
+        // Realtime does not adapt: a late drain must not stretch the next one.
+        let mut p = PollPeriod::new(TimingMode::Realtime, 10.0, 1000.0);
+        p.after_drain(0);
+        assert_eq!(p.period(), Duration::from_micros(800));
+    }
+
+    #[test]
+    fn a_lockstep_bench_follows_the_plant_pace_between_its_bounds() {
+        let mut p = PollPeriod::new(TimingMode::Lockstep, 10.0, 1.0);
+        assert_eq!(p.period(), Duration::from_micros(300));
+        // A slow plant: fewer than 4 states a drain doubles the period up to 5 ms.
+        for _ in 0..10 {
+            p.after_drain(1);
+        }
+        assert_eq!(p.period(), Duration::from_millis(5));
+        // Between 4 and 16 states it holds.
+        p.after_drain(10);
+        assert_eq!(p.period(), Duration::from_millis(5));
+        // A fast plant: more than 16 halves it down to 0.3 ms, before the 32-state queue fills.
+        p.after_drain(20);
+        assert_eq!(p.period(), Duration::from_micros(2500));
+        for _ in 0..10 {
+            p.after_drain(30);
+        }
+        assert_eq!(p.period(), Duration::from_micros(300));
     }
 }

@@ -3,7 +3,7 @@
 
 use crate::children::{Children, Role};
 use crate::cpu_hog::CpuHog;
-use crate::ports::{BenchPorts, Phases, poll_period};
+use crate::ports::{BenchPorts, Phases, PollPeriod};
 use esail_bench::metrics::Metrics;
 use esail_bench::metrics::truth::Truth;
 use esail_bench::plots::History;
@@ -416,14 +416,16 @@ impl<'a> Session<'a> {
         let mut last_progress = Instant::now();
         // Without a terminal (CI, logs), a line every tenth of the run instead of a bar.
         let mut next_line = 0.1;
-        let poll = poll_period(
+        let mut poll = PollPeriod::new(
             self.scenario.mode,
             self.scenario.control_hz,
             self.scenario.rtf,
         );
         loop {
-            std::thread::sleep(poll);
+            std::thread::sleep(poll.period());
+            let states_before = self.states_seen;
             self.drain(ports, phases)?;
+            poll.after_drain(self.states_seen - states_before);
             if let Some(r) = &mut self.recorder {
                 r.flush_stale();
             }
