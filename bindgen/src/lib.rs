@@ -17,7 +17,7 @@
 //! let header = esail_bindgen::render::c_header(&model);
 //! assert!(header.contains("typedef struct esail_PlantState {"));
 //! let module = esail_bindgen::render::python_module(&model);
-//! assert!(module.contains("TYPE_NAME = \"esail.PlantState.v4\""));
+//! assert!(module.contains("TYPE_NAME = \"esail.PlantState.v5\""));
 //! ```
 #![warn(missing_docs)]
 

@@ -89,7 +89,16 @@ describe!(PlantState {
     tick_scheduled_time_ns,
     tick_wake_time_ns,
     active_command_state_seq,
-    last_command
+    last_command,
+    deploying,
+    reserved_deploy,
+    deploy_main_length_m,
+    deploy_aux_length_m,
+    deploy_reel_speed_m_s,
+    deploy_sail_spin_rate_rad_s,
+    deploy_wrap_angle_rad,
+    deploy_splits,
+    deploy_main_elements
 });
 describe!(Estimate {
     header,

@@ -50,4 +50,4 @@ pub const MAX_MAIN_TETHERS: usize = 48;
 /// (1 + 48·20 + 48·19 = 1873).
 pub const MAX_NODES: usize = 2048;
 /// Version of the payload layout. Part of every payload's `type_name`.
-pub const LAYOUT_VERSION: u32 = 4;
+pub const LAYOUT_VERSION: u32 = 5;

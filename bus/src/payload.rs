@@ -66,7 +66,7 @@ impl SourceRef {
 /// `#[repr(C)]` with fixed arrays: ~100 KiB written in place in shared memory; only the first
 /// `n_main` / `n_nodes` entries are meaningful.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.PlantState.v4")]
+#[type_name("esail.PlantState.v5")]
 #[repr(C)]
 pub struct PlantState {
     /// Header; `seq` counts published states.
@@ -154,6 +154,31 @@ pub struct PlantState {
     /// Timeline of the most recent command the plant received before publishing this state
     /// ([`CommandTiming::NONE`] before the first one): what the latency measurement reads.
     pub last_command: CommandTiming,
+    /// 1 when the plant reels its main tethers out of the rigid hub (a sail with a
+    /// `[deployment]` profile, docs/deployment.md) and the `deploy_*` fields are meaningful;
+    /// 0 otherwise (they are then 0). The hub's own spin rate is
+    /// `hub_angular_velocity_hub_rad_s[2]`.
+    pub deploying: u32,
+    /// Padding, always 0.
+    pub reserved_deploy: u32,
+    /// Deployed (unstretched) length of each main tether, exit point to remote unit, m.
+    pub deploy_main_length_m: [f64; MAX_MAIN_TETHERS],
+    /// Unstretched length of each auxiliary tether (tether i joins units i and i+1), m; 0
+    /// without auxiliary tethers.
+    pub deploy_aux_length_m: [f64; MAX_MAIN_TETHERS],
+    /// Reel-out speed of the last step, m/s.
+    pub deploy_reel_speed_m_s: f64,
+    /// Spin rate of the sail: the remote units' mean angular rate about the total angular
+    /// momentum, relative to the hub centre, rad/s.
+    pub deploy_sail_spin_rate_rad_s: f64,
+    /// Wrap angle: the hub's rotation against its tethers' roots (the mean over the main
+    /// tethers of the in-plane angle from each exit point's radial direction to its root
+    /// element), unwrapped, rad, positive when the hub leads (docs/deployment.md).
+    pub deploy_wrap_angle_rad: f64,
+    /// Root-element splits since the start of the run.
+    pub deploy_splits: u64,
+    /// Deployed (active) elements of each main tether, the root element included.
+    pub deploy_main_elements: [u32; MAX_MAIN_TETHERS],
 }
 
 /// The full timeline of one control loop, from the state a command answers to the command's
@@ -212,7 +237,7 @@ pub struct PlantCounters {
 
 /// The geometric spin-vector estimate computed from one plant state.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.Estimate.v4")]
+#[type_name("esail.Estimate.v5")]
 #[repr(C)]
 pub struct Estimate {
     /// Header; `sim_time_s` and `step` are those of the source state.
@@ -319,7 +344,7 @@ pub mod actuators {
 
 /// The controller's command, computed from one estimate.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.Command.v4")]
+#[type_name("esail.Command.v5")]
 #[repr(C)]
 pub struct Command {
     /// Header; `sim_time_s` and `step` are those of the source state.
@@ -395,7 +420,7 @@ pub enum ControlKind {
 
 /// A message from the bench to the processes: start, stop, scenario events, setpoints.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.BenchControl.v4")]
+#[type_name("esail.BenchControl.v5")]
 #[repr(C)]
 pub struct BenchControl {
     /// Header; `sim_time_s` is when the event takes effect.
@@ -444,7 +469,7 @@ pub enum Phase {
 
 /// Heartbeat and status of one process.
 #[derive(Debug, Clone, Copy, ZeroCopySend)]
-#[type_name("esail.Status.v4")]
+#[type_name("esail.Status.v5")]
 #[repr(C)]
 pub struct Status {
     /// Header; `sim_time_s` is the last simulated time the process handled.

@@ -500,6 +500,7 @@ impl ReducedPlant {
         state.hub_angular_velocity_hub_rad_s = [0.0; 3];
         state.nutation_rad = 0.0;
         state.libration_rad = [0.0; MAX_MAIN_TETHERS];
+        crate::deploy::clear_state(state); // a rigid disc of fixed radius
         state.centre_of_mass_m = [0.0; 3];
         state.centre_of_thrust_m = [0.0; 3];
         state.disturbance_torque_nm = [0.0; 3];

@@ -45,6 +45,10 @@ impl Npfem {
         let spin_axis = inv.angular_momentum_nms.normalize_or_zero();
         state.spin_axis_true = spin_axis.to_array();
         self.write_hub_state(hub_loads, spin_axis, state);
+        match self.deployment.as_deref() {
+            Some(d) => d.write_state(&self.model.mesh, &self.pos, &self.vel, spin_axis, state),
+            None => crate::deploy::clear_state(state),
+        }
         state.energy_internal_j = inv.energy_j();
         state.angular_momentum_internal_nms = inv.angular_momentum_nms.to_array();
         state.slack_elements = totals.slack_elements;

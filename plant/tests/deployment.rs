@@ -143,12 +143,14 @@ fn a_split_conserves_momentum_and_energy_and_keeps_the_state_continuous() {
         0.5 * w.dot(plant.hub_body().unwrap().inertia_kg_m2 * w)
     };
     let before = plant.hub_diagnostics().unwrap();
+    let before_spin = plant.hub_angular_velocity_rad_s().unwrap().z;
     let hub_before = hub_energy(&plant);
     let (x0, v0) = state(&plant);
     let remote_before = plant.diagnostics();
     plant.split_root_element(2).unwrap();
     assert_eq!(plant.deployment().unwrap().elements(2), 2);
     let after = plant.hub_diagnostics().unwrap();
+    let after_spin = plant.hub_angular_velocity_rad_s().unwrap().z;
     let hub_after = hub_energy(&plant);
     let (x1, v1) = state(&plant);
     let remote_after = plant.diagnostics();
@@ -158,26 +160,41 @@ fn a_split_conserves_momentum_and_energy_and_keeps_the_state_continuous() {
     let tether_change =
         ((after.energy_internal_j - hub_after) - (before.energy_internal_j - hub_before)).abs()
             / before.energy_internal_j;
-    println!("split: ΔH/H {dh:.2e}, ΔE/E {de:.2e} (tethers and units: {tether_change:.2e})");
+    let hub_spin_change = (after_spin - before_spin).abs() / before_spin;
+    println!(
+        "split: ΔH/H {dh:.2e}, ΔE/E {de:.2e} (tethers and units: {tether_change:.2e}), \
+         hub spin {hub_spin_change:.2e}"
+    );
     assert!(dh < 1e-13, "angular momentum changed by {dh:e}");
-    // The tethers' kinetic and strain energy are those of the same linear fields: exact.
+    // The tether takes back the angular momentum the root-end approximation moves
+    // ((1 − s) R_s × the new node's momentum, docs/deployment.md), which costs ω·ΔH of
+    // energy: about 2 ΔH/H E. The hub's spin is left alone.
+    assert!(de < 1e-6, "energy changed by {de:e}");
     assert!(
-        tether_change < 1e-13,
+        tether_change < 1e-6,
         "tether energy changed by {tether_change:e}"
     );
-    // The hub takes the angular momentum the root-end approximation moves ((1 − s) R_s × the
-    // new node's momentum, docs/deployment.md), which costs ω·ΔH of energy: about 2 ΔH/H E.
-    assert!(de < 1e-6, "energy changed by {de:e}");
-    // Every deployed node (outside the hub's 1 m rim) stays where it was, with its velocity;
-    // one node leaves the reel, onto the root element's line 100 m from the exit point.
+    assert!(
+        hub_spin_change < 1e-12,
+        "hub spin changed by {hub_spin_change:e}"
+    );
+    // Every deployed node (outside the hub's 1 m rim) stays where it was, its velocity
+    // changed only by that correction; one node leaves the reel, onto the root element's
+    // line 100 m from the exit point.
     let mut appeared = vec![];
+    let mut dv_max = 0.0f64;
     for i in 1..n {
         if x0[i].length() > 2.0 {
-            assert_eq!((x1[i], v1[i]), (x0[i], v0[i]), "node {i} moved");
+            assert_eq!(x1[i], x0[i], "node {i} moved");
+            dv_max = dv_max.max((v1[i] - v0[i]).length() / v0[i].length());
         } else if x1[i].length() > 2.0 {
             appeared.push(i);
         }
     }
+    assert!(
+        dv_max < 1e-3,
+        "a deployed node's velocity changed by {dv_max:e}"
+    );
     assert_eq!(appeared.len(), 1, "one node leaves the reel: {appeared:?}");
     let ru = plant.model().unwrap().mesh.remote_unit(2);
     let (new, exit) = (
@@ -290,4 +307,91 @@ fn a_schedule_is_followed_piecewise_linearly() {
     for (got, want) in lengths.iter().zip(want) {
         assert!((got - want).abs() < 1e-9, "{lengths:?}");
     }
+}
+
+/// A 6 × 1 km sail of 2 elements (500 m) for the end-of-deployment check: tethers ten times
+/// the default's density
+/// (so that the inner nodes are not stiff against the Kelvin–Voigt damping at dt = 0.05 s)
+/// with material damping 0.2 s (the equilibrium does not depend on it; it lets the radial
+/// bounce of the reel's stop die out: about 50 s e-folding), spinning at `spin` rad/s.
+fn end_check_sail(spin_rad_s: f64, deployment: &str) -> SailConfig {
+    deploying(&format!(
+        "[mesh]\nmain-tethers = 6\nelements-per-main-tether = 2\naux-tethers = false\n\
+         [main-tether]\nlength-m = 1000\nlinear-density-kg-m = 1e-4\nkelvin-voigt-s = 0.2\n\
+         [initial]\nspin-rate-rad-s = {spin_rad_s}\n[integrator]\ndt-s = 0.05\n{deployment}"
+    ))
+}
+
+/// Root tensions (N), remote-unit distances from the hub (m) and strain energy (J).
+fn tensions_radii_strain(plant: &mut Plant) -> (Vec<f64>, Vec<f64>, f64) {
+    let d = plant.diagnostics();
+    let n = plant.n_nodes();
+    let mut x = vec![DVec3::ZERO; n];
+    plant.positions_rel_hub_m(&mut x);
+    let mesh = &plant.model().unwrap().mesh;
+    let radii = (0..6).map(|t| x[mesh.remote_unit(t)].length()).collect();
+    (d.tension_main_root_n, radii, d.strain_energy_j)
+}
+
+#[test]
+fn a_deployment_ends_in_the_equilibrium_of_the_deployed_sail_at_its_spin_rate() {
+    // 700 m → 1 km at 0.1 m/s from 0.02 rad/s (3000 s, a split at 750 m; the Coriolis lag
+    // 2 L̇ / (Ω L) stays below 1.2°), then SETTLE_S without reeling, then the state averaged over AVERAGE_S (the
+    // longest undamped in-plane swings average out).
+    const SETTLE_S: f64 = 1500.0;
+    const AVERAGE_S: f64 = 500.0;
+    let cfg = end_check_sail(
+        0.02,
+        "[deployment]\nprofile = \"constant-speed\"\nstart-length-m = 700\nreel-speed-m-s = 0.1\n",
+    );
+    let mut plant = Plant::new(&cfg).unwrap();
+    let input = ActuatorInput::safe(&cfg);
+    let end_s = plant.deployment().unwrap().end_time_s();
+    assert!((end_s - 3000.0).abs() < 1e-9, "deployed at {end_s} s");
+    while plant.time_s() < end_s + SETTLE_S - 1e-9 {
+        plant.step(&input).unwrap();
+    }
+    let (mut tension, mut radius, mut strain, mut spin, mut samples) =
+        (vec![0.0; 6], vec![0.0; 6], 0.0, 0.0, 0.0);
+    while plant.time_s() < end_s + SETTLE_S + AVERAGE_S - 1e-9 {
+        for _ in 0..20 {
+            plant.step(&input).unwrap();
+        }
+        let (t, r, e) = tensions_radii_strain(&mut plant);
+        for i in 0..6 {
+            tension[i] += t[i];
+            radius[i] += r[i];
+        }
+        strain += e;
+        spin += plant.sail_spin_rate_rad_s();
+        samples += 1.0;
+    }
+    let mean = |v: &mut Vec<f64>| v.iter_mut().for_each(|x| *x /= samples);
+    mean(&mut tension);
+    mean(&mut radius);
+    let (strain, spin) = (strain / samples, spin / samples);
+    assert_eq!(plant.deployment().unwrap().elements(0), 2);
+    // The fixed-length sail of the full length in its relative equilibrium at that spin.
+    let mut eq = Plant::new(&end_check_sail(spin, "")).unwrap();
+    let (eq_tension, eq_radius, eq_strain) = tensions_radii_strain(&mut eq);
+    let nominal_m = cfg.hub.attachment_radius_m + 1000.0;
+    let (mut dt_max, mut dr_max) = (0.0f64, 0.0f64);
+    for i in 0..6 {
+        dt_max = dt_max.max((tension[i] - eq_tension[i]).abs() / eq_tension[i]);
+        // The shape: the remote unit's stretch beyond the unstretched geometry.
+        dr_max = dr_max.max((radius[i] - eq_radius[i]).abs() / (eq_radius[i] - nominal_m));
+    }
+    let de = (strain - eq_strain).abs() / eq_strain;
+    println!(
+        "end of deployment at Ω {spin:.5e} rad/s: root tension {:.5} N (equilibrium {:.5} N, \
+         max diff {dt_max:.2e}), unit stretch {:.4} m (equilibrium {:.4} m, max diff {dr_max:.2e}), \
+         strain energy diff {de:.2e}",
+        tension[0],
+        eq_tension[0],
+        radius[0] - nominal_m,
+        eq_radius[0] - nominal_m
+    );
+    assert!(dt_max < 0.01, "root tensions differ by {dt_max:e}");
+    assert!(dr_max < 0.01, "remote-unit stretch differs by {dr_max:e}");
+    assert!(de < 0.01, "strain energy differs by {de:e}");
 }

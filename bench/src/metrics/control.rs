@@ -60,6 +60,7 @@ pub struct ControlMetrics {
     settled_since: Option<f64>,
     overshoot_deg: f64,
     effort_thrust_ns: f64,
+    ru_force_last_n: Option<f64>,
     voltage_peak_v: f64,
     commands: u64,
     saturated_commands: u64,
@@ -116,6 +117,12 @@ impl ControlMetrics {
             .map(|f| DVec3::from_array(*f).length())
             .sum();
         self.effort_thrust_ns += force_sum * p.control_period_s;
+        self.ru_force_last_n = Some(
+            s.ru_force_applied_n[..n]
+                .iter()
+                .map(|f| DVec3::from_array(*f).length())
+                .fold(0.0, f64::max),
+        );
         let vmax = s.voltage_applied_v[..n].iter().copied().fold(0.0, f64::max);
         self.voltage_peak_v = self.voltage_peak_v.max(vmax);
     }
@@ -176,6 +183,7 @@ impl ControlMetrics {
                 "control.overshoot_deg",
                 seen.then_some(self.overshoot_deg.max(0.0)),
             ),
+            ("control.ru_force_n", self.ru_force_last_n),
             (
                 "control.effort_thrust_ns",
                 seen.then_some(self.effort_thrust_ns),

@@ -17,6 +17,7 @@ pub struct HubMetrics {
     nutation_max_rad: f64,
     libration_max_rad: f64,
     torque_effort_nms: f64,
+    torque_last_nm: f64,
     disturbance_torque_max_nm: f64,
 }
 
@@ -40,6 +41,7 @@ impl HubMetrics {
         }
         let torque = DVec3::from_array(s.hub_torque_applied_nm).length();
         self.torque_effort_nms += torque * p.control_period_s;
+        self.torque_last_nm = torque;
         let disturbance = DVec3::from_array(s.disturbance_torque_nm).length();
         self.disturbance_torque_max_nm = self.disturbance_torque_max_nm.max(disturbance);
     }
@@ -70,6 +72,7 @@ impl HubMetrics {
                 some(self.libration_max_rad.to_degrees()),
             ),
             ("hub.torque_effort_nms", some(self.torque_effort_nms)),
+            ("hub.torque_nm", some(self.torque_last_nm)),
             (
                 "hub.disturbance_torque_max_nm",
                 some(self.disturbance_torque_max_nm),
@@ -121,6 +124,7 @@ mod tests {
         assert!((v["hub.nutation_deg"].unwrap() - 0.001f64.to_degrees()).abs() < 1e-12);
         assert!((v["hub.libration_max_deg"].unwrap() - 0.02f64.to_degrees()).abs() < 1e-12);
         assert!((v["hub.torque_effort_nms"].unwrap() - 2.0 * 0.01 * 0.1).abs() < 1e-15);
+        assert!((v["hub.torque_nm"].unwrap() - 0.01).abs() < 1e-15);
         assert!((v["hub.disturbance_torque_max_nm"].unwrap() - 5e-5).abs() < 1e-18);
     }
 }

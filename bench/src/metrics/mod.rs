@@ -16,6 +16,7 @@
 //! ```
 
 pub mod control;
+pub mod deployment;
 pub mod faults;
 pub mod histogram;
 pub mod hub;
@@ -25,6 +26,7 @@ pub mod truth;
 
 use crate::scenario::SetpointDeg;
 use control::{ControlMetrics, ControlParams};
+use deployment::DeploymentMetrics;
 use esail_bus::{Command, Estimate, EstimateMethod, PlantCounters, PlantState};
 use glam::DVec3;
 use hub::HubMetrics;
@@ -107,6 +109,7 @@ pub struct Metrics {
     stability: StabilityMetrics,
     control: ControlMetrics,
     hub: HubMetrics,
+    deployment: DeploymentMetrics,
     counters_before: PlantCounters,
     counters_last: Option<PlantCounters>,
     ticks: u64,
@@ -139,6 +142,7 @@ impl Metrics {
             stability: StabilityMetrics::default(),
             control: ControlMetrics::default(),
             hub: HubMetrics::default(),
+            deployment: DeploymentMetrics::default(),
             counters_before: PlantCounters::default(),
             counters_last: None,
             ticks: 0,
@@ -186,6 +190,7 @@ impl Metrics {
         self.stability.on_state(s, &truth, self.params.has_aux);
         self.control.on_state(&self.params.control, s, &truth);
         self.hub.on_state(&self.params.control, s);
+        self.deployment.on_state(s);
         self.counters_last = Some(s.counters);
         self.ticks += 1;
         self.watchdog_ticks += u64::from(s.watchdog_active != 0);
@@ -377,6 +382,9 @@ impl Metrics {
             put(k, x);
         }
         for (k, x) in self.hub.values() {
+            put(k, x);
+        }
+        for (k, x) in self.deployment.values() {
             put(k, x);
         }
         v

@@ -1,21 +1,21 @@
 //! Plots of a tether deployment run (docs/deployment.md): deployed lengths, spin rates of the
-//! hub and the sail, the hub–tether angle (wrap), the control inputs and the deployed node
-//! count, from the bus state. Drawn only when the run's tethers changed length.
+//! hub and the sail, the wrap angle, the control inputs and the deployed element count, from
+//! the plant's `deploy_*` state fields (what the MCAP state record's `deployment` holds).
+//! Drawn only for a plant that deploys and whose tethers changed length during the run.
 
 use super::{History, HistoryPoint, PlotError, Series, line_plot};
-
-/// Hub rim: nodes within this distance of the hub centre are still on the reels, m.
-const ON_THE_REEL_M: f64 = 2.0;
 
 /// What a deployment plot reads of one state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DeploymentPoint {
-    /// Distance hub centre → remote unit of each main tether, m.
+    /// Deployed length of each main tether, m.
     pub length_m: Vec<f64>,
-    /// Nodes off the hub (deployed; remote units and auxiliary nodes included).
-    pub deployed_nodes: usize,
-    /// Mean in-plane libration of the main tethers (hub against tethers), degrees.
+    /// Deployed elements of all main tethers together.
+    pub elements: u32,
+    /// Wrap angle (hub against its tethers' roots), degrees.
     pub wrap_deg: f64,
+    /// The sail's spin rate from the plant, rad/s.
+    pub sail_spin_rad_s: f64,
     /// Applied hub torque magnitude, mN·m.
     pub hub_torque_mnm: f64,
     /// Mean applied remote-unit force magnitude, mN.
@@ -23,20 +23,22 @@ pub struct DeploymentPoint {
 }
 
 impl DeploymentPoint {
-    /// The point of a bus state.
-    pub fn of(s: &esail_bus::PlantState) -> DeploymentPoint {
-        let (m, n) = (s.n_main as usize, s.n_nodes as usize);
+    /// The point of a bus state; `None` unless the plant deploys (`deploying` = 1).
+    pub fn of(s: &esail_bus::PlantState) -> Option<DeploymentPoint> {
+        if s.deploying != 1 {
+            return None;
+        }
+        let m = (s.n_main as usize).min(esail_bus::MAX_MAIN_TETHERS);
         let length = |p: &[f64; 3]| glam::DVec3::from_array(*p).length();
-        DeploymentPoint {
-            length_m: s.ru_pos_rel_hub_m[..m].iter().map(length).collect(),
-            deployed_nodes: (s.node_pos_rel_hub_m.iter().take(n).skip(1))
-                .filter(|p| length(p) > ON_THE_REEL_M)
-                .count(),
-            wrap_deg: s.libration_rad[..m].iter().sum::<f64>().to_degrees() / m.max(1) as f64,
+        Some(DeploymentPoint {
+            length_m: s.deploy_main_length_m[..m].to_vec(),
+            elements: s.deploy_main_elements[..m].iter().sum(),
+            wrap_deg: s.deploy_wrap_angle_rad.to_degrees(),
+            sail_spin_rad_s: s.deploy_sail_spin_rate_rad_s,
             hub_torque_mnm: glam::DVec3::from_array(s.hub_torque_applied_nm).length() * 1e3,
             mean_thrust_mn: s.ru_force_applied_n[..m].iter().map(length).sum::<f64>() * 1e3
                 / m.max(1) as f64,
-        }
+        })
     }
 }
 
@@ -48,8 +50,7 @@ pub fn render(history: &History) -> Result<Vec<(&'static str, String)>, PlotErro
     let (Some(first), Some(last)) = (points.first(), points.last()) else {
         return Ok(Vec::new());
     };
-    if first.1.deployed_nodes == last.1.deployed_nodes
-        && (first.1.length_m[0] - last.1.length_m[0]).abs() < 1.0
+    if first.1.elements == last.1.elements && (first.1.length_m[0] - last.1.length_m[0]).abs() < 1.0
     {
         return Ok(Vec::new());
     }
@@ -62,7 +63,7 @@ pub fn render(history: &History) -> Result<Vec<(&'static str, String)>, PlotErro
         .map(|i| (format!("tether {}", i + 1), series(&|_, d| d.length_m[i])))
         .collect();
     let spins: Vec<Series> = vec![
-        ("sail".into(), series(&|p, _| p.spin_rate_rad_s)),
+        ("sail".into(), series(&|_, d| d.sail_spin_rad_s)),
         (
             "hub".into(),
             series(&|p, _| p.hub.map_or(f64::NAN, |h| h.0)),
@@ -81,7 +82,7 @@ pub fn render(history: &History) -> Result<Vec<(&'static str, String)>, PlotErro
             "deployment_length.svg",
             line_plot(
                 "deployment_length.svg",
-                "Deployed length (hub → remote unit)",
+                "Deployed length (exit point → remote unit)",
                 t,
                 "m",
                 &lengths,
@@ -103,7 +104,7 @@ pub fn render(history: &History) -> Result<Vec<(&'static str, String)>, PlotErro
             "deployment_wrap.svg",
             line_plot(
                 "deployment_wrap.svg",
-                "Hub against tethers: mean in-plane libration",
+                "Wrap angle: hub against its tethers' roots",
                 t,
                 "degrees",
                 &[("wrap".into(), series(&|_, d| d.wrap_deg))],
@@ -122,13 +123,13 @@ pub fn render(history: &History) -> Result<Vec<(&'static str, String)>, PlotErro
             )?,
         ),
         (
-            "deployment_nodes.svg",
+            "deployment_elements.svg",
             line_plot(
-                "deployment_nodes.svg",
-                "Deployed nodes (off the hub; one per main tether per split)",
+                "deployment_elements.svg",
+                "Deployed elements (all main tethers; one more per split)",
                 t,
-                "nodes",
-                &[("nodes".into(), series(&|_, d| d.deployed_nodes as f64))],
+                "elements",
+                &[("elements".into(), series(&|_, d| f64::from(d.elements)))],
                 false,
             )?,
         ),

@@ -302,7 +302,7 @@ impl History {
                 )
             }),
             tethers: TetherWindow::start(s, t),
-            deployment: (s.rigid_hub == 1).then(|| super::deployment::DeploymentPoint::of(s)),
+            deployment: super::deployment::DeploymentPoint::of(s),
         });
         if self.points.len() >= 2 * MAX_POINTS {
             // Windows 2i and 2i+1 become one: states [2i·stride, (2i+2)·stride).

@@ -62,6 +62,49 @@ pub struct StateRecord {
     pub hub_torque_applied_nm: Vec3,
     /// The rigid hub's attitude and rates (null without a rigid hub).
     pub hub: Option<HubRecord>,
+    /// The tether deployment (null for fixed-length tethers).
+    pub deployment: Option<DeploymentRecord>,
+}
+
+/// What the recorder keeps of a tether deployment (docs/deployment.md).
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+pub struct DeploymentRecord {
+    /// Deployed length per main tether, m.
+    pub main_length_m: Vec<f64>,
+    /// Unstretched length per auxiliary tether, m (empty without them).
+    pub aux_length_m: Vec<f64>,
+    /// Deployed elements per main tether.
+    pub main_elements: Vec<u32>,
+    /// Reel-out speed, m/s.
+    pub reel_speed_m_s: f64,
+    /// The sail's spin rate (remote units about the total angular momentum), rad/s.
+    pub sail_spin_rate_rad_s: f64,
+    /// The hub's spin rate (its gyro's z), rad/s.
+    pub hub_spin_rate_rad_s: f64,
+    /// Wrap angle (hub against the tethers' roots), degrees.
+    pub wrap_angle_deg: f64,
+    /// Root-element splits so far.
+    pub splits: u64,
+}
+
+impl DeploymentRecord {
+    /// The deployment fields of a state; `None` unless the plant deploys.
+    pub fn of(s: &PlantState, n_main: usize) -> Option<Self> {
+        (s.deploying == 1).then(|| DeploymentRecord {
+            main_length_m: s.deploy_main_length_m[..n_main].to_vec(),
+            aux_length_m: if s.deploy_aux_length_m[..n_main].iter().any(|&l| l != 0.0) {
+                s.deploy_aux_length_m[..n_main].to_vec()
+            } else {
+                Vec::new()
+            },
+            main_elements: s.deploy_main_elements[..n_main].to_vec(),
+            reel_speed_m_s: s.deploy_reel_speed_m_s,
+            sail_spin_rate_rad_s: s.deploy_sail_spin_rate_rad_s,
+            hub_spin_rate_rad_s: s.hub_angular_velocity_hub_rad_s[2],
+            wrap_angle_deg: s.deploy_wrap_angle_rad.to_degrees(),
+            splits: s.deploy_splits,
+        })
+    }
 }
 
 /// What the recorder keeps of a rigid hub.
@@ -126,6 +169,7 @@ impl StateRecord {
                 disturbance_torque_nm: s.disturbance_torque_nm,
                 tether_torque_nm: s.tether_torque_nm,
             }),
+            deployment: DeploymentRecord::of(s, n),
         }
     }
 }

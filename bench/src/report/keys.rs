@@ -128,6 +128,7 @@ pub const SCALARS: &[&str] = &[
     "control.settling_time_s",
     "control.spin_rate_settling_time_s",
     "control.overshoot_deg",
+    "control.ru_force_n",
     "control.effort_thrust_ns",
     "control.voltage_peak_kv",
     "control.time_at_limit_s",
@@ -140,7 +141,14 @@ pub const SCALARS: &[&str] = &[
     "hub.nutation_max_deg",
     "hub.libration_max_deg",
     "hub.torque_effort_nms",
+    "hub.torque_nm",
     "hub.disturbance_torque_max_nm",
+    // tether deployment (a sail with a [deployment] profile only)
+    "deployment.length_m",
+    "deployment.elements",
+    "deployment.end_time_s",
+    "deployment.wrap_angle_max_deg",
+    "deployment.spin_difference_max_rad_s",
     // estimator quality (estimate against the plant's truth)
     "estimator.axis_error_max_deg",
     "estimator.sail_angle_error_max_deg",

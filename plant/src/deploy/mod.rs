@@ -483,9 +483,25 @@ impl Deployment {
         self.splits += 1;
         self.write_mesh(plant);
         self.refactor(plant)?;
+        // The root-end approximation's change of angular momentum goes back out of the
+        // tether, where it arose: an impulse pair (new node +, hub node −) normal to the
+        // line between them (linear momentum kept), whose moment is the change's component
+        // normal to that line; the hub's rotation takes only the rest (about nothing for a
+        // radial root). Given to the hub's rotation whole, it kicked the hub's spin by a
+        // third on the 10 km sail (study 6.4.3) and set the hub ringing against its tethers.
         let change = self.mesh_angular_momentum(plant) - h_before;
+        let d = plant.pos[new] - plant.pos[0];
+        let impulse = (-change).cross(d) / d.length_squared();
+        self.momentum[new] += impulse;
+        self.momentum[0] -= impulse;
+        plant
+            .model
+            .mass_factor
+            .solve_in_place(&mut self.momentum, &mut self.solve_work);
+        plant.vel.copy_from_slice(&self.momentum);
+        let kept_by_hub = d * (d.dot(change) / d.length_squared());
         let hub = plant.rigid_hub.as_deref_mut().expect("a rigid-hub plant");
-        hub.omega_hub_rad_s -= rot.transpose() * change / hub.forces.body.inertia_kg_m2;
+        hub.omega_hub_rad_s -= rot.transpose() * kept_by_hub / hub.forces.body.inertia_kg_m2;
         Ok(())
     }
 
@@ -581,6 +597,37 @@ impl Deployment {
         self.cfg.end_time_s(self.full_length_m)
     }
 
+    /// Fill the `deploy_*` fields of the bus state (`deploying` = 1): lengths, element
+    /// counts, reel speed, the sail's spin rate about `spin_axis` (unit, the total angular
+    /// momentum's direction), wrap angle and splits. Allocation-free.
+    pub(crate) fn write_state(
+        &self,
+        mesh: &crate::mesh::Mesh,
+        pos: &[DVec3],
+        vel: &[DVec3],
+        spin_axis: DVec3,
+        state: &mut esail_bus::PlantState,
+    ) {
+        clear_state(state);
+        state.deploying = 1;
+        let mut spin_sum = 0.0;
+        for t in 0..mesh.n_main.min(esail_bus::MAX_MAIN_TETHERS) {
+            state.deploy_main_length_m[t] = self.length_m;
+            state.deploy_main_elements[t] = self.active[t] as u32;
+            if mesh.per_aux > 0 {
+                state.deploy_aux_length_m[t] = self.aux_length_m;
+            }
+            let ru = mesh.remote_unit(t);
+            let (r, v) = (pos[ru] - pos[0], vel[ru] - vel[0]);
+            let r = r - r.dot(spin_axis) * spin_axis;
+            spin_sum += r.cross(v).dot(spin_axis) / r.length_squared();
+        }
+        state.deploy_reel_speed_m_s = self.reel_speed_m_s;
+        state.deploy_sail_spin_rate_rad_s = spin_sum / mesh.n_main as f64;
+        state.deploy_wrap_angle_rad = self.wrap_angle_rad();
+        state.deploy_splits = self.splits;
+    }
+
     /// The diagnostics (allocates).
     pub fn diagnostics(&self, n_aux: usize) -> DeploymentDiagnostics {
         let n = self.active.len();
@@ -599,6 +646,19 @@ impl Deployment {
                 },
         }
     }
+}
+
+/// The `deploy_*` fields of a bus state for fixed-length tethers: `deploying` = 0, zeros.
+pub(crate) fn clear_state(state: &mut esail_bus::PlantState) {
+    state.deploying = 0;
+    state.reserved_deploy = 0;
+    state.deploy_main_length_m = [0.0; esail_bus::MAX_MAIN_TETHERS];
+    state.deploy_aux_length_m = [0.0; esail_bus::MAX_MAIN_TETHERS];
+    state.deploy_reel_speed_m_s = 0.0;
+    state.deploy_sail_spin_rate_rad_s = 0.0;
+    state.deploy_wrap_angle_rad = 0.0;
+    state.deploy_splits = 0;
+    state.deploy_main_elements = [0; esail_bus::MAX_MAIN_TETHERS];
 }
 
 /// Element `k` of `model`: first node `node_a`, unstretched length `rest_m`, the material or

@@ -1,4 +1,4 @@
-/* esail_bus.h: the esail-bench bus payloads, layout v4.
+/* esail_bus.h: the esail-bench bus payloads, layout v5.
  *
  * GENERATED from the Rust definitions in esail-bus (bus/src) by
  *     cargo run -p esail-bindgen -- --write
@@ -22,7 +22,7 @@
 #endif
 
 /* Constants. */
-#define ESAIL_LAYOUT_VERSION 4u /* payload layout version; the suffix .vN of every type name */
+#define ESAIL_LAYOUT_VERSION 5u /* payload layout version; the suffix .vN of every type name */
 #define ESAIL_MAX_MAIN_TETHERS 48u /* capacity of every per-tether array (only the first n_main entries are meaningful) */
 #define ESAIL_MAX_NODES 2048u /* capacity of the node arrays of PlantState (only the first n_nodes are meaningful) */
 #define ESAIL_HEARTBEAT_PERIOD_NS 100000000ull /* every process publishes a Status at least this often (wall time), ns */
@@ -75,7 +75,7 @@
    publish-subscribe service and an event service of the same name. */
 #define ESAIL_PLANT_STATE_STREAM "state"
 #define ESAIL_PLANT_STATE_SERVICE_FORMAT "esail/%s/state" /* printf with the prefix */
-#define ESAIL_PLANT_STATE_TYPE_NAME "esail.PlantState.v4"
+#define ESAIL_PLANT_STATE_TYPE_NAME "esail.PlantState.v5"
 #define ESAIL_PLANT_STATE_SUBSCRIBER_BUFFER 8u
 #define ESAIL_PLANT_STATE_MAX_PUBLISHERS 1u
 #define ESAIL_PLANT_STATE_MAX_SUBSCRIBERS 8u
@@ -83,7 +83,7 @@
 #define ESAIL_PLANT_STATE_OVERWRITE_REALTIME 1u
 #define ESAIL_ESTIMATE_STREAM "estimate"
 #define ESAIL_ESTIMATE_SERVICE_FORMAT "esail/%s/estimate" /* printf with the prefix */
-#define ESAIL_ESTIMATE_TYPE_NAME "esail.Estimate.v4"
+#define ESAIL_ESTIMATE_TYPE_NAME "esail.Estimate.v5"
 #define ESAIL_ESTIMATE_SUBSCRIBER_BUFFER 16u
 #define ESAIL_ESTIMATE_MAX_PUBLISHERS 1u
 #define ESAIL_ESTIMATE_MAX_SUBSCRIBERS 8u
@@ -91,7 +91,7 @@
 #define ESAIL_ESTIMATE_OVERWRITE_REALTIME 1u
 #define ESAIL_COMMAND_STREAM "command"
 #define ESAIL_COMMAND_SERVICE_FORMAT "esail/%s/command" /* printf with the prefix */
-#define ESAIL_COMMAND_TYPE_NAME "esail.Command.v4"
+#define ESAIL_COMMAND_TYPE_NAME "esail.Command.v5"
 #define ESAIL_COMMAND_SUBSCRIBER_BUFFER 16u
 #define ESAIL_COMMAND_MAX_PUBLISHERS 1u
 #define ESAIL_COMMAND_MAX_SUBSCRIBERS 8u
@@ -99,7 +99,7 @@
 #define ESAIL_COMMAND_OVERWRITE_REALTIME 1u
 #define ESAIL_BENCH_CONTROL_STREAM "control"
 #define ESAIL_BENCH_CONTROL_SERVICE_FORMAT "esail/%s/control" /* printf with the prefix */
-#define ESAIL_BENCH_CONTROL_TYPE_NAME "esail.BenchControl.v4"
+#define ESAIL_BENCH_CONTROL_TYPE_NAME "esail.BenchControl.v5"
 #define ESAIL_BENCH_CONTROL_SUBSCRIBER_BUFFER 256u
 #define ESAIL_BENCH_CONTROL_MAX_PUBLISHERS 2u
 #define ESAIL_BENCH_CONTROL_MAX_SUBSCRIBERS 8u
@@ -107,7 +107,7 @@
 #define ESAIL_BENCH_CONTROL_OVERWRITE_REALTIME 0u
 #define ESAIL_STATUS_STREAM "status"
 #define ESAIL_STATUS_SERVICE_FORMAT "esail/%s/status" /* printf with the prefix */
-#define ESAIL_STATUS_TYPE_NAME "esail.Status.v4"
+#define ESAIL_STATUS_TYPE_NAME "esail.Status.v5"
 #define ESAIL_STATUS_SUBSCRIBER_BUFFER 64u
 #define ESAIL_STATUS_MAX_PUBLISHERS 8u
 #define ESAIL_STATUS_MAX_SUBSCRIBERS 8u
@@ -211,8 +211,8 @@ ESAIL_STATIC_ASSERT(ESAIL_ALIGNOF(esail_PlantCounters) == 8, "esail_PlantCounter
    recorder keeps (all nodes) and the plant's own diagnostics and counters. `#[repr(C)]` with
    fixed arrays: ~100 KiB written in place in shared memory; only the first `n_main` / `n_nodes`
    entries are meaningful. */
-/* PlantState: iceoryx2 type name "esail.PlantState.v4", service "esail/{prefix}/state".
-   103880 bytes, alignment 8. */
+/* PlantState: iceoryx2 type name "esail.PlantState.v5", service "esail/{prefix}/state".
+   104880 bytes, alignment 8. */
 typedef struct esail_PlantState {
     /* Header; `seq` counts published states. */
     esail_Header header; /* offset 0 */
@@ -300,12 +300,36 @@ typedef struct esail_PlantState {
     /* Timeline of the most recent command the plant received before publishing this state
        (`CommandTiming::NONE` before the first one): what the latency measurement reads. */
     esail_CommandTiming last_command; /* offset 103792 */
+    /* 1 when the plant reels its main tethers out of the rigid hub (a sail with a `[deployment]`
+       profile, docs/deployment.md) and the `deploy_*` fields are meaningful; 0 otherwise (they
+       are then 0). The hub's own spin rate is `hub_angular_velocity_hub_rad_s[2]`. */
+    uint32_t deploying; /* offset 103880 */
+    /* Padding, always 0. */
+    uint32_t reserved_deploy; /* offset 103884 */
+    /* Deployed (unstretched) length of each main tether, exit point to remote unit, m. */
+    double deploy_main_length_m[ESAIL_MAX_MAIN_TETHERS]; /* offset 103888 */
+    /* Unstretched length of each auxiliary tether (tether i joins units i and i+1), m; 0 without
+       auxiliary tethers. */
+    double deploy_aux_length_m[ESAIL_MAX_MAIN_TETHERS]; /* offset 104272 */
+    /* Reel-out speed of the last step, m/s. */
+    double deploy_reel_speed_m_s; /* offset 104656 */
+    /* Spin rate of the sail: the remote units' mean angular rate about the total angular
+       momentum, relative to the hub centre, rad/s. */
+    double deploy_sail_spin_rate_rad_s; /* offset 104664 */
+    /* Wrap angle: the hub's rotation against its tethers' roots (the mean over the main tethers
+       of the in-plane angle from each exit point's radial direction to its root element),
+       unwrapped, rad, positive when the hub leads (docs/deployment.md). */
+    double deploy_wrap_angle_rad; /* offset 104672 */
+    /* Root-element splits since the start of the run. */
+    uint64_t deploy_splits; /* offset 104680 */
+    /* Deployed (active) elements of each main tether, the root element included. */
+    uint32_t deploy_main_elements[ESAIL_MAX_MAIN_TETHERS]; /* offset 104688 */
 } esail_PlantState;
-ESAIL_STATIC_ASSERT(sizeof(esail_PlantState) == 103880, "esail_PlantState: size differs from the Rust type");
+ESAIL_STATIC_ASSERT(sizeof(esail_PlantState) == 104880, "esail_PlantState: size differs from the Rust type");
 ESAIL_STATIC_ASSERT(ESAIL_ALIGNOF(esail_PlantState) == 8, "esail_PlantState: alignment differs from the Rust type");
 
 /* The geometric spin-vector estimate computed from one plant state. */
-/* Estimate: iceoryx2 type name "esail.Estimate.v4", service "esail/{prefix}/estimate".
+/* Estimate: iceoryx2 type name "esail.Estimate.v5", service "esail/{prefix}/estimate".
    2632 bytes, alignment 8. */
 typedef struct esail_Estimate {
     /* Header; `sim_time_s` and `step` are those of the source state. */
@@ -367,7 +391,7 @@ ESAIL_STATIC_ASSERT(sizeof(esail_Estimate) == 2632, "esail_Estimate: size differ
 ESAIL_STATIC_ASSERT(ESAIL_ALIGNOF(esail_Estimate) == 8, "esail_Estimate: alignment differs from the Rust type");
 
 /* The controller's command, computed from one estimate. */
-/* Command: iceoryx2 type name "esail.Command.v4", service "esail/{prefix}/command".
+/* Command: iceoryx2 type name "esail.Command.v5", service "esail/{prefix}/command".
    1696 bytes, alignment 8. */
 typedef struct esail_Command {
     /* Header; `sim_time_s` and `step` are those of the source state. */
@@ -400,7 +424,7 @@ ESAIL_STATIC_ASSERT(sizeof(esail_Command) == 1696, "esail_Command: size differs 
 ESAIL_STATIC_ASSERT(ESAIL_ALIGNOF(esail_Command) == 8, "esail_Command: alignment differs from the Rust type");
 
 /* A message from the bench to the processes: start, stop, scenario events, setpoints. */
-/* BenchControl: iceoryx2 type name "esail.BenchControl.v4", service "esail/{prefix}/control".
+/* BenchControl: iceoryx2 type name "esail.BenchControl.v5", service "esail/{prefix}/control".
    80 bytes, alignment 8. */
 typedef struct esail_BenchControl {
     /* Header; `sim_time_s` is when the event takes effect. */
@@ -416,7 +440,7 @@ ESAIL_STATIC_ASSERT(sizeof(esail_BenchControl) == 80, "esail_BenchControl: size 
 ESAIL_STATIC_ASSERT(ESAIL_ALIGNOF(esail_BenchControl) == 8, "esail_BenchControl: alignment differs from the Rust type");
 
 /* Heartbeat and status of one process. */
-/* Status: iceoryx2 type name "esail.Status.v4", service "esail/{prefix}/status".
+/* Status: iceoryx2 type name "esail.Status.v5", service "esail/{prefix}/status".
    136 bytes, alignment 8. */
 typedef struct esail_Status {
     /* Header; `sim_time_s` is the last simulated time the process handled. */

@@ -1,4 +1,4 @@
-"""The esail-bench bus payloads, layout v4, as ctypes structures.
+"""The esail-bench bus payloads, layout v5, as ctypes structures.
 
 GENERATED from the Rust definitions in esail-bus (bus/src) by
     cargo run -p esail-bindgen -- --write
@@ -12,7 +12,7 @@ What each field means, and the protocol: docs/contract.md.
 import ctypes
 import enum
 
-LAYOUT_VERSION = 4
+LAYOUT_VERSION = 5
 """payload layout version; the suffix .vN of every type name"""
 MAX_MAIN_TETHERS = 48
 """capacity of every per-tether array (only the first n_main entries are meaningful)"""
@@ -231,7 +231,7 @@ class PlantState(ctypes.Structure):
     with fixed arrays: ~100 KiB written in place in shared memory; only the first `n_main` /
     `n_nodes` entries are meaningful.
 
-    iceoryx2 type name "esail.PlantState.v4", service "esail/{prefix}/state"; 103880 bytes, alignment 8.
+    iceoryx2 type name "esail.PlantState.v5", service "esail/{prefix}/state"; 104880 bytes, alignment 8.
     """
 
     _fields_ = [
@@ -323,23 +323,48 @@ class PlantState(ctypes.Structure):
         # state (`CommandTiming::NONE` before the first one): what the latency measurement
         # reads.
         ("last_command", CommandTiming),
+        # 1 when the plant reels its main tethers out of the rigid hub (a sail with a
+        # `[deployment]` profile, docs/deployment.md) and the `deploy_*` fields are
+        # meaningful; 0 otherwise (they are then 0). The hub's own spin rate is
+        # `hub_angular_velocity_hub_rad_s[2]`.
+        ("deploying", ctypes.c_uint32),
+        # Padding, always 0.
+        ("reserved_deploy", ctypes.c_uint32),
+        # Deployed (unstretched) length of each main tether, exit point to remote unit, m.
+        ("deploy_main_length_m", (ctypes.c_double * MAX_MAIN_TETHERS)),
+        # Unstretched length of each auxiliary tether (tether i joins units i and i+1), m; 0
+        # without auxiliary tethers.
+        ("deploy_aux_length_m", (ctypes.c_double * MAX_MAIN_TETHERS)),
+        # Reel-out speed of the last step, m/s.
+        ("deploy_reel_speed_m_s", ctypes.c_double),
+        # Spin rate of the sail: the remote units' mean angular rate about the total angular
+        # momentum, relative to the hub centre, rad/s.
+        ("deploy_sail_spin_rate_rad_s", ctypes.c_double),
+        # Wrap angle: the hub's rotation against its tethers' roots (the mean over the main
+        # tethers of the in-plane angle from each exit point's radial direction to its root
+        # element), unwrapped, rad, positive when the hub leads (docs/deployment.md).
+        ("deploy_wrap_angle_rad", ctypes.c_double),
+        # Root-element splits since the start of the run.
+        ("deploy_splits", ctypes.c_uint64),
+        # Deployed (active) elements of each main tether, the root element included.
+        ("deploy_main_elements", (ctypes.c_uint32 * MAX_MAIN_TETHERS)),
     ]
-    SIZE = 103880
+    SIZE = 104880
     ALIGNMENT = 8
-    TYPE_NAME = "esail.PlantState.v4"
+    TYPE_NAME = "esail.PlantState.v5"
     STREAM = "state"
 
     @staticmethod
     def type_name() -> str:
         """The iceoryx2 type name (what the iceoryx2 Python binding matches)."""
-        return "esail.PlantState.v4"
+        return "esail.PlantState.v5"
 
 
 class Estimate(ctypes.Structure):
     """
     The geometric spin-vector estimate computed from one plant state.
 
-    iceoryx2 type name "esail.Estimate.v4", service "esail/{prefix}/estimate"; 2632 bytes, alignment 8.
+    iceoryx2 type name "esail.Estimate.v5", service "esail/{prefix}/estimate"; 2632 bytes, alignment 8.
     """
 
     _fields_ = [
@@ -402,20 +427,20 @@ class Estimate(ctypes.Structure):
     ]
     SIZE = 2632
     ALIGNMENT = 8
-    TYPE_NAME = "esail.Estimate.v4"
+    TYPE_NAME = "esail.Estimate.v5"
     STREAM = "estimate"
 
     @staticmethod
     def type_name() -> str:
         """The iceoryx2 type name (what the iceoryx2 Python binding matches)."""
-        return "esail.Estimate.v4"
+        return "esail.Estimate.v5"
 
 
 class Command(ctypes.Structure):
     """
     The controller's command, computed from one estimate.
 
-    iceoryx2 type name "esail.Command.v4", service "esail/{prefix}/command"; 1696 bytes, alignment 8.
+    iceoryx2 type name "esail.Command.v5", service "esail/{prefix}/command"; 1696 bytes, alignment 8.
     """
 
     _fields_ = [
@@ -448,20 +473,20 @@ class Command(ctypes.Structure):
     ]
     SIZE = 1696
     ALIGNMENT = 8
-    TYPE_NAME = "esail.Command.v4"
+    TYPE_NAME = "esail.Command.v5"
     STREAM = "command"
 
     @staticmethod
     def type_name() -> str:
         """The iceoryx2 type name (what the iceoryx2 Python binding matches)."""
-        return "esail.Command.v4"
+        return "esail.Command.v5"
 
 
 class BenchControl(ctypes.Structure):
     """
     A message from the bench to the processes: start, stop, scenario events, setpoints.
 
-    iceoryx2 type name "esail.BenchControl.v4", service "esail/{prefix}/control"; 80 bytes, alignment 8.
+    iceoryx2 type name "esail.BenchControl.v5", service "esail/{prefix}/control"; 80 bytes, alignment 8.
     """
 
     _fields_ = [
@@ -476,20 +501,20 @@ class BenchControl(ctypes.Structure):
     ]
     SIZE = 80
     ALIGNMENT = 8
-    TYPE_NAME = "esail.BenchControl.v4"
+    TYPE_NAME = "esail.BenchControl.v5"
     STREAM = "control"
 
     @staticmethod
     def type_name() -> str:
         """The iceoryx2 type name (what the iceoryx2 Python binding matches)."""
-        return "esail.BenchControl.v4"
+        return "esail.BenchControl.v5"
 
 
 class Status(ctypes.Structure):
     """
     Heartbeat and status of one process.
 
-    iceoryx2 type name "esail.Status.v4", service "esail/{prefix}/status"; 136 bytes, alignment 8.
+    iceoryx2 type name "esail.Status.v5", service "esail/{prefix}/status"; 136 bytes, alignment 8.
     """
 
     _fields_ = [
@@ -512,13 +537,13 @@ class Status(ctypes.Structure):
     ]
     SIZE = 136
     ALIGNMENT = 8
-    TYPE_NAME = "esail.Status.v4"
+    TYPE_NAME = "esail.Status.v5"
     STREAM = "status"
 
     @staticmethod
     def type_name() -> str:
         """The iceoryx2 type name (what the iceoryx2 Python binding matches)."""
-        return "esail.Status.v4"
+        return "esail.Status.v5"
 
 
 PAYLOADS = (PlantState, Estimate, Command, BenchControl, Status,)
