@@ -236,6 +236,16 @@ pub enum LawError {
         /// The known names, comma-separated.
         known: &'static str,
     },
+    /// A key whose value does not suit the law asked for.
+    #[error("law config key {key}: law {law} needs {expected}")]
+    Incompatible {
+        /// The kebab-case key.
+        key: &'static str,
+        /// The law's name.
+        law: &'static str,
+        /// What the law needs.
+        expected: &'static str,
+    },
     /// A value outside its allowed range.
     #[error("law config key {key}: expected {expected}, got {value}")]
     BadValue {

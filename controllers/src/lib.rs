@@ -16,7 +16,9 @@
 //! ```
 //!
 //! Laws by name ([`LAW_NAMES`]): `open-loop` ([`OpenLoopLaw`]), `spin-rate`
-//! ([`SpinRateLaw`]), `pd` ([`SailAnglePdLaw`]), `smc` ([`SlidingModeLaw`]). Every law
+//! ([`SpinRateLaw`]), `pd` ([`SailAnglePdLaw`]), `smc` ([`SlidingModeLaw`]),
+//! `smc-voltage-spin` ([`SmcVoltageSpinLaw`]: the sliding-mode law on the voltages and the
+//! spin-rate law on the thrusters). Every law
 //! saturates at the configured limits, flags the command (`Command::saturated`) and counts
 //! the ticks it spent at a limit ([`ControlLaw::saturated_ticks`]). A law given an invalid
 //! estimate commands nothing (`actuators = 0`: the plant applies its safe input).
@@ -31,7 +33,7 @@ mod serve;
 pub use serve::LawResponder;
 
 pub use config::{Actuation, LawConfig, LawError};
-pub use laws::{OpenLoopLaw, SailAnglePdLaw, SlidingModeLaw, SpinRateLaw};
+pub use laws::{OpenLoopLaw, SailAnglePdLaw, SlidingModeLaw, SmcVoltageSpinLaw, SpinRateLaw};
 
 use esail_bus::{Command, Estimate};
 
@@ -71,7 +73,7 @@ pub trait ControlLaw: Send {
 }
 
 /// The names [`law_by_name`] accepts.
-pub const LAW_NAMES: [&str; 4] = ["open-loop", "spin-rate", "pd", "smc"];
+pub const LAW_NAMES: [&str; 5] = ["open-loop", "spin-rate", "pd", "smc", "smc-voltage-spin"];
 
 /// The law called `name`, with the gains, limits and actuation of `cfg`.
 pub fn law_by_name(name: &str, cfg: &LawConfig) -> Result<Box<dyn ControlLaw>, LawError> {
@@ -81,10 +83,11 @@ pub fn law_by_name(name: &str, cfg: &LawConfig) -> Result<Box<dyn ControlLaw>, L
         "spin-rate" => Box::new(SpinRateLaw::new(cfg)),
         "pd" => Box::new(SailAnglePdLaw::new(cfg)),
         "smc" => Box::new(SlidingModeLaw::new(cfg)),
+        "smc-voltage-spin" => Box::new(SmcVoltageSpinLaw::new(cfg)?),
         _ => {
             return Err(LawError::UnknownLaw {
                 name: name.to_string(),
-                known: "open-loop, spin-rate, pd, smc",
+                known: "open-loop, spin-rate, pd, smc, smc-voltage-spin",
             });
         }
     })

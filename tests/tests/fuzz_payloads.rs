@@ -11,7 +11,7 @@
 
 use esail_bus::schedule::{TickSchedule, Watchdog};
 use esail_bus::{Command, Estimate, MAX_MAIN_TETHERS, PlantState, actuators};
-use esail_controllers::{LAW_NAMES, LawConfig, Setpoint, law_by_name};
+use esail_controllers::{Actuation, LAW_NAMES, LawConfig, Setpoint, law_by_name};
 use esail_estimator::{Estimator, EstimatorConfig};
 use esail_plant::ticks::CommandLedger;
 use esail_plant::{ActuationLimits, ActuatorInput, Plant, SailConfig, validate_command};
@@ -402,7 +402,12 @@ proptest! {
             ru_pos_rel_hub_m, hub_pos_helio_m, hub_vel_helio_m_s, hub_rate_valid, hub_axis,
             hub_angular_velocity_hub_rad_s);
         let garbage = Estimate::from_bytes(&garbled(&*good, &g, &hot));
-        let mut control = law_by_name(law, &LawConfig::default()).unwrap();
+        // The combined law steers with voltages only (it refuses `actuation = "thrust"`).
+        let cfg = LawConfig {
+            actuation: if law == "smc-voltage-spin" { Actuation::Voltage } else { Actuation::Thrust },
+            ..LawConfig::default()
+        };
+        let mut control = law_by_name(law, &cfg).unwrap();
         let setpoint = Setpoint::default();
         let mut command = Box::new(Command::zeroed());
         control.compute(&good, &setpoint, &mut command);

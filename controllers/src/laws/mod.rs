@@ -3,11 +3,13 @@
 mod open_loop;
 mod pd;
 mod smc;
+mod smc_voltage_spin;
 mod spin_rate;
 
 pub use open_loop::OpenLoopLaw;
 pub use pd::SailAnglePdLaw;
 pub use smc::SlidingModeLaw;
+pub use smc_voltage_spin::SmcVoltageSpinLaw;
 pub use spin_rate::SpinRateLaw;
 
 use crate::config::{Actuation, LawConfig};

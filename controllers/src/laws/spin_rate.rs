@@ -39,6 +39,26 @@ fn hub_rate(estimate: &Estimate) -> Option<(DVec3, f64)> {
     (axis.is_finite() && rate.is_finite() && axis.length_squared() > 0.5).then_some((axis, rate))
 }
 
+/// Writes the hub torque k_c (Ω_des − Ω_hub) about the hub axis, saturated at the hub-torque
+/// limit, when the estimate carries the rigid hub's rate; `Some(saturated)` then, `None` (and
+/// no hub torque) otherwise.
+pub(crate) fn hub_torque(
+    cfg: &LawConfig,
+    estimate: &Estimate,
+    setpoint: &Setpoint,
+    out: &mut Command,
+) -> Option<bool> {
+    let (axis, rate) = hub_rate(estimate)?;
+    let mut torque = cfg.spin_rate.k_c * (setpoint.spin_rate_rad_s - rate);
+    let saturated = torque.abs() > cfg.limits.hub_torque_nm;
+    if saturated {
+        torque = cfg.limits.hub_torque_nm.copysign(torque);
+    }
+    out.hub_torque_nm = (axis * torque).to_array();
+    out.actuators |= actuators::HUB_TORQUE;
+    Some(saturated)
+}
+
 impl ControlLaw for SpinRateLaw {
     fn name(&self) -> &'static str {
         "spin-rate"
@@ -61,14 +81,8 @@ impl ControlLaw for SpinRateLaw {
             out.ru_force_n[i] = (self.geom.tangential(i) * magnitude).to_array();
         }
         out.actuators |= actuators::THRUST;
-        if let Some((axis, rate)) = hub_rate(estimate) {
-            let mut torque = self.cfg.spin_rate.k_c * (setpoint.spin_rate_rad_s - rate);
-            if torque.abs() > self.cfg.limits.hub_torque_nm {
-                torque = self.cfg.limits.hub_torque_nm.copysign(torque);
-                saturated = true;
-            }
-            out.hub_torque_nm = (axis * torque).to_array();
-            out.actuators |= actuators::HUB_TORQUE;
+        if let Some(hub_saturated) = hub_torque(&self.cfg, estimate, setpoint, out) {
+            saturated |= hub_saturated;
         }
         finish(saturated, &mut self.saturated_ticks, out);
     }

@@ -23,7 +23,7 @@ use std::path::PathBuf;
     esail-controller --prefix demo --law spin-rate --spin-rate-rad-s 0.0045\n  \
     esail-controller --prefix demo --law pd --law-config configs/laws/pd.toml --sail-angle-deg 10\n  \
     esail-controller --prefix demo --echo      # no-work relay (raw bus floor)\n\n\
-    Laws: open-loop, spin-rate, pd, smc. It waits for the run's plant (same --prefix) and\n\
+    Laws: open-loop, spin-rate, pd, smc, smc-voltage-spin. It waits for the run's plant (same --prefix) and\n\
     stops on Stop, SIGINT/SIGTERM, or when the plant has gone."
 )]
 struct Args {
