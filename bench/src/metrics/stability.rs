@@ -10,6 +10,8 @@ pub struct StabilityMetrics {
     states: u64,
     adjacent_dev_max_deg: f64,
     coplanarity_max_m: f64,
+    ru_plane_tilt_last_deg: Option<f64>,
+    ru_plane_tilt_max_deg: Option<f64>,
     coning_sum_deg: f64,
     coning_count: u64,
     coning_min_deg: Option<f64>,
@@ -45,6 +47,10 @@ impl StabilityMetrics {
         let n = t.n_main;
         self.adjacent_dev_max_deg = self.adjacent_dev_max_deg.max(t.adjacent_dev_max_deg);
         self.coplanarity_max_m = self.coplanarity_max_m.max(t.coplanarity_max_m);
+        if let Some(tilt) = t.ru_plane_tilt_deg {
+            self.ru_plane_tilt_max_deg = max_opt(self.ru_plane_tilt_max_deg, tilt);
+        }
+        self.ru_plane_tilt_last_deg = t.ru_plane_tilt_deg;
         for &c in &t.coning_deg[..n] {
             self.coning_sum_deg += c;
             self.coning_min_deg = min_opt(self.coning_min_deg, c);
@@ -96,6 +102,11 @@ impl StabilityMetrics {
                 some(self.adjacent_dev_max_deg),
             ),
             ("stability.coplanarity_max_m", some(self.coplanarity_max_m)),
+            ("stability.ru_plane_tilt_deg", self.ru_plane_tilt_last_deg),
+            (
+                "stability.ru_plane_tilt_max_deg",
+                self.ru_plane_tilt_max_deg,
+            ),
             (
                 "stability.coning_mean_deg",
                 (self.coning_count > 0).then(|| self.coning_sum_deg / self.coning_count as f64),

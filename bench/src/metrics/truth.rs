@@ -2,9 +2,10 @@
 //!
 //! The bench judges the estimator and the controller, so it does not use the estimator's code
 //! for the truth: these few lines of geometry are the bench's own, from the plant's true spin
-//! axis and remote-unit positions.
+//! axis and remote-unit positions (and the geometry crate's least-squares plane fit).
 
 use esail_bus::{MAX_MAIN_TETHERS, PlantState};
+use esail_geometry::shape::fit_plane;
 use glam::DVec3;
 
 /// The truth at one plant state.
@@ -29,6 +30,9 @@ pub struct Truth {
     /// Largest distance of a remote unit from the plane normal to the axis through their mean
     /// height, m.
     pub coplanarity_max_m: f64,
+    /// Tilt of the remote units' plane: the angle between the normal of the least-squares
+    /// plane through them and the spin axis, degrees (`None` when they fit no plane).
+    pub ru_plane_tilt_deg: Option<f64>,
 }
 
 /// Unit vector along the sail's true spin axis: the plant's `spin_axis_true`, or its internal
@@ -95,6 +99,12 @@ impl Truth {
             .iter()
             .map(|h| (h - mean_h).abs())
             .fold(0.0, f64::max);
+        let mut points = [DVec3::ZERO; MAX_MAIN_TETHERS];
+        for (p, r) in points.iter_mut().zip(&state.ru_pos_rel_hub_m[..n_main]) {
+            *p = DVec3::from_array(*r);
+        }
+        let ru_plane_tilt_deg =
+            fit_plane(&points[..n_main], axis).map(|plane| angle_between_deg(plane.normal, axis));
         Truth {
             spin_axis: axis,
             sail_angle_deg,
@@ -105,6 +115,7 @@ impl Truth {
             coning_deg,
             adjacent_dev_max_deg,
             coplanarity_max_m,
+            ru_plane_tilt_deg,
         }
     }
 }
@@ -177,6 +188,29 @@ mod tests {
         // Equal coning keeps the units in one plane, at nominal spacing.
         assert!(t.coplanarity_max_m < 1e-6);
         assert!(t.adjacent_dev_max_deg < 1e-9);
+    }
+
+    #[test]
+    fn the_remote_unit_plane_tilt_is_its_angle_to_the_spin_axis() {
+        // Equal coning: the units' plane stays normal to the axis.
+        let axis = DVec3::new(0.6, 0.8, 0.0);
+        let s = synthetic_state(12, 1e4, axis, 0.004, 0.5, DVec3::new(AU, 0.0, 0.0));
+        assert!(Truth::of(&s).ru_plane_tilt_deg.unwrap() < 1e-9);
+        // The units turned by 0.7° about an axis in their plane, the spin axis kept.
+        let in_plane = axis.any_orthonormal_vector();
+        let turn = glam::DQuat::from_axis_angle(in_plane, 0.7f64.to_radians());
+        let mut tilted = s;
+        for r in tilted.ru_pos_rel_hub_m[..12].iter_mut() {
+            *r = turn.mul_vec3(DVec3::from_array(*r)).to_array();
+        }
+        let tilt = Truth::of(&tilted).ru_plane_tilt_deg.unwrap();
+        assert!((tilt - 0.7).abs() < 1e-9, "{tilt}");
+        // Units on a line fit no plane.
+        let mut line = s;
+        for (i, r) in line.ru_pos_rel_hub_m[..12].iter_mut().enumerate() {
+            *r = (in_plane * (i as f64 * 100.0)).to_array();
+        }
+        assert_eq!(Truth::of(&line).ru_plane_tilt_deg, None);
     }
 
     #[test]

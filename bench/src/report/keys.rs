@@ -100,6 +100,8 @@ pub const SCALARS: &[&str] = &[
     // stability (from the plant's true state)
     "stability.adjacent_dev_max_deg",
     "stability.coplanarity_max_m",
+    "stability.ru_plane_tilt_deg",
+    "stability.ru_plane_tilt_max_deg",
     "stability.coning_mean_deg",
     "stability.coning_min_deg",
     "stability.coning_max_deg",
