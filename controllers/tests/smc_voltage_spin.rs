@@ -255,12 +255,18 @@ fn on_the_reduced_plant_the_spin_rate_holds_where_the_voltage_smc_alone_spins_up
         "Ω₀ {start:.6} rad/s; max |Ω − Ω₀| over 6 h: SMC alone {alone:.3e} (α {alpha_alone:.2}°), \
          combined {combined:.3e} (α {alpha_combined:.2}°)"
     );
-    assert!(alone > 0.04 * start, "the voltage SMC spins the sail up: {alone}");
+    assert!(
+        alone > 0.04 * start,
+        "the voltage SMC spins the sail up: {alone}"
+    );
     // k_t = 10: the axial by-product of the turn (I_z Ω tan α α̇) is met at an error of
     // I_z Ω̇ / (k_t Σ‖b⊥‖), about 1 % here.
     assert!(combined < 0.02 * start, "held within 2 %: {combined}");
     assert!(combined < alone / 5.0, "{combined} vs {alone}");
     // The thrust leaves the attitude to the voltages: the sail turns as with the SMC alone.
     assert!(alpha_alone > 33.0, "{alpha_alone}");
-    assert!((alpha_combined - alpha_alone).abs() < 0.5, "{alpha_combined}");
+    assert!(
+        (alpha_combined - alpha_alone).abs() < 0.5,
+        "{alpha_combined}"
+    );
 }
