@@ -1,9 +1,21 @@
-//! The reduced-order model of physics.md §5 as a plant: a rigid spinning disc on a circular
-//! orbit, stepped by the plant's RK4 integrator ([`crate::integrator`]; state: the Euler
-//! angles Φ of the spin plane as the one "node" position, their rates Φ̇ as its velocity),
-//! driven by the same inputs as the NPFEM plant and writing the same [`PlantState`], so that
-//! the estimator and the laws run on it unchanged. The dynamics are the sliding-mode law's
-//! own model ([`ReducedModel`]): one definition.
+//! The reduced-order model of physics.md §5 as a plant: a rigid spinning disc on its
+//! heliocentric orbit, stepped by the plant's RK4 integrator ([`crate::integrator`]; state:
+//! two "nodes", the Euler angles Φ of the spin plane with their rates Φ̇, and the hub's
+//! heliocentric position and velocity), driven by the same inputs as the NPFEM plant and
+//! writing the same [`PlantState`], so that the estimator and the laws run on it unchanged.
+//! The attitude dynamics are the sliding-mode law's own model ([`ReducedModel`]): one
+//! definition.
+//!
+//! The orbit starts circular (radius `initial.orbit-radius-au`, on +X_s moving towards +Y_s,
+//! as the trajectory designs of `esail-trajectory` depart) and moves under the Sun's point-mass
+//! gravity and the sail's thrust of the `simplified` voltage force divided by the sail's total
+//! mass (issue 14 part 2: the sail carries its orbit along a transfer). The orbital frame O
+//! follows the hub, so its rate ω_orb = h_z / ρ² (ρ the distance in the ecliptic) and that
+//! rate's change enter the attitude dynamics at each stage ([`orbit_rates`]). Out-of-ecliptic
+//! motion (thrust off the ecliptic from an attitude error) is integrated, but its effect on the
+//! frame's rate (the latitude rate, ~1e-6 of ω_orb along a transfer) is neglected. The orbit is
+//! plain f64: the rounding of each position increment is ≤ 1.5e-5 m at 1 au, so ≤ 70 m over
+//! 4.5e6 steps (517 days at 10 s), far below the km-scale distances the transfer reports.
 //!
 //! [`crate::Plant`] runs it for `model = "reduced"` ([`ReducedPlantConfig::from_sail`] is
 //! the translation of the sail file); [`ReducedPlant`] is also usable alone, with
@@ -13,6 +25,7 @@
 use crate::config::{ActuatorLimits, ForceModelKind, SailConfig, WindProfileKind};
 use crate::integrator::{Dynamics, NonFiniteNode, Rk4, Stage};
 use crate::math::{AU_M, DMat3, DVec3, MU_SUN_M3_S2};
+use crate::orbit::sun_gravity;
 use esail_bus::{Command, MAX_MAIN_TETHERS, PlantState, actuators};
 use esail_geometry::frames;
 use esail_geometry::voltage_force::{simplified_force_per_volt, torque_per_volt};
@@ -36,8 +49,12 @@ pub struct ReducedPlantConfig {
     /// Initial ψ, deg; absent = that of the (α, δ) convention R_z(δ) R_y(α) (90° for the
     /// default attitude). Default absent.
     pub initial_psi_deg: Option<f64>,
-    /// Orbit radius, m. Default 1 au.
+    /// Radius of the initial circular orbit, m. Default 1 au.
     pub orbit_radius_m: f64,
+    /// Total mass of the sail (hub, remote units, main and auxiliary tethers), kg: the thrust
+    /// accelerates the orbit by F / m. Default 1036.19, the sail file's defaults (1000 kg hub,
+    /// 12 × (1.5 kg + 10 km × 1.155e-5 kg/m + 1.4001 kg)).
+    pub total_mass_kg: f64,
     /// Integration step, s. Default 0.1.
     pub dt_s: f64,
 }
@@ -51,6 +68,7 @@ impl Default for ReducedPlantConfig {
             initial_clock_angle_deg: 90.0,
             initial_psi_deg: None,
             orbit_radius_m: AU_M,
+            total_mass_kg: 1000.0 + 12.0 * (1.5 + 10e3 * 1.155e-5 + 5176.0 * 2.705e-4),
             dt_s: 0.1,
         }
     }
@@ -118,6 +136,11 @@ impl ReducedPlantConfig {
         if cfg.initial.spin_phase_deg != 0.0 || cfg.initial.coning_deg != 0.0 {
             warnings.push(ReducedWarning::SpinPhaseAndConingIgnored);
         }
+        let total_mass_kg = cfg.masses.hub_kg
+            + model.n_main as f64
+                * (model.remote_unit_mass_kg
+                    + model.tether_length_m * model.tether_density_kg_m
+                    + model.aux_tether_mass_kg);
         let reduced = ReducedPlantConfig {
             model,
             limits: cfg.actuators.clone(),
@@ -125,6 +148,7 @@ impl ReducedPlantConfig {
             initial_clock_angle_deg: cfg.initial.clock_angle_deg,
             initial_psi_deg: None,
             orbit_radius_m: cfg.initial.orbit_radius_au * AU_M,
+            total_mass_kg,
             dt_s: cfg.integrator.dt_s,
         };
         (reduced, warnings)
@@ -152,14 +176,35 @@ pub struct ReducedPlant {
     disc: Disc,
     time_s: f64,
     steps: u64,
-    /// The Euler angles Φ = (φ, θ, ψ) of sp in O, rad: the integrator's one node position.
-    euler: Vec<DVec3>,
-    /// Their rates Φ̇, rad/s: the node's velocity.
-    rate: Vec<DVec3>,
+    /// The integrator's node positions: [`ATTITUDE`] the Euler angles Φ = (φ, θ, ψ) of sp in
+    /// O, rad; [`ORBIT`] the hub's heliocentric position, m.
+    pos: Vec<DVec3>,
+    /// Their rates: Φ̇, rad/s; the hub's heliocentric velocity, m/s.
+    vel: Vec<DVec3>,
     rk4: Rk4,
     commands_received: u64,
     commands_rejected: u64,
     values_clamped: u64,
+}
+
+/// The node of the integrator's state that holds the attitude (Φ, Φ̇).
+const ATTITUDE: usize = 0;
+/// The node that holds the orbit (heliocentric position and velocity of the hub).
+const ORBIT: usize = 1;
+
+/// The orbital frame's rate ω_orb about the ecliptic's north (ω_o/s = ω_orb k, k = −X_o) and
+/// its time derivative, rad/s and rad/s², for the hub at `pos_m` moving at `vel_m_s` under the
+/// non-gravitational acceleration `accel_m_s2` (gravity is radial and does not change h_z):
+/// ω_orb = h_z / ρ², dω_orb/dt = (r × a)_z / ρ² − 2 h_z (ρ · ρ̇) / ρ⁴, ρ the ecliptic projection.
+pub fn orbit_rates(pos_m: DVec3, vel_m_s: DVec3, accel_m_s2: DVec3) -> (f64, f64) {
+    let rho2 = pos_m.x * pos_m.x + pos_m.y * pos_m.y;
+    let h_z = pos_m.x * vel_m_s.y - pos_m.y * vel_m_s.x;
+    let torque_z = pos_m.x * accel_m_s2.y - pos_m.y * accel_m_s2.x;
+    let rho_rate = pos_m.x * vel_m_s.x + pos_m.y * vel_m_s.y;
+    (
+        h_z / rho2,
+        torque_z / rho2 - 2.0 * h_z * rho_rate / (rho2 * rho2),
+    )
 }
 
 /// The disc's constants and active inputs: what its dynamics read.
@@ -222,9 +267,16 @@ impl ReducedPlant {
                 euler.y.to_degrees(),
             );
         }
+        if !(cfg.total_mass_kg.is_finite() && cfg.total_mass_kg > 0.0) {
+            return bad("total-mass-kg", "a finite mass > 0 kg", cfg.total_mass_kg);
+        }
         let model = ReducedModel::new(&cfg.model, cfg.orbit_radius_m);
+        let (r, w) = (cfg.orbit_radius_m, model.orbital_rate_rad_s);
         Ok(ReducedPlant {
-            rate: vec![model.inertially_fixed_rate(euler)],
+            vel: vec![
+                model.inertially_fixed_rate(euler),
+                DVec3::new(0.0, r * w, 0.0),
+            ],
             disc: Disc {
                 model,
                 cfg: cfg.clone(),
@@ -236,8 +288,8 @@ impl ReducedPlant {
             },
             time_s: 0.0,
             steps: 0,
-            euler: vec![euler],
-            rk4: Rk4::new(1, 1),
+            pos: vec![euler, DVec3::new(r, 0.0, 0.0)],
+            rk4: Rk4::new(2, 2),
             commands_received: 0,
             commands_rejected: 0,
             values_clamped: 0,
@@ -254,11 +306,11 @@ impl ReducedPlant {
     }
     /// Euler angles (φ, θ, ψ) of sp in O, rad.
     pub fn euler(&self) -> DVec3 {
-        self.euler[0]
+        self.pos[ATTITUDE]
     }
     /// Their rates, rad/s.
     pub fn euler_rate(&self) -> DVec3 {
-        self.rate[0]
+        self.vel[ATTITUDE]
     }
     /// The model.
     pub fn model(&self) -> &ReducedModel {
@@ -266,7 +318,16 @@ impl ReducedPlant {
     }
     /// Sail and clock angles, rad.
     pub fn sail_clock(&self) -> (f64, f64) {
-        frames::sail_clock_from_euler(self.euler[0])
+        frames::sail_clock_from_euler(self.pos[ATTITUDE])
+    }
+
+    /// Places the hub at `pos_m` moving at `vel_m_s` (heliocentric, S axes), keeping the Euler
+    /// angles and rates (the attitude relative to the new orbital frame): for a start off the
+    /// initial circle and for tests of the orbit.
+    pub fn set_orbit(&mut self, pos_m: DVec3, vel_m_s: DVec3) {
+        self.pos[ORBIT] = pos_m;
+        self.vel[ORBIT] = vel_m_s;
+        self.disc.model.orbital_rate_rad_s = orbit_rates(pos_m, vel_m_s, DVec3::ZERO).0;
     }
 
     /// Sets a torque applied in addition to the command's, sp axes, N·m (for tests and
@@ -357,11 +418,13 @@ impl ReducedPlant {
     pub fn step(&mut self) -> Result<(), NonFiniteNode> {
         let dt = self.disc.cfg.dt_s;
         let mut dynamics = ReducedDynamics { disc: &self.disc };
-        let (euler, rate) = (&mut self.euler, &mut self.rate);
-        self.rk4
-            .step(&mut dynamics, euler, rate, (), self.time_s, dt)?;
+        let (pos, vel) = (&mut self.pos, &mut self.vel);
+        self.rk4.step(&mut dynamics, pos, vel, (), self.time_s, dt)?;
         self.steps += 1;
         self.time_s = self.steps as f64 * dt;
+        // The model the accessors and the state use: the orbital rate of the new orbit.
+        self.disc.model.orbital_rate_rad_s =
+            orbit_rates(self.pos[ORBIT], self.vel[ORBIT], DVec3::ZERO).0;
         Ok(())
     }
 
@@ -380,59 +443,53 @@ impl ReducedPlant {
         self.disc.cfg.model.solar_wind_speed_m_s
     }
 
-    /// Hub heliocentric position, m (circular orbit in the ecliptic, starting on +X_s).
+    /// Hub heliocentric position, m (the integrated orbit; it starts on +X_s).
     pub fn hub_position_helio_m(&self) -> DVec3 {
-        self.disc.hub_at(self.time_s).0
+        self.pos[ORBIT]
     }
 
     /// Hub heliocentric velocity, m/s.
     pub fn hub_velocity_helio_m_s(&self) -> DVec3 {
-        self.disc.hub_at(self.time_s).1
+        self.vel[ORBIT]
+    }
+
+    /// Total mass of the sail, kg (the thrust accelerates the orbit by F / m).
+    pub fn total_mass_kg(&self) -> f64 {
+        self.disc.cfg.total_mass_kg
     }
 
     /// Position and velocity of remote unit `i` (< N) relative to the hub: the rigid disc's
     /// lever b_i and ω × b_i, S axes, m and m/s.
     pub fn remote_unit_rel_hub(&self, i: usize) -> (DVec3, DVec3) {
         let t = self.time_s;
-        let c = self.disc.c_s_sp(t, self.euler[0]);
-        let w_s = c * self.disc.model.body_rate(self.euler[0], self.rate[0]);
+        let c = self.disc.c_s_sp(self.pos[ORBIT], self.pos[ATTITUDE]);
+        let w_s = c * self.disc.model.body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
         let b = self.disc.lever(&c, t, i);
         (b, w_s.cross(b))
     }
 
     /// Propulsive force of the `simplified` voltage model on the disc, N, S axes.
     pub fn thrust_n(&self) -> DVec3 {
-        let t = self.time_s;
-        let hub = self.disc.hub_at(t).0;
-        let c = self.disc.c_s_sp(t, self.euler[0]);
-        let sun = hub / hub.length();
-        let k = simplified_force_per_volt(&self.disc.cfg.model, hub.length());
-        let mut thrust = DVec3::ZERO;
-        for i in 0..self.n_main() {
-            let b = self.disc.lever(&c, t, i);
-            let l = b.length();
-            let e = b / l;
-            let drive = (self.disc.voltage_v[i] - self.disc.cfg.model.wind_potential_v).max(0.0);
-            thrust += (sun - e * sun.dot(e)) * (k * drive * l);
-        }
-        thrust
+        let hub = self.pos[ORBIT];
+        let c = self.disc.c_s_sp(hub, self.pos[ATTITUDE]);
+        self.disc.thrust_s(&c, self.time_s, hub)
     }
 
     /// Rotational kinetic energy ½ ωᵀ I ω, J.
     pub fn rotational_energy_j(&self) -> f64 {
-        let w = self.disc.model.body_rate(self.euler[0], self.rate[0]);
+        let w = self.disc.model.body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
         0.5 * w.dot(self.disc.model.inertia() * w)
     }
 
     /// The spin axis n (S axes).
     pub fn spin_axis_s(&self) -> DVec3 {
-        self.disc.c_s_sp(self.time_s, self.euler[0]).col(2)
+        self.disc.c_s_sp(self.pos[ORBIT], self.pos[ATTITUDE]).col(2)
     }
 
     /// Angular momentum about the centre of mass, S axes, N·m·s.
     pub fn angular_momentum_s(&self) -> DVec3 {
-        let w = self.disc.model.body_rate(self.euler[0], self.rate[0]);
-        self.disc.c_s_sp(self.time_s, self.euler[0]) * (self.disc.model.inertia() * w)
+        let w = self.disc.model.body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
+        self.disc.c_s_sp(self.pos[ORBIT], self.pos[ATTITUDE]) * (self.disc.model.inertia() * w)
     }
 
     /// Fills `state` (not its header): as [`Self::write_physical_state`], and the counters of
@@ -452,11 +509,9 @@ impl ReducedPlant {
     pub fn write_physical_state(&self, state: &mut PlantState) {
         let n = self.disc.cfg.model.n_main;
         let t = self.time_s;
-        let (hub, hub_v) = self.disc.hub_at(t);
-        let c = self.disc.c_s_sp(t, self.euler[0]);
-        let w_s = c * self.disc.model.body_rate(self.euler[0], self.rate[0]);
-        let sun = hub / hub.length();
-        let k = simplified_force_per_volt(&self.disc.cfg.model, hub.length());
+        let (hub, hub_v) = (self.pos[ORBIT], self.vel[ORBIT]);
+        let c = self.disc.c_s_sp(hub, self.pos[ATTITUDE]);
+        let w_s = c * self.disc.model.body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
         state.n_main = n as u32;
         state.n_nodes = n as u32 + 1;
         state.dt_s = self.disc.cfg.dt_s;
@@ -464,7 +519,6 @@ impl ReducedPlant {
         state.hub_vel_helio_m_s = hub_v.to_array();
         state.node_pos_rel_hub_m[0] = [0.0; 3];
         state.node_vel_rel_hub_m_s[0] = [0.0; 3];
-        let mut thrust = DVec3::ZERO;
         for i in 0..MAX_MAIN_TETHERS {
             let (b, v) = if i < n {
                 let b = self.disc.lever(&c, t, i);
@@ -477,11 +531,6 @@ impl ReducedPlant {
             if i < n {
                 state.node_pos_rel_hub_m[i + 1] = b.to_array();
                 state.node_vel_rel_hub_m_s[i + 1] = v.to_array();
-                let l = b.length();
-                let e = b / l;
-                let drive =
-                    (self.disc.voltage_v[i] - self.disc.cfg.model.wind_potential_v).max(0.0);
-                thrust += (sun - e * sun.dot(e)) * (k * drive * l);
             }
             state.tension_main_root_n[i] = 0.0;
             state.tension_aux_n[i] = 0.0;
@@ -505,9 +554,9 @@ impl ReducedPlant {
         state.disturbance_torque_nm = [0.0; 3];
         state.tether_torque_nm = [0.0; 3];
         state.gravity_gradient_torque_nm = [0.0; 3];
-        state.thrust_n = thrust.to_array();
+        state.thrust_n = self.disc.thrust_s(&c, t, hub).to_array();
         state.solar_wind_speed_m_s = self.disc.cfg.model.solar_wind_speed_m_s;
-        let w = self.disc.model.body_rate(self.euler[0], self.rate[0]);
+        let w = self.disc.model.body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
         let h = self.angular_momentum_s();
         state.spin_axis_true = h.normalize().to_array();
         state.energy_internal_j = 0.5 * w.dot(self.disc.model.inertia() * w);
@@ -517,19 +566,27 @@ impl ReducedPlant {
 }
 
 impl Disc {
-    /// Hub position (heliocentric, m) and velocity (m/s) at time `t`: circular orbit in the
-    /// ecliptic, starting on +X_s.
-    fn hub_at(&self, t: f64) -> (DVec3, DVec3) {
-        let r = self.cfg.orbit_radius_m;
-        let w = self.model.orbital_rate_rad_s;
-        let (s, c) = (w * t).sin_cos();
-        (DVec3::new(c, s, 0.0) * r, DVec3::new(-s, c, 0.0) * (r * w))
+    /// C_s←sp with the hub at `hub_m` (heliocentric) and attitude `euler`.
+    fn c_s_sp(&self, hub_m: DVec3, euler: DVec3) -> DMat3 {
+        let c_s_o = frames::orbital_frame(hub_m).expect("a hub off the ecliptic's pole axis");
+        c_s_o * frames::dcm_from_euler(euler)
     }
 
-    /// C_s←sp at time `t` and attitude `euler`.
-    fn c_s_sp(&self, t: f64, euler: DVec3) -> DMat3 {
-        let c_s_o = frames::orbital_frame(self.hub_at(t).0).expect("ecliptic orbit");
-        c_s_o * frames::dcm_from_euler(euler)
+    /// Propulsive force of the `simplified` voltage model on the disc at time `t` (the spin
+    /// phase), attitude `c_s_sp` and hub position `hub_m`, N, S axes.
+    fn thrust_s(&self, c_s_sp: &DMat3, t: f64, hub_m: DVec3) -> DVec3 {
+        let r = hub_m.length();
+        let sun = hub_m / r;
+        let k = simplified_force_per_volt(&self.cfg.model, r);
+        let mut thrust = DVec3::ZERO;
+        for i in 0..self.cfg.model.n_main {
+            let b = self.lever(c_s_sp, t, i);
+            let l = b.length();
+            let e = b / l;
+            let drive = (self.voltage_v[i] - self.cfg.model.wind_potential_v).max(0.0);
+            thrust += (sun - e * sun.dot(e)) * (k * drive * l);
+        }
+        thrust
     }
 
     /// Hub → remote unit i at time `t`, S axes, m.
@@ -539,10 +596,11 @@ impl Disc {
         *c_s_sp * DVec3::new(a.cos(), a.sin(), 0.0) * self.cfg.model.tether_length_m
     }
 
-    /// Total torque in sp axes at time `t` and attitude `euler`.
-    fn torque_sp(&self, t: f64, euler: DVec3) -> DVec3 {
-        let c = self.c_s_sp(t, euler);
-        let sun = self.hub_at(t).0;
+    /// Total torque in sp axes at time `t` (the spin phase), attitude `euler` and hub
+    /// position `hub_m`.
+    fn torque_sp(&self, t: f64, euler: DVec3, hub_m: DVec3) -> DVec3 {
+        let c = self.c_s_sp(hub_m, euler);
+        let sun = hub_m;
         let r = sun.length();
         let k = simplified_force_per_volt(&self.cfg.model, r);
         let mut torque_s = self.hub_torque_nm;
@@ -556,8 +614,10 @@ impl Disc {
     }
 }
 
-/// The reduced plant during one step, as the integrator sees it: one node whose position is
-/// Φ and velocity Φ̇; the acceleration is Φ̈ = F(Φ, Φ̇) + G(Φ) τ at the stage time.
+/// The reduced plant during one step, as the integrator sees it: the attitude node (Φ, Φ̇)
+/// with Φ̈ = F(Φ, Φ̇) + G(Φ) τ at the stage's orbital rate, plus the frame's angular
+/// acceleration term −E⁻¹ Cᵀ dω_o/s/dt (F assumes a constant ω_orb); the orbit node with
+/// gravity plus thrust / mass.
 struct ReducedDynamics<'a> {
     disc: &'a Disc,
 }
@@ -573,11 +633,21 @@ impl Dynamics for ReducedDynamics<'_> {
         _: (),
         acc: &mut [DVec3],
     ) {
-        let (e, r) = (pos[0], vel[0]);
-        acc[0] = self
-            .disc
-            .model
-            .euler_accel(e, r, self.disc.torque_sp(stage.time_s, e));
+        let disc = self.disc;
+        let (e, r) = (pos[ATTITUDE], vel[ATTITUDE]);
+        let (hub, hub_v) = (pos[ORBIT], vel[ORBIT]);
+        let c = disc.c_s_sp(hub, e);
+        let thrust_accel = disc.thrust_s(&c, stage.time_s, hub) / disc.cfg.total_mass_kg;
+        acc[ORBIT] = sun_gravity(hub) + thrust_accel;
+        let (rate, rate_dot) = orbit_rates(hub, hub_v, thrust_accel);
+        let model = ReducedModel {
+            orbital_rate_rad_s: rate,
+            ..disc.model
+        };
+        let frame_term = ReducedModel::rate_matrix(e).inverse()
+            * (frames::dcm_from_euler(e).transpose() * DVec3::new(rate_dot, 0.0, 0.0));
+        acc[ATTITUDE] =
+            model.euler_accel(e, r, disc.torque_sp(stage.time_s, e, hub)) + frame_term;
     }
 
     fn after_step(&mut self, _: &mut [DVec3], _: &mut [DVec3], _: ()) {}

@@ -9,7 +9,7 @@ use crate::guidance::Guidance;
 use crate::thrust::{ThrustModel, in_plane_spin_axis};
 use esail_geometry::constants::{AU_M, MU_SUN_M3_S2};
 use esail_geometry::math::DVec3;
-use ode_solvers::{Dop853, OutputType, System, Vector4};
+use ode_solvers::{Dop853, OutputType, System, Vector4, Vector6};
 use serde::Serialize;
 
 /// Relative tolerance of the check's integrator.
@@ -143,4 +143,78 @@ pub fn fly_open_loop(
         passed: radius_error_au.abs() <= RADIUS_LIMIT_AU
             && velocity_error_m_s <= VELOCITY_LIMIT_M_S,
     })
+}
+
+/// The sail flown with its spin axis fixed in inertial space: the Sun's gravity plus the
+/// thrust law at `spin_axis`, from `position_m`, `velocity_m_s` (heliocentric, S axes) for
+/// `duration_s`, by the same Dormand–Prince 8(5,3) and tolerances as [`fly_open_loop`], in 3D.
+/// Returns the final position, m, and velocity, m/s. The reference the plant's integrated
+/// orbit is checked against (esail-plant's tests).
+pub fn fly_fixed_axis(
+    thrust: ThrustModel,
+    spin_axis: DVec3,
+    position_m: DVec3,
+    velocity_m_s: DVec3,
+    duration_s: f64,
+) -> Result<(DVec3, DVec3), CheckError> {
+    struct FixedAxis {
+        thrust: ThrustModel,
+        axis: DVec3,
+    }
+    impl System<f64, Vector6<f64>> for FixedAxis {
+        fn system(&self, _: f64, y: &Vector6<f64>, dy: &mut Vector6<f64>) {
+            let position = DVec3::new(y[0], y[1], y[2]);
+            let r = position.length();
+            let a = self.thrust.acceleration_m_s2(position, self.axis, true)
+                - position * (MU_SUN_M3_S2 / (r * r * r));
+            dy[0] = y[3];
+            dy[1] = y[4];
+            dy[2] = y[5];
+            dy[3] = a.x;
+            dy[4] = a.y;
+            dy[5] = a.z;
+        }
+    }
+    let y0 = Vector6::new(
+        position_m.x,
+        position_m.y,
+        position_m.z,
+        velocity_m_s.x,
+        velocity_m_s.y,
+        velocity_m_s.z,
+    );
+    let system = FixedAxis {
+        thrust,
+        axis: spin_axis,
+    };
+    let error = |message: String| CheckError { arc: 0, message };
+    // The settings of `fly_open_loop` (see there).
+    let mut solver = Dop853::from_param(
+        system,
+        0.0,
+        duration_s,
+        duration_s,
+        y0,
+        RELATIVE_TOLERANCE,
+        ABSOLUTE_TOLERANCE,
+        0.9,
+        0.0,
+        0.333,
+        6.0,
+        duration_s,
+        0.0,
+        10_000_000,
+        u32::MAX,
+        OutputType::Sparse,
+    );
+    solver.integrate().map_err(|e| error(e.to_string()))?;
+    match (solver.x_out().last(), solver.y_out().last()) {
+        (Some(&t), Some(y)) if t == duration_s => Ok((
+            DVec3::new(y[0], y[1], y[2]),
+            DVec3::new(y[3], y[4], y[5]),
+        )),
+        _ => Err(error(format!(
+            "the integration did not reach {duration_s} s"
+        ))),
+    }
 }
