@@ -199,6 +199,12 @@ pub struct LawConfig {
     pub smc: SmcGains,
     /// Open-loop schedule; empty = command nothing. Default empty.
     pub open_loop: Vec<OpenLoopSegment>,
+    /// A designed trajectory (the CSV of `esail-bench traj design`) whose α(t), δ(t), τ(t)
+    /// the attitude law follows in place of the setpoint's angles, with the tether voltages
+    /// set to 0 on its coast arcs ([`crate::guidance`]). A relative path is relative to the
+    /// law-config file's folder (the bench writes it absolute from the scenario's
+    /// `trajectory`). The process reads the file; the law gets the parsed table. Default none.
+    pub guidance_file: Option<std::path::PathBuf>,
 }
 
 impl Default for LawConfig {
@@ -212,6 +218,7 @@ impl Default for LawConfig {
             pd: PdGains::default(),
             smc: SmcGains::default(),
             open_loop: Vec::new(),
+            guidance_file: None,
         }
     }
 }

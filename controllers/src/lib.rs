@@ -24,6 +24,7 @@
 
 pub mod config;
 pub mod geometry;
+pub mod guidance;
 mod laws;
 pub mod mapping;
 pub mod math;

@@ -386,7 +386,7 @@ impl Default for ActuatorLimits {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
 pub struct IntegratorConfig {
-    /// Fixed RK4 step, s; default 0.01, in (0, 1].
+    /// Fixed RK4 step, s; default 0.01, in [1e-6, 1] (up to 60 with `model = "reduced"`).
     pub dt_s: f64,
     /// The reference orbit is re-centred on the hub at a step boundary once the hub is this
     /// far from it, m; default 1000, > 0 (physics.md "Numerical precision").

@@ -1,8 +1,11 @@
 //! The guidance table: a designed trajectory read back from its CSV text (the format of
 //! [`crate::design::Design::to_csv`]), split into arcs of constant τ and interpolated in time.
-//! The open-loop check flies it; a controller can follow its α(t), δ(t), τ(t).
+//! The open-loop check flies it; a controller follows its α(t), δ(t), τ(t) (esail-controllers'
+//! `LawResponder::with_guidance`) and the bench measures the sail's distance from its position
+//! at the same time ([`Guidance::state_at`]).
 
 use crate::design::{CSV_HEADER, Sample};
+use esail_geometry::math::DVec3;
 
 /// A bad guidance file: the line and what is wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -192,5 +195,49 @@ impl Guidance {
     pub fn command(&self, t_s: f64) -> Command {
         let arc = self.arcs.iter().rposition(|a| a[0].t_s <= t_s).unwrap_or(0);
         self.command_on_arc(arc, t_s)
+    }
+
+    /// Position (heliocentric, m) and velocity (m/s) of the designed trajectory at `t_s`
+    /// (clamped to the table's span): cubic Hermite interpolation between the two samples
+    /// around `t_s` from their positions and velocities (the orbit is smooth between samples;
+    /// a switch of τ sits on a sample). Error on the shipped 2000-row tables: below 1 m.
+    pub fn state_at(&self, t_s: f64) -> (DVec3, DVec3) {
+        let t = t_s.clamp(self.first().t_s, self.end_s());
+        // Arcs are contiguous: each starts at the time the previous one ends.
+        let arc = self.arcs.iter().rposition(|a| a[0].t_s <= t).unwrap_or(0);
+        let samples = &self.arcs[arc];
+        if samples.len() < 2 {
+            let s = &samples[0];
+            return (
+                DVec3::from_array(s.position_m),
+                DVec3::from_array(s.velocity_m_s),
+            );
+        }
+        let k = samples
+            .partition_point(|s| s.t_s <= t)
+            .clamp(1, samples.len() - 1);
+        let (a, b) = (&samples[k - 1], &samples[k]);
+        let h = b.t_s - a.t_s;
+        let (p0, v0) = (
+            DVec3::from_array(a.position_m),
+            DVec3::from_array(a.velocity_m_s),
+        );
+        let (p1, v1) = (
+            DVec3::from_array(b.position_m),
+            DVec3::from_array(b.velocity_m_s),
+        );
+        if h <= 0.0 {
+            return (p1, v1);
+        }
+        let s = (t - a.t_s) / h;
+        let (s2, s3) = (s * s, s * s * s);
+        let position = p0 * (2.0 * s3 - 3.0 * s2 + 1.0)
+            + v0 * (h * (s3 - 2.0 * s2 + s))
+            + p1 * (3.0 * s2 - 2.0 * s3)
+            + v1 * (h * (s3 - s2));
+        let velocity = (p0 - p1) * ((6.0 * s2 - 6.0 * s) / h)
+            + v0 * (3.0 * s2 - 4.0 * s + 1.0)
+            + v1 * (3.0 * s2 - 2.0 * s);
+        (position, velocity)
     }
 }

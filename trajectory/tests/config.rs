@@ -191,3 +191,49 @@ fn guidance_interpolates_alpha_and_switches_tau() {
     assert!(!c.on && (c.signed_alpha_rad.to_degrees() - 1.5).abs() < 1e-12);
     assert!(!g.command(50.0).on && g.command_on_arc(0, 50.0).on);
 }
+
+#[test]
+fn the_designed_state_is_interpolated_to_below_a_metre() {
+    use esail_geometry::constants::{AU_M, MU_SUN_M3_S2};
+    // The circle of 1 au sampled as the shipped tables are (2000 rows over ~517 days:
+    // 22 300 s apart), with a switch row repeated in the middle.
+    let header = esail_trajectory::design::CSV_HEADER;
+    let w = (MU_SUN_M3_S2 / AU_M.powi(3)).sqrt();
+    let v = AU_M * w;
+    let row = |t: f64, tau: u8| {
+        let (s, c) = (w * t).sin_cos();
+        format!(
+            "{t},{},{},{},0,{},{},0,1,30,90,{tau}",
+            t / 86400.0,
+            AU_M * c,
+            AU_M * s,
+            -v * s,
+            v * c
+        )
+    };
+    let step = 22_300.0;
+    let mut text = String::from(header);
+    for k in 0..=200 {
+        text += &format!("\n{}", row(k as f64 * step, 1));
+        if k == 100 {
+            text += &format!("\n{}", row(k as f64 * step, 0));
+        }
+    }
+    let g = Guidance::from_csv(&text).unwrap();
+    let mut worst: (f64, f64) = (0.0, 0.0);
+    for j in 0..2000 {
+        let t = j as f64 * 0.1 * step + 0.37 * step;
+        let (p, vel) = g.state_at(t);
+        let (s, c) = (w * t).sin_cos();
+        let exact_p = glam::DVec3::new(c, s, 0.0) * AU_M;
+        let exact_v = glam::DVec3::new(-s, c, 0.0) * v;
+        worst.0 = worst.0.max((p - exact_p).length());
+        worst.1 = worst.1.max((vel - exact_v).length());
+    }
+    assert!(worst.0 < 1.0, "position error {} m", worst.0);
+    assert!(worst.1 < 1e-4, "velocity error {} m/s", worst.1);
+    // At a sample: the sample itself; beyond the end: the last one.
+    let (p, _) = g.state_at(50.0 * step);
+    assert!((p.x - AU_M * (w * 50.0 * step).cos()).abs() < 1e-3);
+    assert_eq!(g.state_at(1e12).0, g.state_at(200.0 * step).0);
+}

@@ -21,6 +21,7 @@ pub mod histogram;
 pub mod hub;
 pub mod stability;
 pub mod timing;
+pub mod trajectory;
 pub mod truth;
 
 use crate::scenario::SetpointDeg;
@@ -48,6 +49,8 @@ pub struct MetricsParams {
     /// The timing-fault windows of the run, as sent to the processes (their effects are
     /// counted by replaying them: [`faults::FaultMetrics`]).
     pub faults: Vec<esail_bus::BenchControl>,
+    /// The designed transfer of the scenario's `trajectory`, if any (the `trajectory.*` keys).
+    pub trajectory: Option<std::sync::Arc<esail_trajectory::guidance::Guidance>>,
 }
 
 impl MetricsParams {
@@ -71,6 +74,7 @@ impl MetricsParams {
             tick_period_wall_ns: None,
             has_aux: true,
             faults: Vec::new(),
+            trajectory: None,
         }
     }
 }
@@ -107,6 +111,7 @@ pub struct Metrics {
     stability: StabilityMetrics,
     control: ControlMetrics,
     hub: HubMetrics,
+    trajectory: Option<trajectory::TrajectoryMetrics>,
     counters_before: PlantCounters,
     counters_last: Option<PlantCounters>,
     ticks: u64,
@@ -131,6 +136,10 @@ pub struct Metrics {
 impl Metrics {
     /// Empty metrics over `window_s` (`None`: the whole run).
     pub fn new(params: MetricsParams, window_s: Option<[f64; 2]>) -> Self {
+        let trajectory = params
+            .trajectory
+            .clone()
+            .map(trajectory::TrajectoryMetrics::new);
         Metrics {
             timing: TimingMetrics::new(params.tick_period_wall_ns),
             faults: faults::FaultMetrics::new(&params.faults, params.tick_period_wall_ns.is_none()),
@@ -139,6 +148,7 @@ impl Metrics {
             stability: StabilityMetrics::default(),
             control: ControlMetrics::default(),
             hub: HubMetrics::default(),
+            trajectory,
             counters_before: PlantCounters::default(),
             counters_last: None,
             ticks: 0,
@@ -186,6 +196,9 @@ impl Metrics {
         self.stability.on_state(s, &truth, self.params.has_aux);
         self.control.on_state(&self.params.control, s, &truth);
         self.hub.on_state(&self.params.control, s);
+        if let Some(t) = &mut self.trajectory {
+            t.on_state(s, &truth);
+        }
         self.counters_last = Some(s.counters);
         self.ticks += 1;
         self.watchdog_ticks += u64::from(s.watchdog_active != 0);
@@ -266,6 +279,15 @@ impl Metrics {
         self.timing.on_command(c);
         self.faults.on_command(c);
         self.control.on_command(&self.params.control, c);
+        if let Some(t) = &mut self.trajectory {
+            let p = &self.params.control;
+            t.on_command(c, p.voltage_limit_v, p.saturation_margin_v);
+        }
+    }
+
+    /// The tracking of the scenario's designed transfer, if it has one.
+    pub fn trajectory(&self) -> Option<&trajectory::TrajectoryMetrics> {
+        self.trajectory.as_ref()
     }
 
     /// Every key these metrics determine (the `run.*`, `record.*`, floor and ratio keys are
@@ -378,6 +400,11 @@ impl Metrics {
         }
         for (k, x) in self.hub.values() {
             put(k, x);
+        }
+        if let Some(t) = &self.trajectory {
+            for (k, x) in t.values(self.params.control.control_period_s) {
+                put(k, x);
+            }
         }
         v
     }

@@ -17,6 +17,7 @@ pub mod deployment;
 pub mod diff;
 mod history;
 pub mod sweep;
+pub mod tracking;
 pub mod trajectory;
 
 pub use history::{Envelope, History, HistoryPoint, TetherSignal, TetherWindow, Zoom};

@@ -12,6 +12,7 @@ impl Scenario {
     pub fn check(&self) -> Result<SailFacts, ScenarioError> {
         let facts = load_sail_facts(&self.sail, &self.file)?;
         self.validate(&facts)?;
+        self.guidance()?;
         if self.controller.command.is_none() {
             self.check_law()?;
         } else {
@@ -105,6 +106,15 @@ impl Scenario {
             }
             None => esail_controllers::LawConfig::default(),
         };
+        if cfg.guidance_file.is_some() && self.trajectory.is_some() {
+            return Err(ScenarioError::invalid(
+                &self.file,
+                "controller.law-config.guidance-file",
+                "no guidance-file when the scenario has `trajectory` (the bench hands that file \
+                 to the controller)",
+                "both",
+            ));
+        }
         esail_controllers::law_by_name(&self.controller.law, &cfg)
             .map(drop)
             .map_err(|source| ScenarioError::Law {

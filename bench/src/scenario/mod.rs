@@ -78,6 +78,7 @@ struct ScenarioFile {
     #[serde(default)]
     metrics: MetricsSettings,
     chaos: Option<ChaosSettings>,
+    trajectory: Option<PathBuf>,
     #[serde(default)]
     event: Vec<toml::Value>,
     #[serde(default)]
@@ -134,6 +135,10 @@ pub struct Scenario {
     pub metrics: MetricsSettings,
     /// `[chaos]`, if any (its schedule is already in `events`).
     pub chaos: Option<ChaosSettings>,
+    /// `trajectory`: a designed transfer (the CSV of `esail-bench traj design`), resolved
+    /// against the scenario's folder; the controller follows it and the report measures the
+    /// sail against it (docs/trajectory.md). Default none.
+    pub trajectory: Option<PathBuf>,
     /// `[[event]]` and the `[chaos]` schedule, sorted by time (stable: events at the same
     /// time keep their order).
     pub events: Vec<TimedEvent>,
@@ -214,6 +219,7 @@ impl Scenario {
             record: raw.record,
             metrics: raw.metrics,
             chaos: raw.chaos,
+            trajectory: raw.trajectory.map(|rel| dir.join(rel)),
             events,
             assertions,
         })
@@ -251,6 +257,30 @@ impl Scenario {
         let ratio = plant_rate_hz / self.control_hz;
         let rounded = ratio.round();
         ((ratio - rounded).abs() < 1e-9 && rounded >= 1.0).then_some(rounded as u32)
+    }
+
+    /// The designed transfer of `trajectory`, read and parsed (`None` without the key); a
+    /// missing or bad file is an error of the key that names the file and its line.
+    pub fn guidance(&self) -> Result<Option<esail_trajectory::guidance::Guidance>, ScenarioError> {
+        let Some(path) = &self.trajectory else {
+            return Ok(None);
+        };
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::ReadReferenced {
+            file: self.file.clone(),
+            key: "trajectory",
+            referenced: path.clone(),
+            source,
+        })?;
+        esail_trajectory::guidance::Guidance::from_csv(&text)
+            .map(Some)
+            .map_err(|e| {
+                ScenarioError::invalid(
+                    &self.file,
+                    "trajectory",
+                    "a trajectory CSV of `esail-bench traj design`",
+                    format!("{}: {e}", path.display()),
+                )
+            })
     }
 
     /// The law configuration as TOML text (`None`: the law's defaults) and the file its

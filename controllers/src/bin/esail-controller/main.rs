@@ -10,7 +10,9 @@ use esail_bus::connect::{Bus, Join, Role};
 use esail_bus::exit::BadInputExt;
 use esail_bus::runtime::install_termination_handler;
 use esail_bus::serve::{AnswerOnly, ControllerStage, Echo, serve_answering};
+use esail_controllers::guidance::GuidedSetpoint;
 use esail_controllers::{ControlLaw, LawConfig, LawResponder, Setpoint, law_by_name};
+use esail_trajectory::guidance::Guidance;
 use iceoryx2::prelude::{LogLevel, set_log_level_from_env_or};
 use std::path::PathBuf;
 
@@ -24,7 +26,10 @@ use std::path::PathBuf;
     esail-controller --prefix demo --law pd --law-config configs/laws/pd.toml --sail-angle-deg 10\n  \
     esail-controller --prefix demo --echo      # no-work relay (raw bus floor)\n\n\
     Laws: open-loop, spin-rate, pd, smc. It waits for the run's plant (same --prefix) and\n\
-    stops on Stop, SIGINT/SIGTERM, or when the plant has gone."
+    stops on Stop, SIGINT/SIGTERM, or when the plant has gone. A law config with\n\
+    guidance-file = \"trajectory.csv\" (relative to the config's folder) makes the law follow\n\
+    that designed transfer (docs/trajectory.md): its angles in place of the setpoint's, and\n\
+    0 V on every tether on its coast arcs."
 )]
 struct Args {
     /// Run prefix (services under esail/PREFIX/).
@@ -81,19 +86,38 @@ fn setpoint_from(args: &Args) -> Setpoint {
     setpoint
 }
 
-fn law_from(args: &Args) -> anyhow::Result<Option<Box<dyn ControlLaw>>> {
+/// The law and, when its config names one, the guidance table it follows.
+type LawAndGuidance = (Box<dyn ControlLaw>, Option<GuidedSetpoint>);
+
+fn law_from(args: &Args) -> anyhow::Result<Option<LawAndGuidance>> {
     if args.echo {
         return Ok(None);
     }
-    let config = match &args.law_config {
+    let (config, folder) = match &args.law_config {
         Some(path) => {
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("reading law config {}", path.display()))?;
-            LawConfig::from_toml_str(&text, &path.display().to_string())?
+            let folder = path.parent().map(PathBuf::from).unwrap_or_default();
+            (
+                LawConfig::from_toml_str(&text, &path.display().to_string())?,
+                folder,
+            )
         }
-        None => LawConfig::default(),
+        None => (LawConfig::default(), PathBuf::new()),
     };
-    Ok(Some(law_by_name(&args.law, &config)?))
+    let guidance = match &config.guidance_file {
+        None => None,
+        Some(file) => {
+            let path = folder.join(file);
+            let text = std::fs::read_to_string(&path).with_context(|| {
+                format!("reading guidance-file {} (law config)", path.display())
+            })?;
+            let table = Guidance::from_csv(&text)
+                .with_context(|| format!("guidance-file {}", path.display()))?;
+            Some(GuidedSetpoint::new(table))
+        }
+    };
+    Ok(Some((law_by_name(&args.law, &config)?, guidance)))
 }
 
 fn run(args: Args) -> anyhow::Result<()> {
@@ -105,12 +129,14 @@ fn run(args: Args) -> anyhow::Result<()> {
     let only = AnswerOnly::read_list(args.answer_only.as_deref()).map_err(anyhow::Error::msg)?;
     let bus = Bus::open(&args.prefix, Role::Controller, Join::existing())?;
     let outcome = match law {
-        Some(law) => serve_answering(
-            &bus,
-            ControllerStage,
-            LawResponder::new(law, setpoint),
-            only,
-        ),
+        Some((law, guidance)) => {
+            let responder = LawResponder::new(law, setpoint);
+            let responder = match guidance {
+                Some(g) => responder.with_guidance(g),
+                None => responder,
+            };
+            serve_answering(&bus, ControllerStage, responder, only)
+        }
         None => serve_answering(&bus, ControllerStage, Echo, only),
     }?;
     eprintln!(

@@ -100,6 +100,20 @@ fn materialize(s: &Scenario, out: &Path) -> anyhow::Result<(PathBuf, Option<Path
         }
     };
     let law = match &s.controller.law_config {
+        // The controller follows the scenario's trajectory: its law config names the file
+        // (absolute, so that it does not depend on where the config is written).
+        _ if s.trajectory.is_some() && s.controller.command.is_none() => {
+            let text = s.law_config_text()?.map(|(text, _)| text).unwrap_or_default();
+            let mut table: toml::Table = toml::from_str(&text).context("law config")?;
+            let trajectory = std::path::absolute(s.trajectory.as_ref().expect("checked"))?;
+            table.insert(
+                "guidance-file".into(),
+                toml::Value::String(trajectory.display().to_string()),
+            );
+            let p = out.join("law.toml");
+            esail_bench::files::write_atomic(&p, toml::to_string(&table)?)?;
+            Some(p)
+        }
         None => None,
         Some(toml::Value::String(rel)) => Some(s.file.parent().unwrap_or(Path::new(".")).join(rel)),
         Some(_) => {
@@ -293,6 +307,7 @@ pub fn drive(
             .then(|| (control_period_s / scenario.rtf * 1e9) as u64),
         has_aux: facts.has_aux,
         faults: fault_messages(scenario),
+        trajectory: scenario.guidance()?.map(std::sync::Arc::new),
     };
     let mut metrics = vec![Metrics::new(params.clone(), None)];
     metrics.extend(

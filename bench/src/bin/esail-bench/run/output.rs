@@ -143,7 +143,13 @@ pub fn finish(f: Finish<'_>) -> anyhow::Result<i32> {
         &session.metrics[0].timing,
         floor_timing,
         floor_timer,
-    ) {
+    )
+    .and_then(|mut plots| {
+        if let Some(t) = session.metrics[0].trajectory() {
+            plots.extend(esail_bench::plots::tracking::render(t.track())?);
+        }
+        Ok(plots)
+    }) {
         Ok(plots) => plots,
         Err(e) => {
             eprintln!("esail-bench: warning: {e}");
