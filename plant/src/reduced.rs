@@ -419,7 +419,8 @@ impl ReducedPlant {
         let dt = self.disc.cfg.dt_s;
         let mut dynamics = ReducedDynamics { disc: &self.disc };
         let (pos, vel) = (&mut self.pos, &mut self.vel);
-        self.rk4.step(&mut dynamics, pos, vel, (), self.time_s, dt)?;
+        self.rk4
+            .step(&mut dynamics, pos, vel, (), self.time_s, dt)?;
         self.steps += 1;
         self.time_s = self.steps as f64 * dt;
         // The model the accessors and the state use: the orbital rate of the new orbit.
@@ -463,7 +464,10 @@ impl ReducedPlant {
     pub fn remote_unit_rel_hub(&self, i: usize) -> (DVec3, DVec3) {
         let t = self.time_s;
         let c = self.disc.c_s_sp(self.pos[ORBIT], self.pos[ATTITUDE]);
-        let w_s = c * self.disc.model.body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
+        let w_s = c * self
+            .disc
+            .model
+            .body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
         let b = self.disc.lever(&c, t, i);
         (b, w_s.cross(b))
     }
@@ -477,7 +481,10 @@ impl ReducedPlant {
 
     /// Rotational kinetic energy ½ ωᵀ I ω, J.
     pub fn rotational_energy_j(&self) -> f64 {
-        let w = self.disc.model.body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
+        let w = self
+            .disc
+            .model
+            .body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
         0.5 * w.dot(self.disc.model.inertia() * w)
     }
 
@@ -488,7 +495,10 @@ impl ReducedPlant {
 
     /// Angular momentum about the centre of mass, S axes, N·m·s.
     pub fn angular_momentum_s(&self) -> DVec3 {
-        let w = self.disc.model.body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
+        let w = self
+            .disc
+            .model
+            .body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
         self.disc.c_s_sp(self.pos[ORBIT], self.pos[ATTITUDE]) * (self.disc.model.inertia() * w)
     }
 
@@ -511,7 +521,10 @@ impl ReducedPlant {
         let t = self.time_s;
         let (hub, hub_v) = (self.pos[ORBIT], self.vel[ORBIT]);
         let c = self.disc.c_s_sp(hub, self.pos[ATTITUDE]);
-        let w_s = c * self.disc.model.body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
+        let w_s = c * self
+            .disc
+            .model
+            .body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
         state.n_main = n as u32;
         state.n_nodes = n as u32 + 1;
         state.dt_s = self.disc.cfg.dt_s;
@@ -556,7 +569,10 @@ impl ReducedPlant {
         state.gravity_gradient_torque_nm = [0.0; 3];
         state.thrust_n = self.disc.thrust_s(&c, t, hub).to_array();
         state.solar_wind_speed_m_s = self.disc.cfg.model.solar_wind_speed_m_s;
-        let w = self.disc.model.body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
+        let w = self
+            .disc
+            .model
+            .body_rate(self.pos[ATTITUDE], self.vel[ATTITUDE]);
         let h = self.angular_momentum_s();
         state.spin_axis_true = h.normalize().to_array();
         state.energy_internal_j = 0.5 * w.dot(self.disc.model.inertia() * w);
@@ -646,8 +662,7 @@ impl Dynamics for ReducedDynamics<'_> {
         };
         let frame_term = ReducedModel::rate_matrix(e).inverse()
             * (frames::dcm_from_euler(e).transpose() * DVec3::new(rate_dot, 0.0, 0.0));
-        acc[ATTITUDE] =
-            model.euler_accel(e, r, disc.torque_sp(stage.time_s, e, hub)) + frame_term;
+        acc[ATTITUDE] = model.euler_accel(e, r, disc.torque_sp(stage.time_s, e, hub)) + frame_term;
     }
 
     fn after_step(&mut self, _: &mut [DVec3], _: &mut [DVec3], _: ()) {}

@@ -15,7 +15,10 @@ const DAY_S: f64 = 86_400.0;
 
 fn energy_and_momentum(plant: &ReducedPlant) -> (f64, DVec3) {
     let (r, v) = (plant.hub_position_helio_m(), plant.hub_velocity_helio_m_s());
-    (0.5 * v.length_squared() - MU_SUN_M3_S2 / r.length(), r.cross(v))
+    (
+        0.5 * v.length_squared() - MU_SUN_M3_S2 / r.length(),
+        r.cross(v),
+    )
 }
 
 #[test]

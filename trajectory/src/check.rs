@@ -209,10 +209,9 @@ pub fn fly_fixed_axis(
     );
     solver.integrate().map_err(|e| error(e.to_string()))?;
     match (solver.x_out().last(), solver.y_out().last()) {
-        (Some(&t), Some(y)) if t == duration_s => Ok((
-            DVec3::new(y[0], y[1], y[2]),
-            DVec3::new(y[3], y[4], y[5]),
-        )),
+        (Some(&t), Some(y)) if t == duration_s => {
+            Ok((DVec3::new(y[0], y[1], y[2]), DVec3::new(y[3], y[4], y[5])))
+        }
         _ => Err(error(format!(
             "the integration did not reach {duration_s} s"
         ))),

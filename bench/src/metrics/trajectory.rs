@@ -178,7 +178,10 @@ impl TrajectoryMetrics {
                 "trajectory.arrival_radius_error_au",
                 self.arrival_radius_error_au,
             ),
-            ("trajectory.sail_angle_error_max_deg", self.sail_error_max_deg),
+            (
+                "trajectory.sail_angle_error_max_deg",
+                self.sail_error_max_deg,
+            ),
             (
                 "trajectory.sail_angle_error_rms_deg",
                 (self.thrust_states > 0)

@@ -19,10 +19,7 @@ pub fn render(track: &[TrackPoint]) -> Result<Vec<(&'static str, String)>, PlotE
         )
     };
     let pair = |f: fn(&TrackPoint) -> (f64, f64)| -> [Series; 2] {
-        [
-            series("true", &|p| f(p).0),
-            series("designed", &|p| f(p).1),
-        ]
+        [series("true", &|p| f(p).0), series("designed", &|p| f(p).1)]
     };
     Ok(vec![
         (

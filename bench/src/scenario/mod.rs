@@ -265,12 +265,13 @@ impl Scenario {
         let Some(path) = &self.trajectory else {
             return Ok(None);
         };
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::ReadReferenced {
-            file: self.file.clone(),
-            key: "trajectory",
-            referenced: path.clone(),
-            source,
-        })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ScenarioError::ReadReferenced {
+                file: self.file.clone(),
+                key: "trajectory",
+                referenced: path.clone(),
+                source,
+            })?;
         esail_trajectory::guidance::Guidance::from_csv(&text)
             .map(Some)
             .map_err(|e| {

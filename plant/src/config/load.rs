@@ -198,7 +198,11 @@ impl SailConfig {
         self.check_wind(&c)?;
         // The rigid disc has no fast modes (its fastest is the 2Ω nutation, a period of 785 s
         // at the default spin): a transfer of months runs it at seconds a step.
-        let max_dt_s = if self.model == super::PlantModel::Reduced { 60.0 } else { 1.0 };
+        let max_dt_s = if self.model == super::PlantModel::Reduced {
+            60.0
+        } else {
+            1.0
+        };
         c.range("integrator.dt-s", self.integrator.dt_s, 1e-6, max_dt_s)?;
         c.positive(
             "integrator.recenter-distance-m",

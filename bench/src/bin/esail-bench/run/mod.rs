@@ -103,7 +103,10 @@ fn materialize(s: &Scenario, out: &Path) -> anyhow::Result<(PathBuf, Option<Path
         // The controller follows the scenario's trajectory: its law config names the file
         // (absolute, so that it does not depend on where the config is written).
         _ if s.trajectory.is_some() && s.controller.command.is_none() => {
-            let text = s.law_config_text()?.map(|(text, _)| text).unwrap_or_default();
+            let text = s
+                .law_config_text()?
+                .map(|(text, _)| text)
+                .unwrap_or_default();
             let mut table: toml::Table = toml::from_str(&text).context("law config")?;
             let trajectory = std::path::absolute(s.trajectory.as_ref().expect("checked"))?;
             table.insert(
