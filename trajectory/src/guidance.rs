@@ -39,6 +39,8 @@ pub struct Command {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Guidance {
     arcs: Vec<Vec<Sample>>,
+    /// Every sample in time order (the arcs joined): the orbit is continuous across a switch.
+    samples: Vec<Sample>,
 }
 
 impl Guidance {
@@ -115,7 +117,8 @@ impl Guidance {
         if arcs.iter().map(Vec::len).sum::<usize>() < 2 {
             return Err(GuidanceError::TooShort);
         }
-        Ok(Self { arcs })
+        let samples = arcs.iter().flatten().copied().collect();
+        Ok(Self { arcs, samples })
     }
 
     /// Start and end time of each arc, s, with its τ.
@@ -203,16 +206,7 @@ impl Guidance {
     /// a switch of τ sits on a sample). Error on the shipped 2000-row tables: below 1 m.
     pub fn state_at(&self, t_s: f64) -> (DVec3, DVec3) {
         let t = t_s.clamp(self.first().t_s, self.end_s());
-        // Arcs are contiguous: each starts at the time the previous one ends.
-        let arc = self.arcs.iter().rposition(|a| a[0].t_s <= t).unwrap_or(0);
-        let samples = &self.arcs[arc];
-        if samples.len() < 2 {
-            let s = &samples[0];
-            return (
-                DVec3::from_array(s.position_m),
-                DVec3::from_array(s.velocity_m_s),
-            );
-        }
+        let samples = &self.samples;
         let k = samples
             .partition_point(|s| s.t_s <= t)
             .clamp(1, samples.len() - 1);

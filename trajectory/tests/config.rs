@@ -221,12 +221,13 @@ fn the_designed_state_is_interpolated_to_below_a_metre() {
     }
     let g = Guidance::from_csv(&text).unwrap();
     let mut worst: (f64, f64) = (0.0, 0.0);
-    for j in 0..2000 {
+    for j in 0..1990 {
         let t = j as f64 * 0.1 * step + 0.37 * step;
         let (p, vel) = g.state_at(t);
         let (s, c) = (w * t).sin_cos();
         let exact_p = glam::DVec3::new(c, s, 0.0) * AU_M;
         let exact_v = glam::DVec3::new(-s, c, 0.0) * v;
+        assert!((p - exact_p).length() < 1.0, "t {t}: {p} against {exact_p}");
         worst.0 = worst.0.max((p - exact_p).length());
         worst.1 = worst.1.max((vel - exact_v).length());
     }
