@@ -22,6 +22,7 @@ pub mod histogram;
 pub mod hub;
 pub mod stability;
 pub mod timing;
+pub mod trajectory;
 pub mod truth;
 
 use crate::scenario::SetpointDeg;
@@ -50,6 +51,8 @@ pub struct MetricsParams {
     /// The timing-fault windows of the run, as sent to the processes (their effects are
     /// counted by replaying them: [`faults::FaultMetrics`]).
     pub faults: Vec<esail_bus::BenchControl>,
+    /// The designed transfer of the scenario's `trajectory`, if any (the `trajectory.*` keys).
+    pub trajectory: Option<std::sync::Arc<esail_trajectory::guidance::Guidance>>,
 }
 
 impl MetricsParams {
@@ -73,6 +76,7 @@ impl MetricsParams {
             tick_period_wall_ns: None,
             has_aux: true,
             faults: Vec::new(),
+            trajectory: None,
         }
     }
 }
@@ -110,6 +114,7 @@ pub struct Metrics {
     control: ControlMetrics,
     hub: HubMetrics,
     deployment: DeploymentMetrics,
+    trajectory: Option<trajectory::TrajectoryMetrics>,
     counters_before: PlantCounters,
     counters_last: Option<PlantCounters>,
     ticks: u64,
@@ -134,6 +139,10 @@ pub struct Metrics {
 impl Metrics {
     /// Empty metrics over `window_s` (`None`: the whole run).
     pub fn new(params: MetricsParams, window_s: Option<[f64; 2]>) -> Self {
+        let trajectory = params
+            .trajectory
+            .clone()
+            .map(trajectory::TrajectoryMetrics::new);
         Metrics {
             timing: TimingMetrics::new(params.tick_period_wall_ns),
             faults: faults::FaultMetrics::new(&params.faults, params.tick_period_wall_ns.is_none()),
@@ -143,6 +152,7 @@ impl Metrics {
             control: ControlMetrics::default(),
             hub: HubMetrics::default(),
             deployment: DeploymentMetrics::default(),
+            trajectory,
             counters_before: PlantCounters::default(),
             counters_last: None,
             ticks: 0,
@@ -191,6 +201,9 @@ impl Metrics {
         self.control.on_state(&self.params.control, s, &truth);
         self.hub.on_state(&self.params.control, s);
         self.deployment.on_state(s);
+        if let Some(t) = &mut self.trajectory {
+            t.on_state(s, &truth);
+        }
         self.counters_last = Some(s.counters);
         self.ticks += 1;
         self.watchdog_ticks += u64::from(s.watchdog_active != 0);
@@ -271,6 +284,15 @@ impl Metrics {
         self.timing.on_command(c);
         self.faults.on_command(c);
         self.control.on_command(&self.params.control, c);
+        if let Some(t) = &mut self.trajectory {
+            let p = &self.params.control;
+            t.on_command(c, p.voltage_limit_v, p.saturation_margin_v);
+        }
+    }
+
+    /// The tracking of the scenario's designed transfer, if it has one.
+    pub fn trajectory(&self) -> Option<&trajectory::TrajectoryMetrics> {
+        self.trajectory.as_ref()
     }
 
     /// Every key these metrics determine (the `run.*`, `record.*`, floor and ratio keys are
@@ -386,6 +408,11 @@ impl Metrics {
         }
         for (k, x) in self.deployment.values() {
             put(k, x);
+        }
+        if let Some(t) = &self.trajectory {
+            for (k, x) in t.values(self.params.control.control_period_s) {
+                put(k, x);
+            }
         }
         v
     }
