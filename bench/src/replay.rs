@@ -110,6 +110,61 @@ pub struct ReplayPlan {
     pub estimator_answers: Vec<u64>,
     /// Estimate sequence numbers the controller answered (`esail-controller --answer-only`).
     pub controller_answers: Vec<u64>,
+    /// How the recorded run realised the timing faults of the `state` and `estimate` streams
+    /// (metadata `receiver_faults`), which decides how they are replayed.
+    pub receiver_faults: ReceiverFaults,
+}
+
+/// How a run realised the timing faults on the streams the estimator and the controller
+/// receive (`state`, `estimate`): metadata `receiver_faults` of its record.
+///
+/// In whole control ticks (lockstep) every decision is a function of the seed, the sample's
+/// seq and its simulated time, so a replay realises the windows again, and the answer lists
+/// name the inputs each process *received* (a hold or a stale hand answers an input with
+/// other data, or with the last answer again). In wall time (realtime) they cannot be
+/// realised again; there the record's answers say which input each answer was computed from
+/// (a stale hand: the previous one again), so a replay hands exactly those, in that order
+/// and multiplicity, and realises no window ([`ReceiverFaults::AnswerLists`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReceiverFaults {
+    /// In simulated ticks (a lockstep run): `ticks`.
+    Ticks,
+    /// In wall time (a realtime run): `wall-time`.
+    WallTime,
+    /// Not realised: a replay of a realtime record, their effect taken from its answers:
+    /// `answer-lists`.
+    AnswerLists,
+}
+
+impl ReceiverFaults {
+    /// The metadata value.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ReceiverFaults::Ticks => "ticks",
+            ReceiverFaults::WallTime => "wall-time",
+            ReceiverFaults::AnswerLists => "answer-lists",
+        }
+    }
+
+    /// What a record's metadata says: `receiver_faults`, or for records written before it
+    /// the timing mode (`mode`).
+    pub fn of_record(metadata: &BTreeMap<String, String>) -> Option<ReceiverFaults> {
+        match metadata
+            .get("receiver_faults")
+            .or_else(|| metadata.get("mode"))?
+            .as_str()
+        {
+            "ticks" | "lockstep" => Some(ReceiverFaults::Ticks),
+            "wall-time" | "realtime" => Some(ReceiverFaults::WallTime),
+            "answer-lists" => Some(ReceiverFaults::AnswerLists),
+            _ => None,
+        }
+    }
+
+    /// True when a replay realises the windows again (their decisions are reproducible).
+    pub fn realised_again(self) -> bool {
+        self == ReceiverFaults::Ticks
+    }
 }
 
 fn u64_field(v: &Value, key: &str) -> Option<u64> {
@@ -197,6 +252,15 @@ impl ReplayPlan {
                 ));
             }
         }
+        let Some(receiver_faults) = ReceiverFaults::of_record(&record.metadata) else {
+            return refuse(format!(
+                "metadata receiver_faults / mode is {:?}: not a mode this esail-bench knows",
+                record
+                    .metadata
+                    .get("receiver_faults")
+                    .or_else(|| record.metadata.get("mode"))
+            ));
+        };
         let answers = |topic: &str, key: &str| -> Vec<u64> {
             record
                 .topic(topic)
@@ -204,13 +268,40 @@ impl ReplayPlan {
                 .filter_map(|m| u64_field(m, key))
                 .collect()
         };
+        // An estimate's `state_seq` is the state it answers: in lockstep the one received (a
+        // stale or held input answered with older data keeps its own tick), otherwise the
+        // one it was computed from. A command's `estimate_seq` is always the estimate it was
+        // computed from; in lockstep the estimate received is the one of its tick.
+        let controller_answers = if receiver_faults.realised_again() {
+            let estimate_of_tick: BTreeMap<u64, u64> = record
+                .topic("/estimate")
+                .iter()
+                .filter_map(|e| Some((u64_field(e, "state_seq")?, u64_field(e, "seq")?)))
+                .collect();
+            let mut received = Vec::new();
+            for c in record.topic("/command") {
+                let tick = u64_field(c, "state_seq").unwrap_or(u64::MAX);
+                match estimate_of_tick.get(&tick) {
+                    Some(seq) => received.push(*seq),
+                    None => {
+                        return refuse(format!(
+                            "the command answering state {tick} has no estimate of that tick"
+                        ));
+                    }
+                }
+            }
+            received
+        } else {
+            answers("/command", "estimate_seq")
+        };
         Ok(ReplayPlan {
             scenario: attached("scenario.toml")?,
             sail: attached("sail.toml")?,
             law: record.text("law.toml"),
             schedule,
             estimator_answers: answers("/estimate", "state_seq"),
-            controller_answers: answers("/command", "estimate_seq"),
+            controller_answers,
+            receiver_faults,
         })
     }
 }
@@ -387,6 +478,61 @@ mod tests {
         let b = record(vec![]);
         let d = first_divergence(&a, &b).unwrap();
         assert_eq!((d.tick, d.field.as_str()), (0, "(message)"));
+    }
+
+    /// A replayable record of four ticks in `mode` whose controller answered tick 2 with
+    /// estimate 1 again (a stale hand in lockstep, or in realtime the answer to estimate 1
+    /// repeated; there the tick is the data's).
+    fn stale_record(mode: &str) -> RunRecord {
+        let mut r = RunRecord::default();
+        for (k, v) in [
+            ("record_layout", RECORD_LAYOUT),
+            ("state_every", "1"),
+            ("mode", mode),
+        ] {
+            r.metadata.insert(k.into(), v.into());
+        }
+        for (name, text) in [
+            ("schedule.txt", "0 0 safe\n1 0 0\n2 0 1\n3 0 end\n"),
+            ("scenario.toml", "name = \"x\""),
+            ("sail.toml", ""),
+        ] {
+            r.attachments.insert(name.into(), text.as_bytes().to_vec());
+        }
+        let tick = |k: u64| if mode == "lockstep" { k } else { k.min(1) };
+        r.messages.insert(
+            "/state".into(),
+            (0..4).map(|k| json!({"seq": k, "t_s": 0.1 * k as f64})).collect(),
+        );
+        r.messages.insert(
+            "/estimate".into(),
+            (0..4).map(|k| json!({"seq": k, "state_seq": k})).collect(),
+        );
+        r.messages.insert(
+            "/command".into(),
+            [(0, 0), (1, 1), (2, 1), (3, 3)]
+                .map(|(k, e)| json!({"seq": k, "state_seq": tick(k), "estimate_seq": e}))
+                .into(),
+        );
+        r
+    }
+
+    #[test]
+    fn answer_lists_name_the_inputs_received_in_lockstep_and_computed_from_in_realtime() {
+        let plan = ReplayPlan::from_record(&stale_record("lockstep")).unwrap();
+        assert_eq!(plan.receiver_faults, ReceiverFaults::Ticks);
+        assert_eq!(plan.controller_answers, [0, 1, 2, 3], "the estimates received");
+        let plan = ReplayPlan::from_record(&stale_record("realtime")).unwrap();
+        assert_eq!(plan.receiver_faults, ReceiverFaults::WallTime);
+        assert_eq!(plan.controller_answers, [0, 1, 1, 3], "estimate 1 answered twice");
+        let mut r = stale_record("lockstep");
+        r.metadata
+            .insert("receiver_faults".into(), "answer-lists".into());
+        let plan = ReplayPlan::from_record(&r).unwrap();
+        assert_eq!(plan.controller_answers, [0, 1, 1, 3], "a replay's own record");
+        r.metadata.insert("receiver_faults".into(), "sometimes".into());
+        let e = ReplayPlan::from_record(&r).unwrap_err().to_string();
+        assert!(e.contains("\"sometimes\""), "{e}");
     }
 
     #[test]

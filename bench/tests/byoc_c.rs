@@ -169,3 +169,79 @@ fn check_wants_the_c_program_built() {
         "{stderr}"
     );
 }
+
+/// `replay --controller` end to end (issue 12 part 3): a lockstep run of the built-in
+/// spin-rate law, replayed with the C template in its place, is bit-identical (the template
+/// computes as the Rust law), and `diff` of the two runs agrees; the template with another
+/// gain (`--k-t 25`) is a changed controller, whose replay and diff name the first divergent
+/// tick: command 0 already differs.
+#[test]
+fn replay_against_the_c_template_is_identical_and_another_gain_diverges() {
+    ensure_process_binaries();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let program = d.join("spin_rate");
+    build_c_controller(&repo().join("sdk/c/examples/spin_rate.c"), &program);
+    let scenario = write(
+        d,
+        "rust.toml",
+        &format!(
+            "sail = {:?}\nduration-s = 10\nmode = \"lockstep\"\nactuation-delay-ticks = 1\n\
+             [controller]\nlaw = \"spin-rate\"\nspin-rate-rad-s = 0.0041\n\
+             [calibration]\nenabled = false\n",
+            small_sail()
+        ),
+    );
+    let run_out = d.join("run");
+    let p = prefix("crp");
+    let run = run_scenario(&scenario, &run_out, &p);
+    assert_eq!(run.status.code(), Some(0), "{}", text(&run));
+    let replay = |out: &str, args: &[&str]| {
+        let mut a = vec![
+            "replay",
+            run_out.to_str().unwrap(),
+            "--controller",
+            program.to_str().unwrap(),
+            "--out",
+        ];
+        let out = d.join(out);
+        a.push(out.to_str().unwrap());
+        a.extend(args);
+        run_bench(&a)
+    };
+    let diff = |b: &str| {
+        let (b, out) = (d.join(b), d.join(format!("diff-{b}")));
+        run_bench(&[
+            "diff",
+            run_out.to_str().unwrap(),
+            b.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let said = |o: &std::process::Output| String::from_utf8_lossy(&o.stdout).into_owned();
+
+    let same = replay("c", &[]);
+    assert_eq!(same.status.code(), Some(0), "{}", text(&same));
+    assert!(said(&same).contains("physics identical"), "{}", text(&same));
+    let log = std::fs::read_to_string(d.join("c/controller.log")).unwrap();
+    assert!(log.contains("law C callback (esail_sdk)"), "the C law ran: {log}");
+    let same = diff("c");
+    assert_eq!(same.status.code(), Some(0), "{}", text(&same));
+    assert!(said(&same).contains("physics identical"), "{}", text(&same));
+
+    let other = replay("c-k25", &["--controller-arg=--k-t", "--controller-arg=25"]);
+    assert!(
+        said(&other).contains("physics differs from control tick 0 (t = 0 s): /command field ru_force_n"),
+        "{}",
+        text(&other)
+    );
+    let other = diff("c-k25");
+    assert_eq!(other.status.code(), Some(1), "{}", text(&other));
+    assert!(
+        said(&other).contains("physics differs from control tick 0 (t = 0 s): /command field ru_force_n"),
+        "{}",
+        text(&other)
+    );
+    assert_nothing_left(&p);
+}

@@ -98,6 +98,64 @@ fn a_realtime_run_with_a_controller_pause_replays_bit_identical() {
     );
 }
 
+/// Timing faults on the streams the estimator and the controller receive (docs/findings/
+/// replay-receiver-faults.md). Lockstep: a `stale` window and a `delay` on the estimate
+/// stream answer a received estimate with older data (the command names that one), and the
+/// replay realises both windows again. Realtime: `jitter` on the state stream reorders and
+/// discards states in wall time and a `stale` estimate window answers an estimate twice; the
+/// replay hands each process exactly the inputs its answers were computed from.
+#[test]
+fn receiver_side_faults_replay_bit_identical_in_lockstep_and_realtime() {
+    ensure_process_binaries();
+    let dir = tempfile::tempdir().unwrap();
+    let window = |at: f64, until: f64, stream: &str, kind: &str| {
+        format!(
+            "[[event]]\nat-s = {at}\nuntil-s = {until}\nstream = \"{stream}\"\nkind = \"{kind}\"\n"
+        )
+    };
+    let lockstep = format!(
+        "duration-s = 8\nmode = \"lockstep\"\nactuation-delay-ticks = 1\nseed = 7\n{}delay-ms = 300\n{}",
+        window(1.0, 3.0, "estimate", "delay"),
+        window(4.0, 6.0, "estimate", "stale"),
+    );
+    let realtime = format!(
+        "duration-s = 5\nmode = \"realtime\"\nrtf = 4\nactuation-delay-ticks = 1\nseed = 7\n\
+         {}distribution = \"uniform\"\nmin-ms = 0\nmax-ms = 40\n{}",
+        window(0.5, 4.0, "state", "jitter"),
+        window(2.0, 2.5, "estimate", "stale"),
+    );
+    for (tag, body, states) in [("rfl", lockstep, 81), ("rfr", realtime, 51)] {
+        let s = scenario(dir.path(), &format!("{tag}.toml"), &body);
+        let run_out = dir.path().join(tag);
+        let run = run_scenario(&s, &run_out, &prefix(tag));
+        assert_eq!(run.status.code(), Some(0), "{tag}: {}", text(&run));
+        let faults = report(&run_out)["timing"]["faults"].clone();
+        let commands = topic_records(&run_out.join("run.mcap"), "/command");
+        // The faults acted: in lockstep answers to a tick computed from an older estimate,
+        // in realtime an estimate answered twice.
+        let estimate_seqs: Vec<u64> = commands
+            .iter()
+            .map(|c| c["estimate_seq"].as_u64().unwrap())
+            .collect();
+        let acted = if tag == "rfl" {
+            commands
+                .iter()
+                .filter(|c| c["estimate_seq"].as_u64() < c["state_seq"].as_u64())
+                .count()
+        } else {
+            estimate_seqs.windows(2).filter(|w| w[0] == w[1]).count()
+        };
+        assert!(acted > 0, "{tag}: the faults did not act; {faults}");
+        let out = replay(&run_out.join("run.mcap"), &dir.path().join(format!("{tag}-replay")));
+        assert_eq!(out.status.code(), Some(0), "{tag}: {faults}\n{}", text(&out));
+        assert!(
+            stdout(&out).contains(&format!("replay identical: {states} /state")),
+            "{tag}: {}",
+            text(&out)
+        );
+    }
+}
+
 #[test]
 fn a_record_with_decimated_states_or_no_record_is_refused() {
     ensure_process_binaries();

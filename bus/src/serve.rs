@@ -211,39 +211,53 @@ pub trait Responder<In, Out> {
     /// What it is, for the log line at start ("law spin-rate", "echo").
     fn label(&self) -> &str;
 
-    /// False for an input (by its `header.seq`) the loop reads and drops unanswered; every
-    /// input is answered unless a replay says otherwise ([`AnswerOnly`]).
-    fn answers(&self, _input_seq: u64) -> bool {
-        true
+    /// How many answers the input `input_seq` (its `header.seq`) gets: one, unless a replay
+    /// says otherwise ([`AnswerOnly`]): none (the loop reads and drops it), or more (a
+    /// realtime run's stale hand answered it again).
+    fn answers(&self, _input_seq: u64) -> u32 {
+        1
     }
 }
 
 /// A replay's responder (`--answer-only FILE` of the estimator and the controller): answers
-/// only the inputs whose `header.seq` is listed, the ones the process of the recorded run
-/// answered, and reads and drops the others (samples it lost while paused, killed or late in
-/// a realtime run). Timed events still take effect at the dropped inputs' times.
+/// the inputs whose `header.seq` is listed as often as it is listed, the ones the process of
+/// the recorded run answered, and reads and drops the others (samples it lost while paused,
+/// killed or late in a realtime run). Timed events still take effect at the dropped inputs'
+/// times.
+///
+/// A seq listed twice is answered twice, one answer after the other: what a realtime run's
+/// `stale` window on the input stream did (the previous sample handed, and answered, again),
+/// replayed without the window (docs/replay.md, "What a replay forces").
 #[derive(Debug, Clone)]
 pub struct AnswerOnly<R> {
     inner: R,
-    seqs: std::collections::BTreeSet<u64>,
+    seqs: AnswerCounts,
 }
 
+/// How many times each input (by `header.seq`) is answered; an input not listed, none.
+pub type AnswerCounts = std::collections::BTreeMap<u64, u32>;
+
 impl<R> AnswerOnly<R> {
-    /// `inner` answering only the inputs of `seqs`.
-    pub fn new(inner: R, seqs: std::collections::BTreeSet<u64>) -> Self {
+    /// `inner` answering only the inputs of `seqs`, each as often as it says.
+    pub fn new(inner: R, seqs: AnswerCounts) -> Self {
         AnswerOnly { inner, seqs }
     }
 
     /// Parses the list form: whole numbers separated by white space, `#` comments to the
-    /// end of a line. The error names the bad word.
-    pub fn parse_list(text: &str) -> Result<std::collections::BTreeSet<u64>, String> {
-        text.lines()
+    /// end of a line; a number listed n times is answered n times. The error names the bad
+    /// word.
+    pub fn parse_list(text: &str) -> Result<AnswerCounts, String> {
+        let mut counts = AnswerCounts::new();
+        for w in text
+            .lines()
             .flat_map(|l| l.split('#').next().unwrap_or("").split_whitespace())
-            .map(|w| {
-                w.parse::<u64>()
-                    .map_err(|_| format!("{w:?} is not an input sequence number"))
-            })
-            .collect()
+        {
+            let seq = w
+                .parse::<u64>()
+                .map_err(|_| format!("{w:?} is not an input sequence number"))?;
+            *counts.entry(seq).or_default() += 1;
+        }
+        Ok(counts)
     }
 }
 
@@ -260,17 +274,15 @@ impl<In, Out, R: Responder<In, Out>> Responder<In, Out> for AnswerOnly<R> {
     fn label(&self) -> &str {
         self.inner.label()
     }
-    fn answers(&self, input_seq: u64) -> bool {
-        self.seqs.contains(&input_seq)
+    fn answers(&self, input_seq: u64) -> u32 {
+        self.seqs.get(&input_seq).copied().unwrap_or(0)
     }
 }
 
 impl AnswerOnly<()> {
     /// The inputs to answer from an `--answer-only FILE` flag (`None`: no flag, answer all);
     /// the error names the file.
-    pub fn read_list(
-        path: Option<&std::path::Path>,
-    ) -> Result<Option<std::collections::BTreeSet<u64>>, String> {
+    pub fn read_list(path: Option<&std::path::Path>) -> Result<Option<AnswerCounts>, String> {
         let Some(path) = path else { return Ok(None) };
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("reading --answer-only {}: {e}", path.display()))?;
@@ -286,7 +298,7 @@ pub fn serve_answering<S: Stage, R: Responder<S::In, S::Out>>(
     bus: &Bus,
     stage: S,
     mut responder: R,
-    only: Option<std::collections::BTreeSet<u64>>,
+    only: Option<AnswerCounts>,
 ) -> Result<ServeOutcome, ServeError> {
     let options = ServeOptions::default();
     match only {
@@ -589,32 +601,31 @@ pub fn serve<S: Stage, R: Responder<S::In, S::Out>>(
             while let Some(event) = events.pop_due(upstream.sim_time_s) {
                 responder.on_event(&event);
             }
-            // A replay answers only what the original process answered.
-            if !responder.answers(upstream.seq) {
-                continue;
-            }
-            // Lockstep holds count simulated time (whole ticks), realtime ones wall time.
-            let now_ns = if lockstep {
-                sim_time_ns(upstream.sim_time_s)
-            } else {
-                received_ns
-            };
-            let handed = faults.pass(input, upstream.seq, upstream.sim_time_s, now_ns);
-            let answered = if lockstep {
-                answers.lockstep(&outputs, responder, &slow, handed, input, received_ns)
-            } else {
-                answers.realtime(&outputs, responder, &slow, handed, received_ns)
-            };
-            match answered {
-                Ok(false) => continue,
-                Ok(true) => {}
-                Err(e) => break 'run Err(e),
-            }
-            if let Err(e) = output_ready.notify() {
-                break 'run Err(ipc_err("notifying the output")(e));
-            }
-            if report.answered(upstream, answers.seq, gaps.lost) {
-                heartbeat.publish(&report);
+            // A replay answers only what the original process answered, as often as it did.
+            for _ in 0..responder.answers(upstream.seq) {
+                // Lockstep holds count simulated time (whole ticks), realtime ones wall time.
+                let now_ns = if lockstep {
+                    sim_time_ns(upstream.sim_time_s)
+                } else {
+                    received_ns
+                };
+                let handed = faults.pass(input, upstream.seq, upstream.sim_time_s, now_ns);
+                let answered = if lockstep {
+                    answers.lockstep(&outputs, responder, &slow, handed, input, received_ns)
+                } else {
+                    answers.realtime(&outputs, responder, &slow, handed, received_ns)
+                };
+                match answered {
+                    Ok(false) => continue,
+                    Ok(true) => {}
+                    Err(e) => break 'run Err(e),
+                }
+                if let Err(e) = output_ready.notify() {
+                    break 'run Err(ipc_err("notifying the output")(e));
+                }
+                if report.answered(upstream, answers.seq, gaps.lost) {
+                    heartbeat.publish(&report);
+                }
             }
         }
         // Realtime: inputs whose hold has ended.
@@ -656,4 +667,24 @@ pub fn serve<S: Stage, R: Responder<S::In, S::Out>>(
         answered: report.handled,
         lost: report.dropped,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_answer_list_counts_repeats_and_names_a_bad_word() {
+        let counts = AnswerOnly::<()>::parse_list("0 1 # stale: 1 again\n1\n4").unwrap();
+        let only = AnswerOnly::new(Echo, counts);
+        let answers = |seq| Responder::<Estimate, Command>::answers(&only, seq);
+        assert_eq!([0, 1, 2, 3, 4].map(answers), [1, 2, 0, 0, 1]);
+        assert_eq!(
+            Responder::<Estimate, Command>::answers(&Echo, 7),
+            1,
+            "no list: every input once"
+        );
+        let e = AnswerOnly::<()>::parse_list("3 x4").unwrap_err();
+        assert_eq!(e, "\"x4\" is not an input sequence number");
+    }
 }

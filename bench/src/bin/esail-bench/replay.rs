@@ -9,7 +9,9 @@ use crate::run::{ReplayInputs, RunArgs, drive};
 use crate::{Failure, children::binary_dir};
 use anyhow::Context;
 use clap::Args;
-use esail_bench::replay::{ReplayPlan, RunRecord, divergences, first_divergence};
+use esail_bench::replay::{
+    ReceiverFaults, ReplayPlan, RunRecord, divergences, first_divergence,
+};
 use esail_bench::scenario::{SailSource, Scenario, TimingMode};
 use std::path::{Path, PathBuf};
 
@@ -153,6 +155,11 @@ fn prepare(
         schedule: write("schedule.txt", &plan.schedule)?,
         estimator_answers: write("estimator.answers", &list(&plan.estimator_answers))?,
         controller_answers: write("controller.answers", &list(&plan.controller_answers))?,
+        receiver_faults: if plan.receiver_faults.realised_again() {
+            ReceiverFaults::Ticks
+        } else {
+            ReceiverFaults::AnswerLists
+        },
     };
     let mut scenario = Scenario::from_toml_str(&plan.scenario, &scenario_path)?;
     scenario.sail = SailSource::File(std::path::absolute(&sail_path)?);

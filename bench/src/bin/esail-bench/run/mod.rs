@@ -13,9 +13,10 @@ use clap::Args;
 use esail_bench::metrics::control::ControlParams;
 use esail_bench::metrics::{Metrics, MetricsParams};
 use esail_bench::record::{Recorder, RecorderOptions};
-use esail_bench::replay::RECORD_LAYOUT;
+use esail_bench::replay::{RECORD_LAYOUT, ReceiverFaults};
 use esail_bench::scenario::{SailSource, Scenario, TimingMode};
 use esail_bus::ControlKind;
+use esail_bus::faults::FaultStream;
 use esail_bus::connect::Mode;
 use indicatif::{ProgressBar, ProgressStyle};
 use session::Session;
@@ -122,6 +123,10 @@ pub struct ReplayInputs {
     pub estimator_answers: PathBuf,
     /// `esail-controller --answer-only` (estimate sequence numbers).
     pub controller_answers: PathBuf,
+    /// Whether the estimator and the controller realise the `state` and `estimate` fault
+    /// windows again (a lockstep record), or take their effect from the answer lists and
+    /// are not sent them (a realtime record).
+    pub receiver_faults: ReceiverFaults,
 }
 
 /// The texts the run read, by their attachment name: the scenario, the sail and the law
@@ -280,6 +285,11 @@ pub fn drive(
         children.stop_all(Duration::from_secs(5));
         return Ok(130);
     };
+    let receiver_faults = match (replay, scenario.mode) {
+        (Some(r), _) => r.receiver_faults,
+        (None, TimingMode::Lockstep) => ReceiverFaults::Ticks,
+        (None, TimingMode::Realtime) => ReceiverFaults::WallTime,
+    };
     let control_period_s = 1.0 / scenario.control_hz;
     let params = MetricsParams {
         control: ControlParams {
@@ -319,6 +329,7 @@ pub fn drive(
             ("estimator_seed", scenario.estimator.seed.to_string()),
             ("state_every", scenario.record.state_every.to_string()),
             ("replay", replay.is_some().to_string()),
+            ("receiver_faults", receiver_faults.as_str().to_string()),
             // What `esail-bench recover` needs to write the report of a killed run.
             ("scenario_file", scenario.file.display().to_string()),
             ("seed", scenario.seed.to_string()),
@@ -367,6 +378,15 @@ pub fn drive(
         // The setpoint in force after this event (omitted keys resolved).
         let i = setpoints.partition_point(|(from, _)| *from <= ev.at_s);
         let sp = setpoints[i.saturating_sub(1)].1;
+        // A replay of a realtime record hands the inputs its answer lists name, in which the
+        // state and estimate windows already acted (the report still counts them).
+        let at_receivers = matches!(
+            ev.fault_window(),
+            Some((FaultStream::State | FaultStream::Estimate, _))
+        );
+        if at_receivers && receiver_faults == ReceiverFaults::AnswerLists {
+            continue;
+        }
         if let Some(msg) = ev.to_control(run_id, &sp, scenario.seed) {
             ports.send(msg)?;
         }
