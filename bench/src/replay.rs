@@ -502,7 +502,9 @@ mod tests {
         let tick = |k: u64| if mode == "lockstep" { k } else { k.min(1) };
         r.messages.insert(
             "/state".into(),
-            (0..4).map(|k| json!({"seq": k, "t_s": 0.1 * k as f64})).collect(),
+            (0..4)
+                .map(|k| json!({"seq": k, "t_s": 0.1 * k as f64}))
+                .collect(),
         );
         r.messages.insert(
             "/estimate".into(),
@@ -521,16 +523,29 @@ mod tests {
     fn answer_lists_name_the_inputs_received_in_lockstep_and_computed_from_in_realtime() {
         let plan = ReplayPlan::from_record(&stale_record("lockstep")).unwrap();
         assert_eq!(plan.receiver_faults, ReceiverFaults::Ticks);
-        assert_eq!(plan.controller_answers, [0, 1, 2, 3], "the estimates received");
+        assert_eq!(
+            plan.controller_answers,
+            [0, 1, 2, 3],
+            "the estimates received"
+        );
         let plan = ReplayPlan::from_record(&stale_record("realtime")).unwrap();
         assert_eq!(plan.receiver_faults, ReceiverFaults::WallTime);
-        assert_eq!(plan.controller_answers, [0, 1, 1, 3], "estimate 1 answered twice");
+        assert_eq!(
+            plan.controller_answers,
+            [0, 1, 1, 3],
+            "estimate 1 answered twice"
+        );
         let mut r = stale_record("lockstep");
         r.metadata
             .insert("receiver_faults".into(), "answer-lists".into());
         let plan = ReplayPlan::from_record(&r).unwrap();
-        assert_eq!(plan.controller_answers, [0, 1, 1, 3], "a replay's own record");
-        r.metadata.insert("receiver_faults".into(), "sometimes".into());
+        assert_eq!(
+            plan.controller_answers,
+            [0, 1, 1, 3],
+            "a replay's own record"
+        );
+        r.metadata
+            .insert("receiver_faults".into(), "sometimes".into());
         let e = ReplayPlan::from_record(&r).unwrap_err().to_string();
         assert!(e.contains("\"sometimes\""), "{e}");
     }

@@ -225,21 +225,26 @@ fn replay_against_the_c_template_is_identical_and_another_gain_diverges() {
     assert_eq!(same.status.code(), Some(0), "{}", text(&same));
     assert!(said(&same).contains("physics identical"), "{}", text(&same));
     let log = std::fs::read_to_string(d.join("c/controller.log")).unwrap();
-    assert!(log.contains("law C callback (esail_sdk)"), "the C law ran: {log}");
+    assert!(
+        log.contains("law C callback (esail_sdk)"),
+        "the C law ran: {log}"
+    );
     let same = diff("c");
     assert_eq!(same.status.code(), Some(0), "{}", text(&same));
     assert!(said(&same).contains("physics identical"), "{}", text(&same));
 
     let other = replay("c-k25", &["--controller-arg=--k-t", "--controller-arg=25"]);
     assert!(
-        said(&other).contains("physics differs from control tick 0 (t = 0 s): /command field ru_force_n"),
+        said(&other)
+            .contains("physics differs from control tick 0 (t = 0 s): /command field ru_force_n"),
         "{}",
         text(&other)
     );
     let other = diff("c-k25");
     assert_eq!(other.status.code(), Some(1), "{}", text(&other));
     assert!(
-        said(&other).contains("physics differs from control tick 0 (t = 0 s): /command field ru_force_n"),
+        said(&other)
+            .contains("physics differs from control tick 0 (t = 0 s): /command field ru_force_n"),
         "{}",
         text(&other)
     );

@@ -142,8 +142,16 @@ fn receiver_side_faults_replay_bit_identical_in_lockstep_and_realtime() {
             states - topic_records(&run_out.join("run.mcap"), "/estimate").len()
         };
         assert!(acted > 0, "{tag}: the faults did not act; {faults}");
-        let out = replay(&run_out.join("run.mcap"), &dir.path().join(format!("{tag}-replay")));
-        assert_eq!(out.status.code(), Some(0), "{tag}: {faults}\n{}", text(&out));
+        let out = replay(
+            &run_out.join("run.mcap"),
+            &dir.path().join(format!("{tag}-replay")),
+        );
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{tag}: {faults}\n{}",
+            text(&out)
+        );
         assert!(
             stdout(&out).contains(&format!("replay identical: {states} /state")),
             "{tag}: {}",

@@ -9,9 +9,7 @@ use crate::run::{ReplayInputs, RunArgs, drive};
 use crate::{Failure, children::binary_dir};
 use anyhow::Context;
 use clap::Args;
-use esail_bench::replay::{
-    ReceiverFaults, ReplayPlan, RunRecord, divergences, first_divergence,
-};
+use esail_bench::replay::{ReceiverFaults, ReplayPlan, RunRecord, divergences, first_divergence};
 use esail_bench::scenario::{SailSource, Scenario, TimingMode};
 use std::path::{Path, PathBuf};
 
