@@ -132,14 +132,15 @@ fn receiver_side_faults_replay_bit_identical_in_lockstep_and_realtime() {
         let faults = report(&run_out)["timing"]["faults"].clone();
         let commands = topic_records(&run_out.join("run.mcap"), "/command");
         // The faults acted: in lockstep answers to a tick computed from an older estimate,
-        // in realtime states the jitter made late enough to be overtaken (never answered).
+        // in realtime states the jitter held back (in wall time: how many of them another
+        // overtook, never to be answered, depends on the machine).
         let acted = if tag == "rfl" {
             commands
                 .iter()
                 .filter(|c| c["estimate_seq"].as_u64() < c["state_seq"].as_u64())
                 .count()
         } else {
-            states - topic_records(&run_out.join("run.mcap"), "/estimate").len()
+            faults["state"]["delayed"].as_f64().unwrap_or(0.0) as usize
         };
         assert!(acted > 0, "{tag}: the faults did not act; {faults}");
         let out = replay(
