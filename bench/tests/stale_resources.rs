@@ -2,6 +2,10 @@
 //! through iceoryx2's dead-node API), says so in its report's notes, and never touches the
 //! resources of a run alive at the same time.
 //!
+//! Any process that creates a node, opens a service or ends removes dead nodes too (iceoryx2's
+//! defaults), so the live run is a realtime one (it lasts a known wall time and neither ends
+//! nor joins while the victim is dead) and is running before the victim is killed.
+//!
 //! The test runs in an iceoryx2 root of its own (`config/iceoryx2.toml` in its working
 //! directory, which the bench and its children inherit): every process of the machine removes
 //! dead nodes when it creates one, so in the shared root another test's process could remove
@@ -29,7 +33,7 @@ fn bench_in(
     out: &std::path::Path,
     p: &str,
 ) -> Child {
-    Command::new(bench_exe())
+    esail_bus::runtime::die_with_parent(&mut Command::new(bench_exe()))
         .current_dir(cwd)
         .env("ESAIL_BIN_DIR", bench_exe().parent().unwrap())
         .args(["run", scenario.to_str().unwrap(), "--out"])
@@ -106,7 +110,6 @@ impl Drop for IsolatedRoot {
 }
 
 #[test]
-#[ignore = "has not passed yet: the cleaning run's notes come out empty (docs/reliability.md, Not done)"]
 fn a_run_removes_what_dead_nodes_left_and_leaves_a_live_run_alone() {
     ensure_process_binaries();
     let _shm = IsolatedRoot::new();
@@ -127,13 +130,16 @@ fn a_run_removes_what_dead_nodes_left_and_leaves_a_live_run_alone() {
     iceoryx2::prelude::set_log_level(iceoryx2::prelude::LogLevel::Error);
 
     // A run alive during the whole test (started first: a process removes dead nodes when it
-    // creates its own).
+    // creates its own): realtime, so that it lasts a known wall time (15 s) at little CPU.
     let sail = small_sail();
     let long = write(
         dir.path(),
         "long.toml",
-        "name = \"alive\"\nsail = {}\nduration-s = 2400\n[controller]\nlaw = \"spin-rate\"\n\
-         [calibration]\nenabled = false\n[[assert]]\nmetric = \"timing.lost_samples.state\"\nmax = 0\n",
+        &format!(
+            "name = \"alive\"\nsail = {sail:?}\nduration-s = 150\nmode = \"realtime\"\nrtf = 10\n\
+             [controller]\nlaw = \"spin-rate\"\n[calibration]\nenabled = false\n\
+             [[assert]]\nmetric = \"commands.received\"\nmin = 1\n"
+        ),
     );
     let short = write(
         dir.path(),
@@ -145,10 +151,18 @@ fn a_run_removes_what_dead_nodes_left_and_leaves_a_live_run_alone() {
     );
     let (pa, pb) = (prefix("alive"), prefix("cleaner"));
     let mut alive = bench_in(dir.path(), &long, &dir.path().join("alive"), &pa);
-    wait_until("the live run's four nodes are up", || {
-        run_resources(&pa).alive_nodes.len() == 4
+    // Running, not only started: a process joining a run opens its services, and every open
+    // removes dead nodes (iceoryx2's `cleanup_dead_nodes_on_open`), so a victim killed while
+    // the live run's processes still join is gone before the run under test looks. The
+    // record's first control tick comes after every process joined and the bench said Start.
+    let record = dir.path().join("alive/run.mcap");
+    wait_until("the live run runs (a control tick in its record)", || {
+        std::fs::read(&record)
+            .map(|b| esail_bench::record::recover::salvage(&b))
+            .is_ok_and(|s| s.per_topic.get("/timing").is_some_and(|&n| n > 0))
     });
     let before = run_resources(&pa);
+    assert_eq!(before.alive_nodes.len(), 4, "{before:?}");
     // A process holding a node, SIGKILLed: its resources stay.
     let victim = prefix("victim");
     let mut plant = Command::new(bench_exe().parent().unwrap().join("esail-plant"))
@@ -202,7 +216,7 @@ fn a_run_removes_what_dead_nodes_left_and_leaves_a_live_run_alone() {
     assert!(
         notes.contains("removed the iceoryx2 resources of 1 dead node(s)")
             && notes.contains(&format!("esail-plant.{victim} (pid {})", plant.id())),
-        "{notes}"
+        "{notes}\n{}", text(&cleaner)
     );
 
     // The live run passes.
