@@ -1,7 +1,8 @@
 //! Nothing lost when the bench dies: `esail-bench` SIGKILLed at a random (seeded) point of a
 //! lockstep run leaves a record that `esail-bench recover` rewrites into a complete MCAP which
 //! a seeking reader opens (the `mcap` crate's summary and chunk index, the Python reader),
-//! holding every message up to the documented loss bound, and an interrupted report.
+//! holding every message up to the documented loss bound, and an interrupted report; and
+//! it leaves no process running.
 //!
 //! The seed is printed; `ESAIL_TEST_SEED=<n>` repeats a kill point (as far as wall time does).
 
@@ -233,4 +234,84 @@ fn recover_refuses_what_is_not_a_record() {
     let result = run_bench(&["recover", missing.to_str().unwrap()]);
     assert_eq!(result.status.code(), Some(2), "{}", text(&result));
     assert!(String::from_utf8_lossy(&result.stderr).contains("missing.mcap"));
+}
+
+/// The scheduler state of process `pid` (`R`, `S`, `T` stopped, `Z` ...), if it exists.
+fn process_state(pid: u32) -> Option<char> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The command name (field 2) may hold spaces: the state follows its closing parenthesis.
+    stat.rsplit_once(')')?.1.trim_start().chars().next()
+}
+
+/// No orphans: the children of a SIGKILLed bench die with it (`PR_SET_PDEATHSIG`), a paused
+/// (SIGSTOPped) one too, which a SIGTERM alone would leave stopped for ever: its process group
+/// of its own is orphaned by the bench's death, and the kernel hangs it up and continues it.
+/// What they leave in iceoryx2 is removed by the next start's dead-node cleanup.
+#[test]
+fn a_sigkilled_bench_leaves_no_process_running_not_even_a_paused_one() {
+    ensure_process_binaries();
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = write(
+        dir.path(),
+        "paused.toml",
+        &format!(
+            "name = \"paused\"\nsail = {:?}\nduration-s = 3600\nmode = \"realtime\"\nrtf = 10\n\
+             [controller]\nlaw = \"spin-rate\"\n[calibration]\nenabled = false\n\
+             [[event]]\nat-s = 1\nkind = \"pause\"\nprocess = \"controller\"\n",
+            small_sail()
+        ),
+    );
+    let p = prefix("orphan");
+    let mut bench = bench_cmd()
+        .args(["run", scenario.to_str().unwrap(), "--out"])
+        .arg(dir.path().join("out"))
+        .args(["--prefix", &p])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Hang guards only (generous: a loaded machine), never a speed claim.
+    let started = Instant::now();
+    let paused = loop {
+        let controller = process_of(&p, &["esail-controller"]);
+        if let Some(&pid) = controller
+            .iter()
+            .find(|&&pid| process_state(pid) == Some('T'))
+        {
+            break pid;
+        }
+        assert!(
+            bench.try_wait().unwrap().is_none(),
+            "the run ended before the pause"
+        );
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "the controller was never paused"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let children = processes_with(&p);
+    assert_eq!(children.len(), 3, "plant, estimator, controller: {children:?}");
+    bench.kill().unwrap(); // SIGKILL: no chance to stop its children itself
+    bench.wait().unwrap();
+    let end = Instant::now() + Duration::from_secs(60);
+    while !processes_with(&p).is_empty() && Instant::now() < end {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let left: Vec<_> = processes_with(&p)
+        .into_iter()
+        .map(|pid| (pid, process_state(pid)))
+        .collect();
+    assert!(
+        left.is_empty(),
+        "children of the killed bench still there (pid, state), paused controller {paused}: {left:?}"
+    );
+    let removed = esail_bus::connect::cleanup_dead_nodes();
+    assert!(
+        removed
+            .iter()
+            .any(|n| n.starts_with(&format!("esail-bench.{p} "))),
+        "the killed bench's node: {removed:?}"
+    );
+    assert_nothing_left(&p);
 }

@@ -154,3 +154,31 @@ pub fn wait_readable(fd: i32, timeout_ns: u64) -> bool {
     let rc = unsafe { libc::ppoll(&mut pollfd, 1, &timeout, core::ptr::null()) };
     rc > 0 && pollfd.revents & libc::POLLIN != 0
 }
+
+/// Makes the process `command` starts die with this one: the kernel sends it SIGTERM when the
+/// thread that spawns it exits (`PR_SET_PDEATHSIG`; spawn from a thread that outlives the
+/// child, as the bench's main loop does), so a SIGKILLed bench or test leaves no plant,
+/// estimator or controller running. A child started just as the parent died (before the
+/// `prctl`) sees another parent and does not start. The child gets a process group of its
+/// own, so that a *stopped* child (a `pause` event's SIGSTOP, which holds the SIGTERM back) is
+/// continued and hung up by the kernel when its group is orphaned by the parent's death
+/// (SIGHUP + SIGCONT, POSIX's orphaned process group rule); a terminal's Ctrl-C then reaches
+/// the parent alone, which stops its children itself.
+pub fn die_with_parent(command: &mut std::process::Command) -> &mut std::process::Command {
+    use std::os::unix::process::CommandExt;
+    // The parent's pid, read before the fork.
+    let parent = std::process::id() as libc::pid_t;
+    command.process_group(0);
+    // SAFETY: only async-signal-safe calls (prctl, getppid) between fork and exec.
+    unsafe {
+        command.pre_exec(move || {
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            if libc::getppid() != parent {
+                return Err(std::io::Error::from_raw_os_error(libc::ESRCH));
+            }
+            Ok(())
+        })
+    }
+}

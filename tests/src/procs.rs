@@ -101,7 +101,8 @@ impl Proc {
     pub fn spawn(name: &str, program: &Path, args: &[String], log_dir: &Path) -> Proc {
         let log = log_dir.join(format!("{name}.log"));
         let file = std::fs::File::create(&log).expect("log file");
-        let child = Command::new(program)
+        // A killed test leaves no process running.
+        let child = esail_bus::runtime::die_with_parent(&mut Command::new(program))
             .args(args)
             .stdin(Stdio::null())
             .stdout(file.try_clone().expect("log clone"))

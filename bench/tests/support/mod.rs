@@ -15,6 +15,8 @@ pub fn bench_exe() -> PathBuf {
 /// named explicitly (`ESAIL_BIN_DIR`), so it never builds them itself (the test did).
 pub fn bench_cmd() -> Command {
     let mut cmd = Command::new(bench_exe());
+    // A killed test leaves no bench (and so no process of its run) running.
+    esail_bus::runtime::die_with_parent(&mut cmd);
     cmd.current_dir(repo())
         .env("ESAIL_BIN_DIR", bench_exe().parent().unwrap());
     cmd

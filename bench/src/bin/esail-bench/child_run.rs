@@ -35,6 +35,8 @@ pub fn run(
             .stdout(log.try_clone()?)
             .stderr(log);
     }
+    // A killed validate or sweep stops its run (which stops its processes).
+    esail_bus::runtime::die_with_parent(&mut cmd);
     let started = Instant::now();
     let mut child = cmd.spawn()?;
     let mut forwarded = false;

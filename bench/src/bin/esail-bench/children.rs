@@ -3,7 +3,7 @@
 
 use anyhow::{Context, bail};
 use std::fs::OpenOptions;
-use std::os::unix::process::{CommandExt, ExitStatusExt};
+use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
@@ -196,14 +196,8 @@ fn spawn_one(m: &Managed) -> anyhow::Result<Child> {
     if let Some(dir) = &m.dir {
         cmd.current_dir(dir);
     }
-    // SAFETY: only async-signal-safe calls between fork and exec. The child gets SIGTERM if the
-    // bench dies, so no process outlives a killed bench.
-    unsafe {
-        cmd.pre_exec(|| {
-            libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM);
-            Ok(())
-        });
-    }
+    // No process outlives a killed bench (a paused one included).
+    esail_bus::runtime::die_with_parent(&mut cmd);
     cmd.spawn()
         .with_context(|| format!("starting {}", m.program.display()))
 }

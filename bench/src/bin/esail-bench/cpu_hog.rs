@@ -1,6 +1,6 @@
 //! `cpu-hog` events: a busy child process on the CPU a target process runs on, for a window
-//! of the run. The child is this binary's hidden `cpu-hog` subcommand: it pins itself, asks
-//! the kernel to kill it when the bench dies (PR_SET_PDEATHSIG), and spins. The bench kills
+//! of the run. The child is this binary's hidden `cpu-hog` subcommand: it pins itself and
+//! spins; it dies with the bench (`esail_bus::runtime::die_with_parent`). The bench kills
 //! it at the window's end and on every exit path (the [`CpuHog`] handle kills on drop).
 
 use anyhow::Context;
@@ -22,7 +22,7 @@ impl CpuHog {
         let cpu =
             cpu_of(target_pid).with_context(|| format!("finding the CPU of pid {target_pid}"))?;
         let exe = std::env::current_exe().context("finding esail-bench's own binary")?;
-        let child = Command::new(exe)
+        let child = esail_bus::runtime::die_with_parent(&mut Command::new(exe))
             .args(["cpu-hog", "--cpu", &cpu.to_string()])
             .stdin(Stdio::null())
             .stdout(Stdio::null())
@@ -92,11 +92,10 @@ fn cpu_of(pid: u32) -> anyhow::Result<usize> {
     Ok(processor.parse()?)
 }
 
-/// The hidden `cpu-hog --cpu N` subcommand: pin to `cpu`, die with the parent, spin.
+/// The hidden `cpu-hog --cpu N` subcommand: pin to `cpu`, spin.
 pub fn run_hog(cpu: usize) -> ! {
     // SAFETY: plain system calls on this process.
     unsafe {
-        libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
         let mut set: libc::cpu_set_t = std::mem::zeroed();
         libc::CPU_SET(cpu, &mut set);
         if libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set) != 0 {
@@ -104,10 +103,6 @@ pub fn run_hog(cpu: usize) -> ! {
                 "esail-bench cpu-hog: cannot pin to CPU {cpu}: {}",
                 std::io::Error::last_os_error()
             );
-        }
-        // The parent may have died before the death signal was armed.
-        if libc::getppid() == 1 {
-            std::process::exit(0);
         }
     }
     let mut x = 0u64;

@@ -130,7 +130,8 @@ fn send(leg: usize, publisher: &Leg, mut words: [u64; WORDS]) -> anyhow::Result<
     Ok(())
 }
 
-/// `esail-bench raw-relay`: B or C of the chain, until the stop sample or 60 s without one.
+/// `esail-bench raw-relay`: B or C of the chain, until the stop sample, 60 s without one, or
+/// SIGINT/SIGTERM (which iceoryx2's node catches; the bench's death sends SIGTERM).
 pub fn relay(a: RelayArgs) -> i32 {
     let run = || -> anyhow::Result<()> {
         anyhow::ensure!(a.leg < 2, "--leg 0 or 1");
@@ -156,6 +157,9 @@ pub fn relay(a: RelayArgs) -> i32 {
                 idle_since.elapsed() < Duration::from_secs(60),
                 "no sample for 60 s"
             );
+            if node.wait(Duration::ZERO).is_err() {
+                return Ok(());
+            }
         }
     };
     match run() {
@@ -199,7 +203,7 @@ pub fn measure(
         let log = std::fs::File::create(log_dir.join(format!("raw-floor-relay-{leg}.log")))
             .with_context(|| format!("creating a log in {}", log_dir.display()))?;
         relays.0.push(
-            Command::new(exe)
+            esail_bus::runtime::die_with_parent(&mut Command::new(exe))
                 .args(["raw-relay", "--prefix", prefix, "--leg", &leg.to_string()])
                 .stdin(Stdio::null())
                 .stdout(Stdio::null())
