@@ -389,7 +389,15 @@ pub fn python_module(model: &Model) -> String {
         )
         .unwrap();
     }
-    writeln!(o, "}}\n\nVec3 = ctypes.c_double * 3\n\"\"\"Three components, in the frame and unit the field name says.\"\"\"\n").unwrap();
+    writeln!(
+        o,
+        "}}\n\n# Processes that open a run's services (plant, estimator, controller, bench); an\n\
+         # event service has as many notifiers as its stream has publishers, as many listeners\n\
+         # as it has subscribers.\nRUN_NODES = {}",
+        esail_bus::connect::RUN_NODES
+    )
+    .unwrap();
+    writeln!(o, "\nVec3 = ctypes.c_double * 3\n\"\"\"Three components, in the frame and unit the field name says.\"\"\"\n").unwrap();
     for layout in &model.structs {
         py_struct(&mut o, model, layout, None);
     }

@@ -169,14 +169,18 @@ fn second_controller_and_other_payload_layout_are_refused() {
         ),
         "{refused:?}"
     );
-    // A second controller process fails with the reason.
+    // A second controller process (a fifth process on the run's services) fails with the
+    // reason, naming the service.
     let mut second = h.controller(1, &[]);
     let status = second
         .wait_timeout(Duration::from_secs(30))
         .expect("second controller exits");
     assert!(!status.success());
     assert!(
-        second.log_text().contains("admits 1 publisher"),
+        second.log_text().contains(&format!(
+            "service \"esail/{}/state\" admits the 4 processes of one run",
+            h.prefix
+        )),
         "{}",
         second.log_text()
     );

@@ -99,8 +99,8 @@ pub enum ConnectError {
     /// The service already has its maximum number of publishers: for the command service
     /// this means another controller is connected.
     #[error(
-        "service {service:?} admits {max_publishers} publisher(s) and already has them: \
-         is another {stream} publisher running?"
+        "service {service:?} admits {max_publishers} publisher(s) ({publishers}) and already \
+         has them: is another {stream} publisher running on this run?"
     )]
     PublisherRefused {
         /// Full service name.
@@ -109,6 +109,35 @@ pub enum ConnectError {
         stream: Stream,
         /// Publishers the service admits.
         max_publishers: usize,
+        /// Who they are, by contract.
+        publishers: &'static str,
+    },
+    /// The service already has the subscribers, notifiers or listeners its contract names.
+    #[error(
+        "service {service:?} admits {max} {port}(s) ({who}) and already has them: is another \
+         process of this run's kind running on its prefix?"
+    )]
+    PortRefused {
+        /// Full service name.
+        service: String,
+        /// "subscriber", "notifier" or "listener".
+        port: &'static str,
+        /// How many the service admits.
+        max: usize,
+        /// Who they are, by contract.
+        who: &'static str,
+    },
+    /// The service is open in the plant, the estimator, the controller and the bench already
+    /// ([`RUN_NODES`](super::RUN_NODES)): a fifth process of the run is refused.
+    #[error(
+        "service {service:?} admits the {} processes of one run (the plant, the estimator, \
+         the controller and the bench) and all of them have joined: is a second one of them \
+         running on this run's prefix?",
+        super::RUN_NODES
+    )]
+    RunFull {
+        /// Full service name.
+        service: String,
     },
     /// A publisher could not be created for another reason.
     #[error("cannot create a publisher on {service:?}: {source:?}")]
@@ -169,6 +198,9 @@ impl ConnectError {
             },
             (PublishSubscribeOpenError::IncompatibleOverflowBehavior, Some(requested)) => {
                 ConnectError::ModeMismatch { service, requested }
+            }
+            (PublishSubscribeOpenError::ExceedsMaxNumberOfNodes, _) => {
+                ConnectError::RunFull { service }
             }
             (source, _) => ConnectError::Open { service, source },
         }

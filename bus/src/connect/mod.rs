@@ -19,8 +19,14 @@
 //! Settings ([`stream_settings`]): in lockstep the state, estimate and command services never
 //! overwrite (a full subscriber queue makes the publisher wait, so no subscriber, the bench's
 //! recorder included, loses a sample); in realtime they overwrite the oldest sample and
-//! subscribers count gaps in `header.seq`. The command service admits exactly one publisher.
-//! Control messages are never overwritten; status heartbeats are.
+//! subscribers count gaps in `header.seq`. Control messages are never overwritten; status
+//! heartbeats are.
+//!
+//! Every service admits only the ports its contract names ([`StreamSettings::publishers`],
+//! [`StreamSettings::subscribers`]; the event service of a stream has as many notifiers as
+//! the stream has publishers and as many listeners as it has subscribers) and the
+//! [`RUN_NODES`] processes of one run: a second controller, or any process beyond the plant,
+//! the estimator, the controller and the bench, is refused with an error naming the service.
 //!
 //! Every node is named `esail-<role>.<prefix>`, and dead nodes (of any run) are cleaned when a
 //! bus is opened; [`run_resources`] lists what a run still holds (tests assert it is empty).
@@ -177,11 +183,19 @@ pub struct StreamSettings {
     /// samples: deep enough for the burst of a resumed process's backlog, so that a record
     /// holds every estimate and command a replay needs.
     pub recorder_buffer: usize,
-    /// Publishers admitted.
+    /// Publishers admitted (the processes in [`publishers`](Self::publishers)).
     pub max_publishers: usize,
-    /// Subscribers admitted.
+    /// Subscribers admitted (the processes in [`subscribers`](Self::subscribers)).
     pub max_subscribers: usize,
+    /// Who publishes, by contract (for messages).
+    pub publishers: &'static str,
+    /// Who subscribes, by contract (for messages).
+    pub subscribers: &'static str,
 }
+
+/// Processes that open the services of one run: the plant, the estimator, the controller and
+/// the bench (or a test harness in its place).
+pub const RUN_NODES: usize = 4;
 
 /// The settings every process uses for `stream` in `mode`.
 pub fn stream_settings(stream: Stream, mode: Mode) -> StreamSettings {
@@ -195,21 +209,27 @@ pub fn stream_settings(stream: Stream, mode: Mode) -> StreamSettings {
             // (a replay refuses a record with a lost state).
             recorder_buffer: 32,
             max_publishers: 1,
-            max_subscribers: 8,
+            max_subscribers: 2,
+            publishers: "the plant",
+            subscribers: "the estimator and the bench",
         },
         Stream::Estimate => StreamSettings {
             safe_overflow: overwrite,
             subscriber_buffer: 16,
             recorder_buffer: 64,
             max_publishers: 1,
-            max_subscribers: 8,
+            max_subscribers: 2,
+            publishers: "the estimator",
+            subscribers: "the controller and the bench",
         },
         Stream::Command => StreamSettings {
             safe_overflow: overwrite,
             subscriber_buffer: 16,
             recorder_buffer: 64,
             max_publishers: 1,
-            max_subscribers: 8,
+            max_subscribers: 2,
+            publishers: "the controller",
+            subscribers: "the plant and the bench",
         },
         // Start, Stop and timed events must never be lost; the bench may publish a whole
         // scenario timeline before Start.
@@ -217,16 +237,20 @@ pub fn stream_settings(stream: Stream, mode: Mode) -> StreamSettings {
             safe_overflow: false,
             subscriber_buffer: 256,
             recorder_buffer: 256,
-            max_publishers: 2,
-            max_subscribers: 8,
+            max_publishers: 1,
+            max_subscribers: 3,
+            publishers: "the bench",
+            subscribers: "the plant, the estimator and the controller",
         },
         // Heartbeats: the newest matter.
         Stream::Status => StreamSettings {
             safe_overflow: true,
             subscriber_buffer: 64,
             recorder_buffer: 64,
-            max_publishers: 8,
-            max_subscribers: 8,
+            max_publishers: 3,
+            max_subscribers: 1,
+            publishers: "the plant, the estimator and the controller",
+            subscribers: "the bench",
         },
     }
 }
@@ -347,8 +371,8 @@ impl Bus {
         T::service(self)
     }
 
-    /// A publisher of `T`. On the command service a second publisher is refused
-    /// ([`ConnectError::PublisherRefused`]).
+    /// A publisher of `T`. A publisher beyond the contract's (a second controller on the
+    /// command service) is refused ([`ConnectError::PublisherRefused`]).
     pub fn publisher<T: Payload>(&self) -> Result<Publisher<Ipc, T, ()>, ConnectError> {
         let service = T::service(self);
         service.publisher_builder().create().map_err(|source| {
@@ -359,6 +383,7 @@ impl Bus {
                         service: name,
                         stream: T::STREAM,
                         max_publishers: service.static_config().max_publishers(),
+                        publishers: stream_settings(T::STREAM, self.mode).publishers,
                     }
                 }
                 source => ConnectError::Publisher {
@@ -385,13 +410,22 @@ impl Bus {
         &self,
         depth: usize,
     ) -> Result<Subscriber<Ipc, T, ()>, ConnectError> {
+        let service = service_name(&self.names, T::STREAM);
         T::service(self)
             .subscriber_builder()
             .buffer_size(depth)
             .create()
-            .map_err(|source| ConnectError::Subscriber {
-                service: service_name(&self.names, T::STREAM),
-                source,
+            .map_err(|source| match source {
+                iceoryx2::port::subscriber::SubscriberCreateError::ExceedsMaxSupportedSubscribers => {
+                    let s = stream_settings(T::STREAM, self.mode);
+                    ConnectError::PortRefused {
+                        service,
+                        port: "subscriber",
+                        max: s.max_subscribers,
+                        who: s.subscribers,
+                    }
+                }
+                source => ConnectError::Subscriber { service, source },
             })
     }
 
@@ -417,23 +451,41 @@ impl Bus {
 
     /// A notifier on the event service of `stream` (notify after each publish).
     pub fn notifier(&self, stream: Stream) -> Result<Notifier<Ipc>, ConnectError> {
+        let service = service_name(&self.names, stream);
         self.events[stream as usize]
             .notifier_builder()
             .create()
-            .map_err(|source| ConnectError::Notifier {
-                service: service_name(&self.names, stream),
-                source,
+            .map_err(|source| match source {
+                iceoryx2::port::notifier::NotifierCreateError::ExceedsMaxSupportedNotifiers => {
+                    let s = stream_settings(stream, self.mode);
+                    ConnectError::PortRefused {
+                        service,
+                        port: "notifier",
+                        max: s.max_publishers,
+                        who: s.publishers,
+                    }
+                }
+                source => ConnectError::Notifier { service, source },
             })
     }
 
     /// A listener on the event service of `stream` (to wait for its samples).
     pub fn listener(&self, stream: Stream) -> Result<Listener<Ipc>, ConnectError> {
+        let service = service_name(&self.names, stream);
         self.events[stream as usize]
             .listener_builder()
             .create()
-            .map_err(|source| ConnectError::Listener {
-                service: service_name(&self.names, stream),
-                source,
+            .map_err(|source| match source {
+                iceoryx2::port::listener::ListenerCreateError::ExceedsMaxSupportedListeners => {
+                    let s = stream_settings(stream, self.mode);
+                    ConnectError::PortRefused {
+                        service,
+                        port: "listener",
+                        max: s.max_subscribers,
+                        who: s.subscribers,
+                    }
+                }
+                source => ConnectError::Listener { service, source },
             })
     }
 
@@ -555,7 +607,7 @@ fn open_stream<T: Payload>(
         .max_subscribers(settings.max_subscribers)
         .subscriber_max_buffer_size(settings.subscriber_buffer.max(settings.recorder_buffer))
         .history_size(0)
-        .max_nodes(16);
+        .max_nodes(RUN_NODES);
     match requested {
         Some(_) => builder
             .enable_safe_overflow(settings.safe_overflow)
@@ -575,14 +627,19 @@ fn open_event(
     names: &ServiceNames,
     stream: Stream,
 ) -> Result<event::PortFactory<Ipc>, ConnectError> {
+    // The same contract in both modes.
+    let settings = stream_settings(stream, Mode::Lockstep);
+    let service = service_name(names, stream);
     node.service_builder(stream_name(names, stream))
         .event()
-        .max_notifiers(8)
-        .max_listeners(8)
-        .max_nodes(16)
+        .max_notifiers(settings.max_publishers)
+        .max_listeners(settings.max_subscribers)
+        .max_nodes(RUN_NODES)
         .open_or_create()
-        .map_err(|source| ConnectError::Event {
-            service: service_name(names, stream),
-            source,
+        .map_err(|source| match source {
+            iceoryx2::service::builder::event::EventOpenOrCreateError::EventOpenError(
+                iceoryx2::service::builder::event::EventOpenError::ExceedsMaxNumberOfNodes,
+            ) => ConnectError::RunFull { service },
+            source => ConnectError::Event { service, source },
         })
 }

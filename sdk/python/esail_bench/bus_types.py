@@ -98,12 +98,17 @@ def service_name(prefix: str, stream: str) -> str:
 # Service settings: (subscriber buffer, max publishers, max subscribers,
 # overwrite in lockstep, overwrite in realtime); history 0 everywhere.
 SERVICE_SETTINGS = {
-    "state": (8, 1, 8, False, True),
-    "estimate": (16, 1, 8, False, True),
-    "command": (16, 1, 8, False, True),
-    "control": (256, 2, 8, False, False),
-    "status": (64, 8, 8, True, True),
+    "state": (8, 1, 2, False, True),
+    "estimate": (16, 1, 2, False, True),
+    "command": (16, 1, 2, False, True),
+    "control": (256, 1, 3, False, False),
+    "status": (64, 3, 1, True, True),
 }
+
+# Processes that open a run's services (plant, estimator, controller, bench); an
+# event service has as many notifiers as its stream has publishers, as many listeners
+# as it has subscribers.
+RUN_NODES = 4
 
 Vec3 = ctypes.c_double * 3
 """Three components, in the frame and unit the field name says."""

@@ -201,12 +201,14 @@ class _Bus:
                 time.sleep(0.02)
 
     def _event(self, stream: str):
+        # The run's contract (esail_bus::connect): opening asks for no more than the creator set.
+        _, notifiers, listeners, _, _ = bt.SERVICE_SETTINGS[stream]
         service = (
             self.node.service_builder(iox2.ServiceName.new(bt.service_name(self.prefix, stream)))
             .event()
-            .max_notifiers(8)
-            .max_listeners(8)
-            .max_nodes(16)
+            .max_notifiers(notifiers)
+            .max_listeners(listeners)
+            .max_nodes(bt.RUN_NODES)
             .open_or_create()
         )
         self._ports.append(service)
