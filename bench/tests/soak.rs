@@ -213,12 +213,27 @@ fn a_lockstep_soak_of_the_timing_faults_loses_no_sample() {
             "{topic}: one per tick"
         );
     }
-    // `commands.received` counts what passed the faults at the plant's input (a held
-    // command overtaken by a newer one is never taken), so it is printed, not compared.
+    // `commands.received` counts what passed the command faults at the plant's input: every
+    // recorded command is taken there (delayed ones when their hold ends), dropped, or
+    // discarded as overtaken (reordered), none is left held (the faults end 30 s before the
+    // run), and the report's counters are those of the last state, which the answer to that
+    // state follows (a run without faults: received = ticks - 1). The commands the plant did
+    // not take are at least those dropped and at most those dropped or overtaken, as the
+    // bench counts them: its replay of the faults counted 4 overtaken where the plant
+    // discarded 2 (seed 15, docs/reliability.md "Not done"), so not an equality yet.
+    let fault = |what: &str| f(&report["timing"]["faults"]["command"][what]) as usize;
+    let received = f(&report["commands"]["received"]) as usize;
+    let recorded = r.counts["/command"];
+    let not_taken = recorded - 1 - received;
+    assert!(
+        fault("dropped") <= not_taken && not_taken <= fault("dropped") + fault("reordered"),
+        "commands.received {received} against {recorded} /command records: {}",
+        report["timing"]["faults"]["command"]
+    );
     println!(
-        "lockstep soak: {ticks} ticks, every state, estimate and command recorded, {} \
+        "lockstep soak: {ticks} ticks, every state, estimate and command recorded, {received} \
          commands received at the plant, faults {}",
-        report["commands"]["received"], report["timing"]["faults"]
+        report["timing"]["faults"]
     );
     assert_eq!(run.status.code(), Some(0), "{}", text(&run));
 }
