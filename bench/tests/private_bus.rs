@@ -91,7 +91,10 @@ fn refused(mut command: Command, who: &str) -> String {
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(!out.status.success(), "{who} was not refused: {stderr}");
-    assert!(stderr.contains("esail-controller: error"), "{who}: {stderr}");
+    assert!(
+        stderr.contains("esail-controller: error"),
+        "{who}: {stderr}"
+    );
     stderr
 }
 
@@ -143,7 +146,10 @@ fn a_second_controller_and_another_users_process_are_refused_and_the_run_goes_on
         .map(|b| esail_bench::record::recover::salvage(&b))
         .is_ok_and(|s| s.per_topic.get("/timing").is_some_and(|&n| n > 0))
     {
-        assert!(started.elapsed() < Duration::from_secs(120), "the run never ran");
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "the run never ran"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
     let controller = bench_exe().parent().unwrap().join("esail-controller");

@@ -291,7 +291,11 @@ fn a_sigkilled_bench_leaves_no_process_running_not_even_a_paused_one() {
         std::thread::sleep(Duration::from_millis(20));
     };
     let children = processes_with(&p);
-    assert_eq!(children.len(), 3, "plant, estimator, controller: {children:?}");
+    assert_eq!(
+        children.len(),
+        3,
+        "plant, estimator, controller: {children:?}"
+    );
     bench.kill().unwrap(); // SIGKILL: no chance to stop its children itself
     bench.wait().unwrap();
     let end = Instant::now() + Duration::from_secs(60);

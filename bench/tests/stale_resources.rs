@@ -216,7 +216,8 @@ fn a_run_removes_what_dead_nodes_left_and_leaves_a_live_run_alone() {
     assert!(
         notes.contains("removed the iceoryx2 resources of 1 dead node(s)")
             && notes.contains(&format!("esail-plant.{victim} (pid {})", plant.id())),
-        "{notes}\n{}", text(&cleaner)
+        "{notes}\n{}",
+        text(&cleaner)
     );
 
     // The live run passes.
