@@ -310,12 +310,8 @@ fn a_sigkilled_bench_leaves_no_process_running_not_even_a_paused_one() {
         left.is_empty(),
         "children of the killed bench still there (pid, state), paused controller {paused}: {left:?}"
     );
-    let removed = esail_bus::connect::cleanup_dead_nodes();
-    assert!(
-        removed
-            .iter()
-            .any(|n| n.starts_with(&format!("esail-bench.{p} "))),
-        "the killed bench's node: {removed:?}"
-    );
+    // The dead nodes' files go at the next cleanup: this one, or any process's that starts
+    // meanwhile (tests run in parallel), so only what is left is asserted.
+    esail_bus::connect::cleanup_dead_nodes();
     assert_nothing_left(&p);
 }
