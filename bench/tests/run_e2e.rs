@@ -38,6 +38,9 @@ fn quickstart_passes_end_to_end_with_every_documented_key_and_a_decodable_record
     let null_allowed = |key: &str| {
         // No rigid hub in the default sail.
         key.starts_with("hub.")
+            // Fixed-length tethers, and no designed transfer to track.
+            || key.starts_with("deployment.")
+            || key.starts_with("trajectory.")
             // Lockstep has no tick deadlines.
             || key.starts_with("timing.tick_lateness_us.")
             || key.starts_with("timing.period_jitter_us.")

@@ -151,6 +151,17 @@ pub const SCALARS: &[&str] = &[
     "deployment.end_time_s",
     "deployment.wrap_angle_max_deg",
     "deployment.spin_difference_max_rad_s",
+    // tracking of a designed transfer (scenario key `trajectory` only)
+    "trajectory.distance_error_km",
+    "trajectory.distance_error_max_km",
+    "trajectory.radius_error_au",
+    "trajectory.radius_error_max_au",
+    "trajectory.arrival_radius_error_au",
+    "trajectory.sail_angle_error_max_deg",
+    "trajectory.sail_angle_error_rms_deg",
+    "trajectory.clock_angle_error_max_deg",
+    "trajectory.axis_error_max_deg",
+    "trajectory.voltage_saturation_time_s",
     // estimator quality (estimate against the plant's truth)
     "estimator.axis_error_max_deg",
     "estimator.sail_angle_error_max_deg",
